@@ -1,0 +1,88 @@
+# granmix workflow: config.yaml -> decks -> LAMMPS -> IS -> verdicts.
+#   snakemake -j2 all                       every case, profile from config.yaml
+#   snakemake -j2 all --config fidelity=smoke
+#   snakemake -j2 results/4h/is.json        one case's chain only
+include: "rules/common.smk"
+
+
+rule all:
+    input:
+        expand("results/{case}/is.json", case=CASES),
+        expand("results/{case}/phase.json", case=CASES),
+        expand("results/{case}/check.json", case=WET),
+        "results/summary.csv",
+
+
+rule prepare:
+    output:
+        deck="results/sims/{sim}/in.lammps",
+        data="results/sims/{sim}/data.init",
+        scene="results/sims/{sim}/scene.json",
+    input:
+        "config.yaml",
+    params:
+        digest=lambda w: DIGEST[w.sim],
+    run:
+        pipeline.prepare(CFG, wildcards.sim, f"results/sims/{wildcards.sim}")
+
+
+rule simulate:
+    output:
+        dump="results/sims/{sim}/dump.txt",
+        run="results/sims/{sim}/run.json",
+    input:
+        rules.prepare.output,
+    log:
+        "results/sims/{sim}/log.lammps",
+    threads: 1
+    run:
+        pipeline.simulate(f"results/sims/{wildcards.sim}", label=f"simulation {wildcards.sim}")
+
+
+rule measure:
+    output:
+        "results/sims/{sim}/is.json",
+    input:
+        rules.simulate.output,
+    run:
+        pipeline.measure(CFG, f"results/sims/{wildcards.sim}", output[0])
+
+
+rule case_is:
+    output:
+        "results/{case}/is.json",
+    input:
+        sim_is,
+    run:
+        pipeline.case_is(CFG, wildcards.case, input[0], output[0])
+
+
+rule phase:
+    output:
+        "results/{case}/phase.json",
+    input:
+        "config.yaml",
+    run:
+        pipeline.phase_json(CFG, wildcards.case, output[0])
+
+
+rule check:
+    output:
+        "results/{case}/check.json",
+    input:
+        wet="results/{case}/is.json",
+        dry=partner_is,
+        phase="results/{case}/phase.json",
+    run:
+        pipeline.check(CFG, wildcards.case, input.wet, input.dry, input.phase, output[0])
+
+
+rule summary:
+    output:
+        "results/summary.csv",
+    input:
+        expand("results/{case}/is.json", case=CASES),
+        expand("results/{case}/phase.json", case=CASES),
+        expand("results/{case}/check.json", case=WET),
+    run:
+        pipeline.summary(CFG, RESULTS, output[0])

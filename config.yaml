@@ -1,0 +1,91 @@
+# granmix configuration: the cases of Li & McCarthy, PRE 71, 021305 (2005), Table I,
+# and the fidelity profiles that scale them to what a machine can afford.
+# Units here follow the paper (mm, g/cm^3, degrees); granmix/config.py converts
+# everything to SI in one place. Pick a profile with:
+#   snakemake -j2 all --config fidelity=smoke
+fidelity: default
+
+# The experiment the scaled scenes keep similar to (Froude number of the drum).
+experiment:
+  drum_diameter_mm: 140.0
+  rpm: 7.5
+
+liquids:
+  water: {surface_tension_N_m: 0.072, viscosity_Pa_s: 1.0e-3}
+
+# Contact parameters shared by all particles and the drum wall.
+contact:
+  poisson: 0.25
+  restitution: 0.6          # particle-particle and particle-wall
+  friction: 0.4             # particle-particle Coulomb coefficient
+  wall_friction: 0.6        # particle-wall (a rough wall drives the bed)
+
+# Each case: radii (mm), densities (g/cm^3), wetting angles (deg; omit for dry),
+# the liquid and the dry partner for wet cases. Particle 2 need not be the larger:
+# the classifier relabels. Cases with the same physics share one simulation.
+cases:
+  3a: {R1_mm: 0.4,  R2_mm: 0.4,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5}
+  3b: {R1_mm: 0.4,  R2_mm: 0.4,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 60, liquid: water, dry_partner: 3a}
+  4a: {R1_mm: 0.25, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5}
+  4d: {R1_mm: 0.25, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 60, liquid: water, dry_partner: 4a}
+  4g: {R1_mm: 0.25, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 20, liquid: water, dry_partner: 4a}
+  4j: {R1_mm: 0.25, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 60, theta2_deg: 20, liquid: water, dry_partner: 4a}
+  4b: {R1_mm: 0.4,  R2_mm: 0.75, rho1_g_cm3: 2.5, rho2_g_cm3: 2.5}
+  4e: {R1_mm: 0.4,  R2_mm: 0.75, rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 60, liquid: water, dry_partner: 4b}
+  4h: {R1_mm: 0.4,  R2_mm: 0.75, rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 20, liquid: water, dry_partner: 4b}
+  4k: {R1_mm: 0.4,  R2_mm: 0.75, rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 60, theta2_deg: 20, liquid: water, dry_partner: 4b}
+  4c: {R1_mm: 0.75, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5}
+  4f: {R1_mm: 0.75, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 60, liquid: water, dry_partner: 4c}
+  4i: {R1_mm: 0.75, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 20, liquid: water, dry_partner: 4c}
+  4l: {R1_mm: 0.75, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 60, theta2_deg: 20, liquid: water, dry_partner: 4c}
+  5a: {R1_mm: 0.9,  R2_mm: 1.0,  rho1_g_cm3: 1.4, rho2_g_cm3: 2.5}
+  5b: {R1_mm: 0.9,  R2_mm: 1.0,  rho1_g_cm3: 1.4, rho2_g_cm3: 2.5, theta1_deg: 50, theta2_deg: 70, liquid: water, dry_partner: 5a}
+  7a: {R1_mm: 0.75, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5}
+  7b: {R1_mm: 0.75, R2_mm: 1.0,  rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 20, liquid: water, dry_partner: 7a}
+  7c: {R1_mm: 0.9,  R2_mm: 1.0,  rho1_g_cm3: 1.4, rho2_g_cm3: 2.5}
+  7d: {R1_mm: 0.9,  R2_mm: 1.0,  rho1_g_cm3: 1.4, rho2_g_cm3: 2.5, theta1_deg: 20, theta2_deg: 60, liquid: water, dry_partner: 7c}
+
+# How the mixing is measured (spec section 3) and judged.
+analysis:
+  radial_bins: 6               # equal-area annuli about the drum axis
+  sector_bins: 12              # equal angular sectors
+  min_cell_particles: 8        # a cell with fewer particle centres is not "useful"
+  average_last_fraction: 0.5   # asymptotic IS: mean over the last half of the frames
+  verdict_measure: IS_radial   # which IS the wet/dry verdict uses (see README: why radial)
+  verdict_sigma: 2.0           # |IS_dry - IS_wet| must exceed this many combined sems
+
+# Fidelity profiles. Sizes are in diameters of the larger particle of the case;
+# the drum grows beyond drum_diameter_in_large_d until the bed holds min_particles;
+# the periodic slab must be at least 2 x (1 + size_spread) large diameters deep;
+# the timestep is a fraction of the Rayleigh time of the smallest particle.
+profiles:
+  smoke:                        # CI: small scenes, half a revolution; checks the plumbing, not the physics
+    drum_diameter_in_large_d: 8
+    min_particles: 300
+    slab_depth_in_large_d: 2.2
+    youngs_modulus_Pa: 1.0e6
+    timestep_fraction: 0.25
+    revolutions: 0.5
+    froude: 0.02
+    dumps_per_revolution: 24
+    settle_s: 0.1
+    packing_fraction: 0.55
+    size_spread: 0.05
+    cohesion_scale: 1.0
+    capillary: table
+    seed: 1
+  default:                      # the main job: about two hours for `all` on 2 cores
+    drum_diameter_in_large_d: 12
+    min_particles: 2000
+    slab_depth_in_large_d: 2.2
+    youngs_modulus_Pa: 1.0e6
+    timestep_fraction: 0.25
+    revolutions: 4.0
+    froude: 0.01
+    dumps_per_revolution: 20
+    settle_s: 0.25
+    packing_fraction: 0.55
+    size_spread: 0.05
+    cohesion_scale: 1.0
+    capillary: table
+    seed: 1

@@ -1,0 +1,84 @@
+"""Pendular liquid bridge between two spheres: Willett force, Lian rupture, tables.
+
+One pair of particle types gets one `BridgeLaw`; the table model writes it as a
+LAMMPS `pair_style table` section. SI throughout.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+BRIDGE_VOLUME_FRACTION = 1e-3   # of the larger particle's volume (spec section 4)
+
+
+@dataclass(frozen=True)
+class BridgeLaw:
+    R_i: float
+    R_j: float
+    gamma: float          # N/m, already multiplied by any cohesion scale
+    cos_theta: float      # the smaller cosine of the pair (min rule)
+
+    @property
+    def R_eff(self) -> float:
+        """Harmonic mean radius 2 Ri Rj / (Ri + Rj), as in the Bond number."""
+        return 2.0 * self.R_i * self.R_j / (self.R_i + self.R_j)
+
+    @property
+    def theta(self) -> float:
+        return math.acos(self.cos_theta)
+
+    @property
+    def volume(self) -> float:
+        return BRIDGE_VOLUME_FRACTION * 4.0 / 3.0 * math.pi * max(self.R_i, self.R_j) ** 3
+
+    @property
+    def rupture_distance(self) -> float:
+        """Lian et al.: s_rup = (1 + theta/2) V^(1/3), theta in rad."""
+        return (1.0 + 0.5 * self.theta) * self.volume ** (1.0 / 3.0)
+
+    @property
+    def contact_force(self) -> float:
+        """F_c = 2 pi R gamma cos(theta): the force at contact and in overlap."""
+        return 2.0 * math.pi * self.R_eff * self.gamma * self.cos_theta
+
+    def force(self, S) -> np.ndarray:
+        """Attractive force magnitude at surface separation S (m); 0 beyond rupture."""
+        S = np.asarray(S, dtype=float)
+        Sp = 0.5 * np.clip(S, 0.0, None) * math.sqrt(self.R_eff / self.volume)
+        F = self.contact_force / (1.0 + 2.1 * Sp + 10.0 * Sp ** 2)
+        return np.where(S > self.rupture_distance, 0.0, F)
+
+    def rupture_work(self) -> float:
+        """Work the bridge does from contact to rupture (closed form of the integral)."""
+        k = 0.5 * math.sqrt(self.R_eff / self.volume)
+        # integral of 1/(1 + 2.1 k S + 10 k^2 S^2) dS; discriminant 2.1^2 - 40 < 0
+        a, b, c = 10.0 * k * k, 2.1 * k, 1.0
+        q = math.sqrt(4 * a * c - b * b)
+        prim = lambda s: 2.0 / q * math.atan((2 * a * s + b) / q)  # noqa: E731
+        return self.contact_force * (prim(self.rupture_distance) - prim(0.0))
+
+
+def table_section(law: BridgeLaw, key: str, n: int, spread: float = 0.0) -> tuple[str, float]:
+    """A LAMMPS pair-table section for the law; returns (text, cutoff).
+
+    The table runs from an overlap of half the smaller radius of the smallest
+    pair the size spread allows (LAMMPS stops with an error below it: no sane
+    overlap gets there) to contact + rupture distance, with constant force in
+    overlap. LAMMPS' sign: positive force is repulsive, so the bridge is negative.
+    """
+    contact = law.R_i + law.R_j
+    r_lo = (contact - 0.5 * min(law.R_i, law.R_j)) * (1 - spread)
+    r_hi = contact + law.rupture_distance
+    r = np.linspace(r_lo, r_hi, n)
+    f_attr = law.force(r - contact)
+    f_attr[-1] = 0.0              # the bridge is gone at the cutoff
+    # E(r) = -int_r^rhi F_attr dr', trapezoid from the outer end
+    seg = 0.5 * (f_attr[1:] + f_attr[:-1]) * np.diff(r)
+    energy = -np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
+    lines = [f"# Willett bridge: R_eff={law.R_eff:.6g} m cos={law.cos_theta:.6f} "
+             f"V={law.volume:.6g} m3 s_rup={law.rupture_distance:.6g} m F_c={law.contact_force:.6g} N",
+             key, f"N {n} R {r_lo:.10g} {r_hi:.10g}", ""]
+    lines += [f"{k + 1} {r[k]:.10g} {energy[k]:.10g} {-f_attr[k]:.10g}" for k in range(n)]
+    return "\n".join(lines) + "\n", r_hi

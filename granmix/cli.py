@@ -1,0 +1,91 @@
+"""Command line: `python -m granmix classify|estimate ...`."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+from . import phase
+from .config import ConfigError, load, DEG, G_CM3, MM
+
+# serial cost of the generated decks measured on this 2-core machine class
+# (4b dry / 4h wet, default profile, N = 1998: 0.425 / 0.592 us per atom-step)
+US_PER_ATOM_STEP = {"dry": 0.43, "wet": 0.59}
+
+
+def _classify(args) -> int:
+    if args.case:
+        cfg = load(args.config)
+        if args.case not in cfg.cases:
+            print(f"no case {args.case!r} in {args.config}", file=sys.stderr)
+            return 2
+        c = cfg.cases[args.case]
+        if not c.wet:
+            print(json.dumps({"case": args.case, "phase": None, "reason": "dry case: no liquid"}))
+            return 0
+        p1, p2 = c.particles
+        res = phase.classify(p1.radius, p2.radius, p1.density, p2.density, p1.contact_angle,
+                             p2.contact_angle, gamma=c.liquid.surface_tension)
+        out = {"case": args.case} | res.as_dict()
+    else:
+        need = ("R1", "R2", "rho1", "rho2", "theta1", "theta2")
+        missing = [k for k in need if getattr(args, k) is None]
+        if missing:
+            print(f"classify: give a CASE or all of --{' --'.join(need)} (missing --{missing[0]})",
+                  file=sys.stderr)
+            return 2
+        try:
+            res = phase.classify(args.R1 * MM, args.R2 * MM, args.rho1 * G_CM3, args.rho2 * G_CM3,
+                                 args.theta1 * DEG, args.theta2 * DEG, gamma=args.gamma)
+        except ValueError as e:
+            print(f"classify: {e}", file=sys.stderr)
+            return 2
+        out = res.as_dict()
+    print(json.dumps(out, indent=1))
+    return 0
+
+
+def _estimate(args) -> int:
+    from . import packing
+    from .scene import derive
+    cfg = load(args.config, args.fidelity)
+    total = 0.0
+    print(f"profile {cfg.fidelity}: estimated serial cost per simulation")
+    print(f"{'sim':>5} {'cases':<10} {'N':>6} {'steps':>8} {'dt (s)':>9} {'rev':>5} {'est (min)':>9}")
+    for sim in cfg.sims():
+        s = derive(cfg, sim)
+        n = packing.build(s).n
+        est = n * s.total_steps * US_PER_ATOM_STEP["wet" if s.wet else "dry"] * 1e-6
+        total += est
+        cases = ",".join(c for c, si in cfg.sim_of.items() if si == sim)
+        print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
+              f"{s.revolutions:>5.2g} {est / 60:>9.1f}")
+    print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 "
+          f"(at {US_PER_ATOM_STEP['dry']}/{US_PER_ATOM_STEP['wet']} us per atom-step dry/wet)")
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m granmix")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("classify", help="Li & McCarthy phase of a case or of any pair")
+    c.add_argument("case", nargs="?")
+    c.add_argument("--config", default="config.yaml")
+    for k, unit in (("R1", "mm"), ("R2", "mm"), ("rho1", "g/cm^3"), ("rho2", "g/cm^3"),
+                    ("theta1", "deg"), ("theta2", "deg")):
+        c.add_argument(f"--{k}", type=float, help=unit)
+    c.add_argument("--gamma", type=float, default=0.072, help="surface tension, N/m (Bond numbers only)")
+    e = sub.add_parser("estimate", help="particle counts and serial cost of a profile")
+    e.add_argument("--config", default="config.yaml")
+    e.add_argument("--fidelity", default=None)
+    args = ap.parse_args(argv)
+    try:
+        return {"classify": _classify, "estimate": _estimate}[args.cmd](args)
+    except ConfigError as err:
+        print(err, file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""Render a Scene into the files an engine reads: deck, initial data, tables."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import jinja2
+
+from . import capillary, packing
+from .scene import Scene
+
+TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+
+
+def _env() -> jinja2.Environment:
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
+                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
+
+
+def contact_args(s: Scene, friction: float) -> str:
+    """Hertz-Mindlin arguments of pair/wall granular for one friction coefficient."""
+    return (f"hertz/material {s.youngs_modulus:.6g} {s.restitution:.6g} {s.poisson:.6g} "
+            f"tangential mindlin NULL 1.0 {friction:.6g} damping coeff_restitution")
+
+
+def capillary_tables(s: Scene) -> tuple[str, dict]:
+    texts, cutoffs = [], {}
+    for b in s.bridges:
+        text, cut = capillary.table_section(b.law, f"CAP_{b.i}_{b.j}", s.table_points, s.size_spread)
+        texts.append(text)
+        cutoffs[(b.i, b.j)] = cut
+    return "\n".join(texts), cutoffs
+
+
+def render_deck(s: Scene, cutoffs: dict | None = None) -> str:
+    return _env().get_template("drum.lammps.j2").render(
+        s=s, contact=lambda mu: contact_args(s, mu), cutoffs=cutoffs or {})
+
+
+def write(s: Scene, outdir: str | Path) -> dict:
+    """Write deck, data file and (wet) tables; returns the particle counts."""
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    cutoffs = {}
+    if s.wet:
+        text, cutoffs = capillary_tables(s)
+        (out / "capillary.table").write_text(text)
+    pk = packing.build(s)
+    packing.write_data(pk, s, out / "data.init")
+    (out / "in.lammps").write_text(render_deck(s, cutoffs))
+    return {"n_particles": pk.n, "n_type1": int((pk.type == 1).sum()), "n_type2": int((pk.type == 2).sum()),
+            "solid_volume_1": pk.solid_volume(1), "solid_volume_2": pk.solid_volume(2)}

@@ -1,0 +1,61 @@
+"""Run LAMMPS from the PyPI wheel and turn its failures into one clear error."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+class EngineError(RuntimeError):
+    pass
+
+
+def paths() -> tuple[Path, Path]:
+    """(real lmp binary, directory holding libmpi.so.12) of the installed wheel."""
+    import lammps  # the wheel's package; imported lazily so analysis needs no engine
+    pkg = Path(lammps.__file__).resolve().parent
+    return pkg / "lmp", Path(sys.prefix) / "lib"
+
+
+def environment() -> dict:
+    _, lib = paths()
+    env = dict(os.environ)
+    env["LD_LIBRARY_PATH"] = f"{lib}:{env['LD_LIBRARY_PATH']}" if env.get("LD_LIBRARY_PATH") else str(lib)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    return env
+
+
+def error_from_log(text: str) -> str | None:
+    """The engine's own ERROR line (with the line after it, which names the command)."""
+    lines = text.splitlines()
+    for k, line in enumerate(lines):
+        if line.startswith("ERROR") or " ERROR:" in line or line.startswith("granmix: GUARD"):
+            nxt = lines[k + 1].strip() if k + 1 < len(lines) else ""
+            return line.strip() + (f" | {nxt}" if nxt.startswith("Last command") else "")
+    return None
+
+
+def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
+        ranks: int = 1, label: str = "") -> float:
+    """Run a deck in workdir; returns wall seconds, raises EngineError with LAMMPS' message."""
+    lmp, _ = paths()
+    workdir = Path(workdir)
+    cmd = [str(lmp), "-in", str(Path(deck).name), "-log", log_name, "-screen", "none", "-nocite"]
+    if ranks > 1:
+        cmd = [str(Path(sys.prefix) / "bin" / "mpiexec"), "-n", str(ranks)] + cmd
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=workdir, env=environment(), capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        log = (workdir / log_name).read_text(errors="replace") if (workdir / log_name).exists() else ""
+        msg = error_from_log(log) or error_from_log(proc.stdout + proc.stderr) \
+            or (proc.stderr.strip().splitlines() or ["(no message)"])[-1]
+        raise EngineError(f"LAMMPS failed{' for ' + label if label else ''} (exit {proc.returncode}): {msg}")
+    return wall
+
+
+def version() -> str:
+    import lammps
+    return getattr(lammps, "__version__", "unknown")

@@ -1,0 +1,61 @@
+"""Is the bed flowing as a rolling drum should? Surface angle, regime, wall drag."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+SLUMPING_SPREAD_DEG = 8.0    # 10-90 % range of the surface angle above which the bed slumps
+
+
+def theil_sen_slope(x: np.ndarray, y: np.ndarray) -> float:
+    i, j = np.triu_indices(len(x), 1)
+    dx = x[j] - x[i]
+    ok = dx != 0
+    return float(np.median((y[j] - y[i])[ok] / dx[ok]))
+
+
+def surface_angle(x: np.ndarray, y: np.ndarray, radius: np.ndarray, drum_radius: float,
+                  n_bins: int = 12, span: float = 0.7) -> float:
+    """Angle (deg) of the free surface: robust line through the top particle of each x-bin.
+
+    Positive when the surface rises towards +x, as it does for a drum turning
+    counter-clockwise (the deck's sense of rotation).
+    """
+    edges = np.linspace(-span * drum_radius, span * drum_radius, n_bins + 1)
+    which = np.digitize(x, edges) - 1
+    xs, ys = [], []
+    for b in range(n_bins):
+        sel = which == b
+        if sel.sum() >= 2:
+            k = np.argmax(y[sel] + radius[sel])
+            xs.append(x[sel][k]); ys.append((y[sel] + radius[sel])[k])
+    if len(xs) < 3:
+        return float("nan")
+    return math.degrees(math.atan(theil_sen_slope(np.array(xs), np.array(ys))))
+
+
+def wall_following(x, y, vx, vy, drum_radius: float, omega: float, shell: float) -> float:
+    """Mean tangential speed over omega*r of particles in the bottom shell near the wall.
+
+    1 means the bed there turns rigidly with the wall; 0 means the wall slips
+    under a bed at rest.
+    """
+    r = np.hypot(x, y)
+    sel = (r > drum_radius - shell) & (y < -0.5 * drum_radius)
+    if not sel.any():
+        return float("nan")
+    vt = (-y[sel] * vx[sel] + x[sel] * vy[sel]) / r[sel]
+    return float(np.mean(vt) / (omega * np.mean(r[sel])))
+
+
+def regime(angles) -> dict:
+    """Rolling (steady angle) or slumping (saw-tooth avalanches) from the angle series."""
+    a = np.asarray([v for v in angles if math.isfinite(v)], float)
+    if len(a) < 4:
+        return {"regime": "unknown", "angle_mean_deg": None, "angle_spread_deg": None}
+    lo, hi = np.percentile(a, [10, 90])
+    spread = float(hi - lo)
+    return {"regime": "slumping" if spread > SLUMPING_SPREAD_DEG else "rolling",
+            "angle_mean_deg": float(np.mean(a)), "angle_spread_deg": spread,
+            "threshold_deg": SLUMPING_SPREAD_DEG}

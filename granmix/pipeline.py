@@ -1,0 +1,158 @@
+"""The steps the Snakefile calls, one function per rule; all file I/O of the workflow."""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from . import compare, deck, dump, flow, mixing, phase, stats
+from .config import Config
+from .engine import lammps
+from .scene import derive
+
+
+def _write_json(path, obj) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=1, default=float) + "\n")
+    os.replace(tmp, path)
+
+
+def _read_json(path) -> dict:
+    return json.loads(Path(path).read_text())
+
+
+def prepare(cfg: Config, sim: str, outdir) -> None:
+    """Deck, initial data, tables and scene.json for one simulation."""
+    s = derive(cfg, sim)
+    counts = deck.write(s, outdir)
+    _write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"digest": s.digest()})
+
+
+def simulate(sim_dir, label: str) -> None:
+    """Run the engine; run.json appears only after a complete, successful run."""
+    sim_dir = Path(sim_dir)
+    scene = _read_json(sim_dir / "scene.json")
+    for stale in ("dump.txt", "run.json"):
+        (sim_dir / stale).unlink(missing_ok=True)
+    wall = lammps.run(sim_dir / "in.lammps", sim_dir, label=label)
+    frames_expected = scene["rotate_steps"] // scene["dump_every"] + 1
+    text = (sim_dir / "dump.txt").read_text()
+    frames_found = text.count("ITEM: TIMESTEP")
+    if frames_found != frames_expected:
+        raise lammps.EngineError(f"{label}: dump has {frames_found} frames, expected {frames_expected}")
+    steps = scene["settle_steps"] + scene["rotate_steps"]
+    _write_json(sim_dir / "run.json", {
+        "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
+        "wall_s": wall, "steps": steps, "n_particles": scene["n_particles"],
+        "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
+        "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
+        "revolutions": scene["revolutions"], "digest": scene["digest"]})
+
+
+def measure(cfg: Config, sim_dir, out) -> None:
+    """Per-frame IS, surface angle and wall drag; asymptotic IS with its sem."""
+    sim_dir = Path(sim_dir)
+    scene = _read_json(sim_dir / "scene.json")
+    run = _read_json(sim_dir / "run.json")
+    frames = dump.read(sim_dir / "dump.txt")
+    a = cfg.analysis
+    R, omega = scene["drum_radius"], scene["omega"]
+    shell = 3.0 * max(scene["radius"])
+    series = {k: [] for k in ("IS_radial", "IS_sector", "IS_polar")}
+    cells = {k: [] for k in series}
+    revs, angles, follow = [], [], []
+    for f in frames:
+        revs.append((f.step - scene["settle_steps"]) * scene["timestep"] * omega / (2 * math.pi))
+        res = mixing.frame_is(f["x"], f["y"], f["radius"], f["type"], R, a.radial_bins,
+                              a.sector_bins, a.min_cell_particles)
+        for k, (v, n) in res.items():
+            series[k].append(v if math.isfinite(v) else None)
+            cells[k].append(n)
+        angles.append(flow.surface_angle(f["x"], f["y"], f["radius"], R))
+        follow.append(flow.wall_following(f["x"], f["y"], f["vx"], f["vy"], R, omega, shell))
+    tail = slice(len(frames) - max(1, int(round(a.average_last_fraction * len(frames)))), None)
+    out_d = {k: stats.asymptotic(v, a.average_last_fraction) | {"series": v, "useful_cells": cells[k]}
+             for k, v in series.items()}
+    out_d |= {
+        "sim": scene["sim"], "profile": scene["profile"], "n_particles": scene["n_particles"],
+        "revolutions": scene["revolutions"], "wall_s": run["wall_s"],
+        "revolution_series": revs, "surface_angle_deg": angles, "wall_following": follow,
+        "flow": flow.regime(angles[tail]) | {
+            "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None},
+        "grid": {"radial_bins": a.radial_bins, "sector_bins": a.sector_bins,
+                 "min_cell_particles": a.min_cell_particles,
+                 "average_last_fraction": a.average_last_fraction},
+    }
+    _write_json(out, out_d)
+
+
+def case_is(cfg: Config, case: str, sim_is, out) -> None:
+    _write_json(out, _read_json(sim_is) | {"case": case, "shares_simulation_of": cfg.sim_of[case]})
+
+
+def phase_json(cfg: Config, case: str, out) -> None:
+    c = cfg.cases[case]
+    if not c.wet:
+        _write_json(out, {"case": case, "phase": None, "reason": "dry case: no liquid, no phase"})
+        return
+    p1, p2 = c.particles
+    cl = phase.classify(p1.radius, p2.radius, p1.density, p2.density, p1.contact_angle,
+                        p2.contact_angle, gamma=c.liquid.surface_tension)
+    _write_json(out, {"case": case, "liquid": c.liquid.name, "gamma": c.liquid.surface_tension}
+                | cl.as_dict())
+
+
+def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
+    key = cfg.analysis.verdict_measure
+    w, d, ph = _read_json(wet_is), _read_json(dry_is), _read_json(phase_file)
+    res = {"case": case, "dry_partner": cfg.cases[case].dry_partner, "measure": key}
+    if w[key]["mean"] is None or d[key]["mean"] is None or d[key]["mean"] == 0:
+        res |= {"change_pct": None, "change_sem": None, "predicted_phase": ph["phase"],
+                "verdict": "inconclusive", "reason": f"{key} undefined (too few useful cells)"}
+    else:
+        res |= compare.verdict(d[key]["mean"], d[key]["sem"], w[key]["mean"], w[key]["sem"],
+                               ph["phase"], cfg.analysis.verdict_sigma)
+    res["all_measures"] = {
+        k: dict(zip(("change_pct", "change_sem"),
+                    compare.change_pct(d[k]["mean"], d[k]["sem"], w[k]["mean"], w[k]["sem"])))
+        for k in ("IS_radial", "IS_sector", "IS_polar")
+        if d[k]["mean"] and w[k]["mean"] is not None}
+    res["regime"] = {"dry": d["flow"]["regime"], "wet": w["flow"]["regime"]}
+    _write_json(out, res)
+
+
+SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
+                   "predicted_phase", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
+                   "change_sem", "verdict", "regime", "surface_angle_deg", "n_particles",
+                   "revolutions", "wall_s", "profile"]
+
+
+def summary(cfg: Config, results: Path, out) -> None:
+    key = cfg.analysis.verdict_measure
+    rows = []
+    for case, c in cfg.cases.items():
+        isj = _read_json(results / case / "is.json")
+        ph = _read_json(results / case / "phase.json")
+        row = {"case": case, "sim": cfg.sim_of[case], "wet": c.wet, "dry_partner": c.dry_partner or "",
+               "IS_mean": isj[key]["mean"], "IS_sem": isj[key]["sem"], "regime": isj["flow"]["regime"],
+               "surface_angle_deg": isj["flow"]["angle_mean_deg"], "n_particles": isj["n_particles"],
+               "revolutions": isj["revolutions"], "wall_s": isj["wall_s"], "profile": isj["profile"]}
+        if c.wet:
+            ck = _read_json(results / case / "check.json")
+            dry = _read_json(results / c.dry_partner / "is.json")
+            row |= {k: ph[k] for k in ("alpha", "beta", "lambda", "Re1", "Re2")}
+            row |= {"predicted_phase": ph["phase"], "IS_dry": dry[key]["mean"], "IS_dry_sem": dry[key]["sem"],
+                    "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"]}
+        rows.append(row)
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    with open(out, "w", newline="") as fh:
+        wr = csv.DictWriter(fh, SUMMARY_COLUMNS, restval="")
+        wr.writeheader()
+        for r in rows:
+            wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})

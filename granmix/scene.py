@@ -1,0 +1,163 @@
+"""Derive the Scene of one simulation from a Case, the profile and shared settings.
+
+The Scene holds every number a deck needs and every decision (timestep and the
+limit that set it, rotation rate, which effects are on). Templates only read it.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass, asdict, field
+
+from .capillary import BridgeLaw
+from .config import Case, Config
+
+G = 9.81
+
+
+def rayleigh_time(radius: float, density: float, youngs: float, poisson: float) -> float:
+    """Rayleigh wave time of a sphere: pi R sqrt(rho/G_shear) / (0.1631 nu + 0.8766)."""
+    shear = youngs / (2.0 * (1.0 + poisson))
+    return math.pi * radius * math.sqrt(density / shear) / (0.1631 * poisson + 0.8766)
+
+
+def expected_count(drum_radius: float, case: Case, slab: float, packing: float, spread: float) -> float:
+    """Particles in a half-filled drum, equal solid volumes of the two components."""
+    per_component = 0.5 * packing * 0.5 * math.pi * drum_radius ** 2 * slab
+    return sum(per_component / (4 / 3 * math.pi * p.radius ** 3 * (1 + spread ** 2)) for p in case.particles)
+
+
+def radius_for_count(n: int, case: Case, slab: float, packing: float, spread: float) -> float:
+    """Smallest drum radius whose half-filled bed holds n particles (count grows as R^2)."""
+    return math.sqrt(n / expected_count(1.0, case, slab, packing, spread))
+
+
+@dataclass(frozen=True)
+class PairBridge:
+    i: int
+    j: int
+    law: BridgeLaw
+
+
+@dataclass
+class Scene:
+    sim: str
+    profile: str
+    radius: tuple[float, float]          # nominal radius per type (m)
+    density: tuple[float, float]
+    size_spread: float
+    drum_radius: float
+    slab_depth: float
+    packing_fraction: float
+    youngs_modulus: float
+    poisson: float
+    restitution: float
+    friction: float
+    wall_friction: float
+    timestep: float
+    timestep_limit: str
+    rayleigh_time: float
+    omega: float
+    froude: float
+    revolutions: float
+    settle_steps: int
+    rotate_steps: int
+    dump_every: int
+    thermo_every: int
+    skin: float
+    seed: int
+    capillary: str | None                 # None when dry
+    gamma: float | None                   # effective surface tension (scaled)
+    cohesion_scale: float
+    bridges: list[PairBridge] = field(default_factory=list)
+    table_points: int = 2000
+
+    @property
+    def wet(self) -> bool:
+        return self.capillary is not None
+
+    @property
+    def period(self) -> float:
+        return 2.0 * math.pi / self.omega
+
+    @property
+    def settle_time(self) -> float:
+        return self.settle_steps * self.timestep
+
+    @property
+    def total_steps(self) -> int:
+        return self.settle_steps + self.rotate_steps
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["wet"] = self.wet
+        d["period_s"] = self.period
+        for b, pb in zip(d["bridges"], self.bridges):
+            b["law"].update(R_eff=pb.law.R_eff, volume=pb.law.volume,
+                            rupture_distance=pb.law.rupture_distance,
+                            contact_force=pb.law.contact_force)
+        return d
+
+    def digest(self) -> str:
+        """Changes whenever anything that reaches the deck changes."""
+        return hashlib.sha256(json.dumps(self.as_dict(), sort_keys=True).encode()).hexdigest()[:16]
+
+
+def derive(cfg: Config, sim: str) -> Scene:
+    case: Case = cfg.cases[sim]
+    prof = cfg.profile
+    con = cfg.contact
+    p1, p2 = case.particles
+    r_large = max(p1.radius, p2.radius)
+    slab = prof.slab_depth_in_large_d * 2.0 * r_large
+    drum_radius = max(prof.drum_diameter_in_large_d * r_large,     # D/2 = n d / 2 = n R
+                      radius_for_count(prof.min_particles, case, slab, prof.packing_fraction,
+                                       prof.size_spread))
+
+    # timestep: Rayleigh time of the smallest (and lightest for its size) particle
+    cands = [(rayleigh_time(p.radius * (1 - prof.size_spread), p.density, prof.youngs_modulus,
+                            con.poisson), k + 1) for k, p in enumerate(case.particles)]
+    t_r, k_min = min(cands)
+    dt = prof.timestep_fraction * t_r
+    limit = (f"{prof.timestep_fraction:g} x Rayleigh time {t_r:.4g} s of type {k_min} "
+             f"(r = {case.particles[k_min - 1].radius * (1 - prof.size_spread) * 1e3:.4g} mm, "
+             f"E = {prof.youngs_modulus:.3g} Pa)")
+
+    if prof.rpm is not None:
+        omega = prof.rpm * 2 * math.pi / 60
+    else:
+        fr = prof.froude if prof.froude is not None else cfg.experiment.froude
+        omega = math.sqrt(fr * G / drum_radius)
+    froude = omega ** 2 * drum_radius / G
+    period = 2 * math.pi / omega
+
+    steps_per_rev = period / dt
+    dump_every = max(1, round(steps_per_rev / prof.dumps_per_revolution))
+    settle = math.ceil(prof.settle_s / dt / dump_every) * dump_every
+    rotate = math.ceil(prof.revolutions * steps_per_rev / dump_every) * dump_every
+    thermo_every = max(1, round(steps_per_rev / 100))
+
+    bridges: list[PairBridge] = []
+    gamma = None
+    if case.wet:
+        gamma = case.liquid.surface_tension * prof.cohesion_scale
+        for i, j in ((1, 1), (1, 2), (2, 2)):
+            pi_, pj = case.particles[i - 1], case.particles[j - 1]
+            cos_min = min(math.cos(pi_.contact_angle), math.cos(pj.contact_angle))
+            bridges.append(PairBridge(i, j, BridgeLaw(pi_.radius, pj.radius, gamma, cos_min)))
+
+    r_small = min(p1.radius, p2.radius) * (1 - prof.size_spread)
+    return Scene(
+        sim=sim, profile=prof.name,
+        radius=(p1.radius, p2.radius), density=(p1.density, p2.density),
+        size_spread=prof.size_spread, drum_radius=drum_radius, slab_depth=slab,
+        packing_fraction=prof.packing_fraction, youngs_modulus=prof.youngs_modulus,
+        poisson=con.poisson, restitution=con.restitution, friction=con.friction,
+        wall_friction=con.wall_friction, timestep=dt, timestep_limit=limit, rayleigh_time=t_r,
+        omega=omega, froude=froude, revolutions=rotate * dt / period,
+        settle_steps=settle, rotate_steps=rotate, dump_every=dump_every,
+        thermo_every=thermo_every, skin=0.5 * r_small, seed=prof.seed,
+        capillary=prof.capillary if case.wet else None, gamma=gamma,
+        cohesion_scale=prof.cohesion_scale, bridges=bridges,
+    )

@@ -1,0 +1,35 @@
+# Config, validated once at parse time, and the case -> simulation lookups.
+import sys
+from pathlib import Path
+
+from granmix.config import ConfigError, load
+from granmix.scene import derive
+from granmix import pipeline
+
+try:
+    CFG = load(config.get("config_file", "config.yaml"), config.get("fidelity"))
+    DIGEST = {sim: derive(CFG, sim).digest() for sim in CFG.sims()}
+except (ConfigError, ValueError) as err:
+    sys.stderr.write(f"{err}\n")
+    sys.exit(1)
+
+CASES = list(CFG.cases)
+WET = CFG.wet_cases()
+RESULTS = Path("results")
+
+
+def sim_of(w):
+    return CFG.sim_of[w.case]
+
+
+def sim_is(w):
+    return f"results/sims/{sim_of(w)}/is.json"
+
+
+def partner_is(w):
+    return f"results/{CFG.cases[w.case].dry_partner}/is.json"
+
+
+wildcard_constraints:
+    case="[^/]+",
+    sim="[^/]+",

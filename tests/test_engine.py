@@ -1,0 +1,114 @@
+"""Short real LAMMPS runs (select with `-m engine`, skip with `-m "not engine"`)."""
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from granmix import config, pipeline
+from granmix.engine import lammps
+from conftest import ROOT
+
+pytestmark = pytest.mark.engine
+
+FLOW_PROFILE = {
+    "drum_diameter_in_large_d": 14, "min_particles": 600, "slab_depth_in_large_d": 2.2,
+    "youngs_modulus_Pa": 2.0e5, "timestep_fraction": 0.25, "revolutions": 1.5, "froude": 0.01,
+    "dumps_per_revolution": 24, "settle_s": 0.25, "packing_fraction": 0.55, "size_spread": 0.05,
+    "cohesion_scale": 1.0, "capillary": "table", "seed": 7,
+}
+
+
+@pytest.fixture(scope="module")
+def flowing_drum(tmp_path_factory, raw_config):
+    """A dry 4c-like drum (1.0 / 0.75 mm glass), ~600 particles, 1.5 revolutions."""
+    raw = json.loads(json.dumps(raw_config))
+    raw["profiles"]["flowtest"] = FLOW_PROFILE
+    cfg = config.parse(raw, "flowtest")
+    d = tmp_path_factory.mktemp("flow")
+    pipeline.prepare(cfg, "4c", d)
+    pipeline.simulate(d, "flowtest 4c")
+    pipeline.measure(cfg, d, d / "is.json")
+    return json.loads((d / "is.json").read_text()), json.loads((d / "run.json").read_text())
+
+
+def test_dry_bed_turns_with_the_wall(flowing_drum):
+    res, _ = flowing_drum
+    follow = res["wall_following"][len(res["wall_following"]) // 3:]
+    # the bottom shell moves with the wall: tangential speed close to omega r
+    assert min(follow) > 0.7, follow
+    assert res["flow"]["wall_following_mean"] == pytest.approx(1.0, abs=0.2)
+
+
+def test_dry_surface_angle_settles(flowing_drum):
+    res, _ = flowing_drum
+    angles = res["surface_angle_deg"]
+    late = angles[len(angles) // 2:]
+    # rises from ~0 (settled flat) to a steady dynamic angle of repose
+    assert abs(angles[0]) < 10
+    assert res["flow"]["regime"] == "rolling", res["flow"]
+    assert 15 < res["flow"]["angle_mean_deg"] < 45
+    assert max(late) - min(late) < 12
+
+
+def test_dry_drum_segregates_radially(flowing_drum):
+    res, run = flowing_drum
+    radial = res["IS_radial"]["series"]
+    sector = res["IS_sector"]["series"]
+    # start: left/right halves, strong sector segregation; the drum mixes that away
+    assert sector[0] > 0.3
+    assert res["IS_sector"]["mean"] < sector[0]
+    assert run["n_particles"] >= 600 and res["n_particles"] == run["n_particles"]
+    assert all(v is None or 0 <= v <= 1 for v in radial)
+
+
+def test_engine_error_reaches_the_user(tmp_path):
+    (tmp_path / "in.lammps").write_text("units si\natom_style sphere\nfrobnicate all\n")
+    with pytest.raises(lammps.EngineError, match=r"LAMMPS failed for broken deck .*ERROR.*frobnicate"):
+        lammps.run(tmp_path / "in.lammps", tmp_path, label="broken deck")
+
+
+def test_incomplete_dump_is_never_taken(tmp_path, raw_config):
+    raw = json.loads(json.dumps(raw_config))
+    cfg = config.parse(raw, "smoke")
+    pipeline.prepare(cfg, "3a", tmp_path)
+    deck = (tmp_path / "in.lammps").read_text()
+    # stop the run half way: the engine exits cleanly but the dump is short
+    steps = int(deck.rsplit("run             ", 1)[1].split()[0])
+    (tmp_path / "in.lammps").write_text(deck.replace(f"run             {steps}\n",
+                                                     f"run             {steps // 2}\n"))
+    with pytest.raises(lammps.EngineError, match="frames, expected"):
+        pipeline.simulate(tmp_path, "short run")
+    assert not (tmp_path / "run.json").exists()
+
+
+def test_smoke_all_target(tmp_path):
+    """The whole `all` target under the smoke profile, real engine runs, every output."""
+    for item in ("Snakefile", "rules", "config.yaml"):
+        src = ROOT / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-j2", "all", "--config", "fidelity=smoke",
+                           "--quiet", "rules"], cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    cfg = config.load(tmp_path / "config.yaml", "smoke")
+    res = tmp_path / "results"
+    for case, c in cfg.cases.items():
+        isj = json.loads((res / case / "is.json").read_text())
+        for key in ("IS_radial", "IS_sector", "IS_polar"):
+            assert set(isj[key]) >= {"mean", "sem", "series"}
+            assert len(isj[key]["series"]) == len(isj["revolution_series"]) > 2
+        assert isj["n_particles"] > 0 and isj["wall_s"] > 0 and isj["revolutions"] > 0
+        ph = json.loads((res / case / "phase.json").read_text())
+        if c.wet:
+            assert ph["phase"] in ("M", "E") and {"Re1", "Re2", "Bo11", "Bo22", "Bo12"} <= set(ph)
+            ck = json.loads((res / case / "check.json").read_text())
+            assert ck["verdict"] in ("agree", "disagree", "inconclusive")
+            assert {"change_pct", "change_sem", "predicted_phase"} <= set(ck)
+        else:
+            assert ph["phase"] is None
+    # 7a/7b/7c reuse 4c/4i/5a: no simulation of their own
+    sims = sorted(p.name for p in (res / "sims").iterdir())
+    assert sims == sorted(cfg.sims()) and "7a" not in sims
+    rows = (res / "summary.csv").read_text().strip().splitlines()
+    assert len(rows) == 1 + len(cfg.cases)

@@ -1,0 +1,125 @@
+"""Scene derivation, initial packing and rendered decks (no engine needed)."""
+import math
+import re
+
+import numpy as np
+import pytest
+
+from granmix import config, deck, packing, scene
+
+
+@pytest.fixture
+def cfg(raw):
+    return config.parse(raw, "default")
+
+
+def test_rayleigh_time_by_hand():
+    # r = 0.38 mm, rho = 2500, E = 1e6, nu = 0.25: G = 4e5, sqrt(rho/G) = 0.0790569
+    # T_R = pi * 0.38e-3 * 0.0790569 / (0.1631 * 0.25 + 0.8766) = 1.02879e-4 s
+    assert scene.rayleigh_time(0.38e-3, 2500, 1e6, 0.25) == pytest.approx(1.02879e-4, rel=1e-5)
+
+
+def test_timestep_from_smallest_particle_and_rotation_from_froude(cfg):
+    s = scene.derive(cfg, "4h")
+    prof = cfg.profile
+    r_min = 0.4e-3 * (1 - prof.size_spread)
+    assert s.timestep == pytest.approx(prof.timestep_fraction * scene.rayleigh_time(r_min, 2500, 1e6, 0.25))
+    assert "type 1" in s.timestep_limit and "Rayleigh" in s.timestep_limit
+    assert s.froude == pytest.approx(prof.froude)
+    assert s.omega == pytest.approx(math.sqrt(prof.froude * 9.81 / s.drum_radius))
+    assert s.rotate_steps % s.dump_every == 0 and s.settle_steps % s.dump_every == 0
+    assert s.revolutions == pytest.approx(prof.revolutions, rel=0.01)
+
+
+def test_lighter_particle_sets_the_timestep_when_sizes_are_close(cfg):
+    # 5a: acrylic 0.9 mm (1400) vs glass 1.0 mm (2500): r sqrt(rho) is smaller for acrylic
+    s = scene.derive(cfg, "5a")
+    assert "type 1" in s.timestep_limit
+
+
+def test_drum_grows_to_hold_min_particles(cfg):
+    s = scene.derive(cfg, "4c")
+    n = scene.expected_count(s.drum_radius, cfg.cases["4c"], s.slab_depth, s.packing_fraction,
+                             s.size_spread)
+    assert n == pytest.approx(cfg.profile.min_particles, rel=1e-9)
+    assert s.drum_radius > cfg.profile.drum_diameter_in_large_d * 1e-3
+    s4a = scene.derive(cfg, "4a")                                 # already large enough
+    assert s4a.drum_radius == pytest.approx(cfg.profile.drum_diameter_in_large_d * 1e-3)
+
+
+def test_experiment_froude_used_when_profile_sets_none(raw):
+    del raw["profiles"]["default"]["froude"]
+    cfg = config.parse(raw, "default")
+    s = scene.derive(cfg, "4c")
+    assert s.froude == pytest.approx(cfg.experiment.froude)
+
+
+@pytest.mark.parametrize("sim", ["3a", "4a", "4b", "4c", "5a"])
+def test_initial_packing_is_segregated_equal_volume_and_overlap_free(cfg, sim):
+    s = scene.derive(cfg, sim)
+    pk = packing.build(s)
+    v1, v2 = pk.solid_volume(1), pk.solid_volume(2)
+    vmax = 4 / 3 * math.pi * (max(s.radius) * (1 + s.size_spread)) ** 3
+    assert abs(v1 - v2) <= vmax                       # equal solid volumes, within one particle
+    assert (v1 + v2) == pytest.approx(s.packing_fraction * 0.5 * math.pi * s.drum_radius ** 2
+                                      * s.slab_depth, rel=0.02)
+    assert np.all(pk.pos[pk.type == 1, 0] < 0) and np.all(pk.pos[pk.type == 2, 0] > 0)
+    r = np.hypot(pk.pos[:, 0], pk.pos[:, 1])
+    assert np.all(r + pk.radius < s.drum_radius)
+    assert np.all((pk.pos[:, 2] > 0) & (pk.pos[:, 2] < s.slab_depth))
+    # no overlaps, periodic in z: check neighbours on a coarse grid
+    L = s.slab_depth
+    p = pk.pos
+    order = np.argsort(p[:, 1])
+    cut = 2 * max(s.radius) * (1 + s.size_spread)
+    for a in range(len(order)):
+        i = order[a]
+        b = a + 1
+        while b < len(order) and p[order[b], 1] - p[i, 1] < cut:
+            j = order[b]
+            d = p[j] - p[i]
+            d[2] -= L * round(d[2] / L)
+            assert np.linalg.norm(d) >= pk.radius[i] + pk.radius[j], (i, j)
+            b += 1
+
+
+def test_dry_deck_has_no_capillary(cfg, tmp_path):
+    s = scene.derive(cfg, "4b")
+    text = deck.render_deck(s)
+    assert "pair_style      granular\n" in text
+    assert "table" not in text.split("# ---- drum wall")[0].replace("# timestep", "")
+    assert "capillary" not in text.lower().replace("# ---- capillary", "")
+    assert re.search(r"^# timestep .* Rayleigh time", text, re.M)
+
+
+def test_wet_deck_has_three_tabulated_bridges(cfg, tmp_path):
+    s = scene.derive(cfg, "4e")
+    counts = deck.write(s, tmp_path)
+    text = (tmp_path / "in.lammps").read_text()
+    assert "pair_style      hybrid/overlay granular table linear" in text
+    coeffs = re.findall(r"^pair_coeff\s+(\d) (\d) table capillary.table (CAP_\d_\d) ([0-9.e+-]+)$", text, re.M)
+    assert [(i, j) for i, j, *_ in coeffs] == [("1", "1"), ("1", "2"), ("2", "2")]
+    tables = (tmp_path / "capillary.table").read_text()
+    for i, j, key, cut in coeffs:
+        assert f"\n{key}\n" in tables
+        law = next(b.law for b in s.bridges if (b.i, b.j) == (int(i), int(j)))
+        assert float(cut) == pytest.approx(law.R_i + law.R_j + law.rupture_distance, rel=1e-9)
+    # min-cosine rule: 4e has 20 / 60 deg, the mixed pair takes cos 60
+    mixed = next(b.law for b in s.bridges if (b.i, b.j) == (1, 2))
+    assert mixed.cos_theta == pytest.approx(0.5)
+    data = (tmp_path / "data.init").read_text()
+    assert f"{counts['n_particles']} atoms" in data
+
+
+def test_cohesion_scale_multiplies_surface_tension(raw):
+    raw["profiles"]["default"]["cohesion_scale"] = 0.3
+    s = scene.derive(config.parse(raw, "default"), "4i")
+    assert s.gamma == pytest.approx(0.3 * 0.072)
+    assert s.bridges[0].law.contact_force == pytest.approx(
+        2 * math.pi * 0.75e-3 * 0.3 * 0.072 * math.cos(math.radians(20)))
+
+
+def test_digest_changes_with_profile(raw):
+    a = scene.derive(config.parse(raw, "default"), "4c").digest()
+    b = scene.derive(config.parse(raw, "smoke"), "4c").digest()
+    assert a != b
