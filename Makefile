@@ -13,10 +13,11 @@ all: install
 
 install: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml
+$(VENV)/.installed: pyproject.toml $(wildcard granmix/engine/lammps_plugin/*.cpp granmix/engine/lammps_plugin/*.h)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/python -m granmix.engine.plugin --force
 	touch $@
 
 test: install

@@ -18,9 +18,8 @@ rule prepare:
         deck="results/sims/{sim}/in.lammps",
         data="results/sims/{sim}/data.init",
         scene="results/sims/{sim}/scene.json",
-    input:
-        "config.yaml",
     params:
+        # reruns when anything that reaches the deck changes (not on every config edit)
         digest=lambda w: DIGEST[w.sim],
     run:
         pipeline.prepare(CFG, wildcards.sim, f"results/sims/{wildcards.sim}")
@@ -60,8 +59,8 @@ rule case_is:
 rule phase:
     output:
         "results/{case}/phase.json",
-    input:
-        "config.yaml",
+    params:
+        case=lambda w: repr(CFG.cases[w.case]),
     run:
         pipeline.phase_json(CFG, wildcards.case, output[0])
 

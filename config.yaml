@@ -72,7 +72,7 @@ profiles:
     packing_fraction: 0.55
     size_spread: 0.05
     cohesion_scale: 1.0
-    capillary: table
+    capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
     seed: 1
   default:                      # the main job: about two hours for `all` on 2 cores
     drum_diameter_in_large_d: 12
@@ -87,5 +87,5 @@ profiles:
     packing_fraction: 0.55
     size_spread: 0.05
     cohesion_scale: 1.0
-    capillary: table
+    capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
     seed: 1

@@ -171,7 +171,7 @@ PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_larg
                 "timestep_fraction", "revolutions", "froude", "rpm", "dumps_per_revolution",
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "capillary",
                 "seed"}
-CAPILLARY_MODELS = ("table",)
+CAPILLARY_MODELS = ("bridge", "table")
 IS_MEASURES = ("IS_radial", "IS_sector", "IS_polar")
 
 
@@ -227,7 +227,7 @@ def _profile(name: str, d: dict) -> Profile:
         raise ConfigError(f"{_where(sec, 'slab_depth_in_large_d')} = {slab:g}: must be >= "
                           f"{2 * (1 + spread):.3g} (2 x (1 + size_spread)): a thinner periodic slab "
                           "wedges particles between a neighbour and its own periodic image")
-    cap = d.get("capillary", "table")
+    cap = d.get("capillary", "bridge")
     if cap not in CAPILLARY_MODELS:
         raise ConfigError(f"{_where(sec, 'capillary')} = {cap!r}: must be one of {', '.join(CAPILLARY_MODELS)}")
     return Profile(

@@ -6,6 +6,7 @@ from pathlib import Path
 import jinja2
 
 from . import capillary, packing
+from .engine import plugin
 from .scene import Scene
 
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
@@ -31,21 +32,23 @@ def capillary_tables(s: Scene) -> tuple[str, dict]:
     return "\n".join(texts), cutoffs
 
 
-def render_deck(s: Scene, cutoffs: dict | None = None) -> str:
+def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None = None) -> str:
     return _env().get_template("drum.lammps.j2").render(
-        s=s, contact=lambda mu: contact_args(s, mu), cutoffs=cutoffs or {})
+        s=s, contact=lambda mu: contact_args(s, mu), cutoffs=cutoffs or {}, plugin=plugin_path)
 
 
 def write(s: Scene, outdir: str | Path) -> dict:
     """Write deck, data file and (wet) tables; returns the particle counts."""
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
-    cutoffs = {}
-    if s.wet:
+    cutoffs, plugin_path = {}, None
+    if s.capillary == "table":
         text, cutoffs = capillary_tables(s)
         (out / "capillary.table").write_text(text)
+    elif s.capillary == "bridge":
+        plugin_path = str(plugin.build())
     pk = packing.build(s)
     packing.write_data(pk, s, out / "data.init")
-    (out / "in.lammps").write_text(render_deck(s, cutoffs))
+    (out / "in.lammps").write_text(render_deck(s, cutoffs, plugin_path))
     return {"n_particles": pk.n, "n_type1": int((pk.type == 1).sum()), "n_type2": int((pk.type == 2).sum()),
             "solid_volume_1": pk.solid_volume(1), "solid_volume_2": pk.solid_volume(2)}

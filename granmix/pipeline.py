@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import compare, deck, dump, flow, mixing, phase, stats
+from . import compare, contacts, deck, dump, flow, mixing, phase, stats
 from .config import Config
 from .engine import lammps
 from .scene import derive
@@ -66,8 +66,11 @@ def measure(cfg: Config, sim_dir, out) -> None:
     shell = 3.0 * max(scene["radius"])
     series = {k: [] for k in ("IS_radial", "IS_sector", "IS_polar")}
     cells = {k: [] for k in series}
-    revs, angles, follow = [], [], []
-    for f in frames:
+    revs, angles, follow, ovl = [], [], [], []
+    for k, f in enumerate(frames):
+        if k % 4 == 0 or k == len(frames) - 1:
+            pos = np.column_stack([f["x"], f["y"], f["z"]])
+            ovl.append(contacts.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R))
         revs.append((f.step - scene["settle_steps"]) * scene["timestep"] * omega / (2 * math.pi))
         res = mixing.frame_is(f["x"], f["y"], f["radius"], f["type"], R, a.radial_bins,
                               a.sector_bins, a.min_cell_particles)
@@ -85,6 +88,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
         "revolution_series": revs, "surface_angle_deg": angles, "wall_following": follow,
         "flow": flow.regime(angles[tail]) | {
             "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None},
+        "contacts": contacts.overlap_summary(ovl),
         "grid": {"radial_bins": a.radial_bins, "sector_bins": a.sector_bins,
                  "min_cell_particles": a.min_cell_particles,
                  "average_last_fraction": a.average_last_fraction},

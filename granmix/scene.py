@@ -28,6 +28,17 @@ def expected_count(drum_radius: float, case: Case, slab: float, packing: float, 
     return sum(per_component / (4 / 3 * math.pi * p.radius ** 3 * (1 + spread ** 2)) for p in case.particles)
 
 
+def max_bridges_per_particle(radii: tuple[float, float], spread: float) -> int:
+    """Partner slots per atom: how many of the smallest spheres can cover the largest one.
+
+    Hexagonal coverage (0.9069) of the sphere of radius R + r by discs of
+    radius r, with 25 % headroom for bridges stretched beyond contact.
+    """
+    big, small = max(radii) * (1 + spread), min(radii) * (1 - spread)
+    n = 0.9069 * 4.0 * (big + small) ** 2 / small ** 2
+    return int(math.ceil(1.25 * n)) + 4
+
+
 def radius_for_count(n: int, case: Case, slab: float, packing: float, spread: float) -> float:
     """Smallest drum radius whose half-filled bed holds n particles (count grows as R^2)."""
     return math.sqrt(n / expected_count(1.0, case, slab, packing, spread))
@@ -72,6 +83,9 @@ class Scene:
     cohesion_scale: float
     bridges: list[PairBridge] = field(default_factory=list)
     table_points: int = 2000
+    viscosity: float = 0.0               # Pa s; > 0 only when the bridge model adds the viscous force
+    viscous_min_gap: float = 0.0         # m, regularisation of 6 pi mu R*^2 v_n / S
+    max_bridges: int = 0                 # partner slots per atom for the bridge model
 
     @property
     def wet(self) -> bool:
@@ -148,6 +162,8 @@ def derive(cfg: Config, sim: str) -> Scene:
             bridges.append(PairBridge(i, j, BridgeLaw(pi_.radius, pj.radius, gamma, cos_min)))
 
     r_small = min(p1.radius, p2.radius) * (1 - prof.size_spread)
+    bridge = case.wet and prof.capillary == "bridge"
+    viscosity = case.liquid.viscosity if bridge else 0.0
     return Scene(
         sim=sim, profile=prof.name,
         radius=(p1.radius, p2.radius), density=(p1.density, p2.density),
@@ -160,4 +176,6 @@ def derive(cfg: Config, sim: str) -> Scene:
         thermo_every=thermo_every, skin=0.5 * r_small, seed=prof.seed,
         capillary=prof.capillary if case.wet else None, gamma=gamma,
         cohesion_scale=prof.cohesion_scale, bridges=bridges,
+        viscosity=viscosity, viscous_min_gap=0.01 * r_small if viscosity > 0 else 0.0,
+        max_bridges=max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread) if bridge else 0,
     )

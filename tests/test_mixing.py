@@ -97,3 +97,15 @@ def test_verdicts():
     assert compare.verdict(0.25, 0.02, 0.21, 0.02, "M", 2.0)["verdict"] == "inconclusive"
     assert compare.verdict(0.25, None, 0.1, 0.01, "M", 2.0)["verdict"] == "inconclusive"
     assert compare.verdict(0.1, 0.005, 0.2, 0.005, "E", 2.0)["verdict"] == "agree"
+
+
+def test_overlaps_across_the_periodic_boundary():
+    from granmix import contacts
+    L = 1.0
+    pos = np.array([[0.0, 0.0, 0.05], [0.0, 0.0, 0.90], [0.5, 0.0, 0.5], [0.5, 0.19, 0.5]])
+    r = np.array([0.1, 0.1, 0.1, 0.1])
+    ov = np.sort(contacts.overlaps(pos, r, L, 1.0))
+    # pair 0-1 across z: distance 0.15, overlap 0.05 / 0.1; pair 2-3: distance 0.19 -> 0.01 / 0.1
+    assert ov == pytest.approx([0.1, 0.5])
+    s = contacts.overlap_summary([ov, np.zeros(0)])
+    assert s["max_overlap"] == pytest.approx(0.5) and s["frames_sampled"] == 2

@@ -87,13 +87,47 @@ def test_dry_deck_has_no_capillary(cfg, tmp_path):
     s = scene.derive(cfg, "4b")
     text = deck.render_deck(s)
     assert "pair_style      granular\n" in text
-    assert "table" not in text.split("# ---- drum wall")[0].replace("# timestep", "")
-    assert "capillary" not in text.lower().replace("# ---- capillary", "")
+    for absent in ("table", "plugin", "granmix/bridge", "property/atom", "hybrid", "viscosity"):
+        assert absent not in text.replace("# timestep", ""), absent
     assert re.search(r"^# timestep .* Rayleigh time", text, re.M)
 
 
-def test_wet_deck_has_three_tabulated_bridges(cfg, tmp_path):
-    s = scene.derive(cfg, "4e")
+def test_wet_deck_uses_the_bridge_plugin(cfg, tmp_path):
+    s = scene.derive(cfg, "4f")
+    assert cfg.profile.capillary == "bridge"
+    text = deck.render_deck(s, plugin_path="/p/granmix_bridge.so")
+    assert "plugin          load /p/granmix_bridge.so" in text
+    assert re.search(rf"^fix +bridges all property/atom i2_bridge {s.max_bridges} ghost no$", text, re.M)
+    m = re.search(r"^pair_style +hybrid/overlay granular granmix/bridge (\S+) (\d+) viscosity (\S+) (\S+)$",
+                  text, re.M)
+    assert m and float(m[1]) == pytest.approx(0.072) and int(m[2]) == s.max_bridges
+    assert float(m[3]) == pytest.approx(1e-3)                  # water, viscosity > 0: viscous force on
+    coeffs = re.findall(r"^pair_coeff +(\d) (\d) granmix/bridge (\S+)$", text, re.M)
+    # 4f: 20 / 60 deg, min-cosine rule for the mixed pair
+    assert [(i, j, round(float(c), 6)) for i, j, c in coeffs] == [
+        ("1", "1", round(math.cos(math.radians(20)), 6)), ("1", "2", 0.5), ("2", "2", 0.5)]
+    assert "table" not in text.replace("# timestep", "")
+    assert "c_bridges[1]" in text
+
+
+def test_no_viscous_force_without_viscosity(raw):
+    raw["liquids"]["water"]["viscosity_Pa_s"] = 0.0
+    s = scene.derive(config.parse(raw, "default"), "4f")
+    text = deck.render_deck(s, plugin_path="/p.so")
+    assert "viscosity" not in text and "granmix/bridge 0.072" in text
+
+
+def test_bridge_slots_cover_the_smallest_around_the_largest(cfg):
+    # 4a: 1 mm around 0.25 mm: hexagonal cover of the R + r sphere, 25 % headroom
+    s = scene.derive(cfg, "4d")
+    big, small = 1.0e-3 * 1.05, 0.25e-3 * 0.95
+    assert s.max_bridges == math.ceil(1.25 * 0.9069 * 4 * (big + small) ** 2 / small ** 2) + 4
+    assert scene.derive(cfg, "3b").max_bridges < 30
+
+
+def test_wet_deck_has_three_tabulated_bridges(raw, tmp_path):
+    raw["profiles"]["default"]["capillary"] = "table"
+    s = scene.derive(config.parse(raw, "default"), "4e")
     counts = deck.write(s, tmp_path)
     text = (tmp_path / "in.lammps").read_text()
     assert "pair_style      hybrid/overlay granular table linear" in text

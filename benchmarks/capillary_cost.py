@@ -1,0 +1,112 @@
+"""What the capillary models cost per step: dry vs table vs bridge (with and without viscosity).
+
+Runs granmix's own decks of a 4i-like drum (0.75 / 1.0 mm glass, 20 deg) at two sizes,
+all variants interleaved in one session so that machine noise hits them alike, and
+writes docs/benchmarks/capillary_cost.{csv,md,png}. Run on an otherwise idle machine:
+
+    .venv/bin/python benchmarks/capillary_cost.py [--repeats 3] [--steps 3000]
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import re
+import statistics
+from pathlib import Path
+
+import yaml
+
+from granmix import config, deck, scene
+from granmix.engine import lammps
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "docs" / "benchmarks"
+VARIANTS = {                     # name: (sim, capillary, keep viscosity)
+    "dry": ("4c", "bridge", True),
+    "table": ("4i", "table", True),
+    "bridge": ("4i", "bridge", True),
+    "bridge, no viscosity": ("4i", "bridge", False),
+}
+
+
+def prepare(raw: dict, n: int, variant: str, steps: int, workdir: Path) -> dict:
+    sim, cap, visc = VARIANTS[variant]
+    r = json.loads(json.dumps(raw))
+    prof = r["profiles"]["default"] | {"min_particles": n, "capillary": cap, "settle_s": 0.15}
+    r["profiles"]["bench"] = prof
+    cfg = config.parse(r, "bench")
+    s = scene.derive(cfg, sim)
+    if not visc:
+        s.viscosity, s.viscous_min_gap = 0.0, 0.0
+    s.rotate_steps = steps
+    s.dump_every = steps                       # one frame at the start and the end
+    counts = deck.write(s, workdir)
+    return counts | {"steps": steps}
+
+
+def loop_time(log: str) -> float:
+    """Wall time of the last run (the rotating one), as LAMMPS reports it."""
+    return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 8000])
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--work", default=str(ROOT / "results" / "benchmarks" / "capillary"))
+    args = ap.parse_args()
+    raw = yaml.load((ROOT / "config.yaml").read_text(), Loader=config._Loader)
+    rows = []
+    for n in args.sizes:
+        prepared = {}
+        for v in VARIANTS:
+            d = Path(args.work) / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
+            prepared[v] = (d, prepare(raw, n, v, args.steps, d))
+        times = {v: [] for v in VARIANTS}
+        for _ in range(args.repeats):                     # interleaved: noise hits all alike
+            for v, (d, _) in prepared.items():
+                lammps.run(d / "in.lammps", d, label=f"benchmark {v} N={n}")
+                times[v].append(loop_time((d / "log.lammps").read_text()))
+        dry = statistics.median(times["dry"]) / prepared["dry"][1]["n_particles"]
+        for v, (d, info) in prepared.items():
+            t = statistics.median(times[v])
+            per = t / info["n_particles"]
+            rows.append({"N_target": n, "variant": v, "n_particles": info["n_particles"],
+                         "steps": args.steps, "loop_s_median": round(t, 4),
+                         "loop_s_all": " ".join(f"{x:.3f}" for x in times[v]),
+                         "us_per_atom_step": round(t / (info["n_particles"] * args.steps) * 1e6, 4),
+                         "ratio_to_dry": round(per / dry, 3)})
+            print(rows[-1])
+    OUT.mkdir(parents=True, exist_ok=True)
+    with open(OUT / "capillary_cost.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    lines = ["| N | variant | us / atom-step | x dry |", "|---|---|---|---|"]
+    lines += [f"| {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | {r['ratio_to_dry']:.2f} |"
+              for r in rows]
+    (OUT / "capillary_cost.md").write_text(
+        f"Serial cost per step of the rotating drum, median of {args.repeats} interleaved runs of "
+        f"{args.steps} steps (LAMMPS loop time), measured by `benchmarks/capillary_cost.py`.\n\n"
+        + "\n".join(lines) + "\n")
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    names = list(VARIANTS)
+    width = 0.8 / len(args.sizes)
+    for k, n in enumerate(args.sizes):
+        vals = [next(r["ratio_to_dry"] for r in rows if r["N_target"] == n and r["variant"] == v) for v in names]
+        ax.bar([i + k * width for i in range(len(names))], vals, width, label=f"N ~ {n}")
+    ax.axhline(1.3, color="k", ls="--", lw=1, label="target 1.3x dry")
+    ax.set_xticks([i + width * (len(args.sizes) - 1) / 2 for i in range(len(names))], names)
+    ax.set_ylabel("cost per atom-step / dry")
+    ax.legend(frameon=False)
+    fig.tight_layout()
+    fig.savefig(OUT / "capillary_cost.png", dpi=120)
+
+
+if __name__ == "__main__":
+    main()

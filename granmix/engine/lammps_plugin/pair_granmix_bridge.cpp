@@ -1,0 +1,355 @@
+/* granmix: hysteretic pendular liquid bridge, see pair_granmix_bridge.h */
+
+#include "pair_granmix_bridge.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+#include <mpi.h>
+
+using namespace LAMMPS_NS;
+
+static constexpr double MY_PI = 3.14159265358979323846;
+
+// integral of 1/(1 + 2.1 k S + 10 k^2 S^2) dS from S to s_rup (closed form)
+static double willett_work_factor(double k, double S, double s_rup)
+{
+  const double a = 10.0 * k * k, b = 2.1 * k;
+  const double q = std::sqrt(4.0 * a - b * b);
+  return 2.0 / q * (std::atan((2.0 * a * s_rup + b) / q) - std::atan((2.0 * a * S + b) / q));
+}
+
+PairGranmixBridge::PairGranmixBridge(LAMMPS *lmp) : Pair(lmp)
+{
+  single_enable = 0;
+  restartinfo = 1;
+  no_virial_fdotr_compute = 1;
+  finitecutflag = 1;
+  costh = vfrac = nullptr;
+  maxrad = nullptr;
+  gamma = mu = smin = 0.0;
+  max_partners = 0;
+  bridge_index = -1;
+  n_formed = n_broken = e_ruptured = 0.0;
+  nextra = 4;
+  pvector = new double[nextra];
+  for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
+}
+
+PairGranmixBridge::~PairGranmixBridge()
+{
+  delete[] pvector;
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    memory->destroy(costh);
+    memory->destroy(vfrac);
+  }
+  delete[] maxrad;
+}
+
+void PairGranmixBridge::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  memory->create(cutsq, n, n, "pair:cutsq");
+  memory->create(costh, n, n, "pair:costh");
+  memory->create(vfrac, n, n, "pair:vfrac");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) setflag[i][j] = 0;
+  maxrad = new double[n];
+}
+
+void PairGranmixBridge::settings(int narg, char **arg)
+{
+  if (narg != 2 && narg != 5) error->all(FLERR, "Illegal pair_style granmix/bridge command: "
+                                                "gamma max_partners [viscosity mu s_min]");
+  gamma = std::stod(arg[0]);
+  max_partners = std::stoi(arg[1]);
+  if (gamma <= 0.0) error->all(FLERR, "pair granmix/bridge: gamma must be > 0");
+  if (max_partners < 1) error->all(FLERR, "pair granmix/bridge: max_partners must be >= 1");
+  if (narg == 5) {
+    if (strcmp(arg[2], "viscosity") != 0) error->all(FLERR, "pair granmix/bridge: unknown keyword");
+    mu = std::stod(arg[3]);
+    smin = std::stod(arg[4]);
+    if (mu < 0.0 || smin <= 0.0) error->all(FLERR, "pair granmix/bridge: need mu >= 0, s_min > 0");
+  }
+}
+
+void PairGranmixBridge::coeff(int narg, char **arg)
+{
+  if (narg != 3 && narg != 4)
+    error->all(FLERR, "Incorrect args for pair coefficients: I J cos_theta [volume_fraction]");
+  if (!allocated) allocate();
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  const double c = utils::numeric(FLERR, arg[2], false, lmp);
+  const double vf = (narg == 4) ? utils::numeric(FLERR, arg[3], false, lmp) : 1.0e-3;
+  if (c <= 0.0 || c > 1.0) error->all(FLERR, "pair granmix/bridge: cos_theta must be in (0, 1]");
+  if (vf <= 0.0) error->all(FLERR, "pair granmix/bridge: volume_fraction must be > 0");
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      costh[i][j] = c;
+      vfrac[i][j] = vf;
+      setflag[i][j] = 1;
+      count++;
+    }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients");
+}
+
+void PairGranmixBridge::init_style()
+{
+  if (!atom->radius_flag) error->all(FLERR, "pair granmix/bridge requires atom attribute radius");
+  if (force->newton_pair) error->all(FLERR, "pair granmix/bridge requires newton pair off");
+  int flag, cols;
+  bridge_index = atom->find_custom("bridge", flag, cols);
+  if (bridge_index < 0 || flag != 0 || cols == 0)
+    error->all(FLERR, "pair granmix/bridge requires fix property/atom i2_bridge K ghost no");
+  if (cols < max_partners)
+    error->all(FLERR, "pair granmix/bridge: i2_bridge has fewer columns than max_partners");
+  if (mu > 0.0) comm->ghost_velocity = 1;
+
+  // largest radius per type sets the cutoff (as the granular styles do)
+  const int n = atom->ntypes + 1;
+  double *local = new double[n];
+  for (int t = 0; t < n; t++) local[t] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    local[atom->type[i]] = MAX(local[atom->type[i]], atom->radius[i]);
+  MPI_Allreduce(local, maxrad, n, MPI_DOUBLE, MPI_MAX, world);
+  delete[] local;
+
+  neighbor->add_request(this);
+}
+
+double PairGranmixBridge::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0) error->all(FLERR, "All pair granmix/bridge coeffs are not set");
+  costh[j][i] = costh[i][j];
+  vfrac[j][i] = vfrac[i][j];
+  const double rmax = MAX(maxrad[i], maxrad[j]);
+  const double V = vfrac[i][j] * 4.0 / 3.0 * MY_PI * rmax * rmax * rmax;
+  const double s_rup = (1.0 + 0.5 * std::acos(costh[i][j])) * std::cbrt(V);
+  return maxrad[i] + maxrad[j] + s_rup;
+}
+
+// Partner lists are compact: IDs fill slots from 0 and the first 0 ends the
+// list, so a lookup costs the number of bridges of the atom, not max_partners.
+int PairGranmixBridge::find_partner(int *list, tagint t) const
+{
+  for (int k = 0; k < max_partners; k++) {
+    if (list[k] == t) return k;
+    if (list[k] == 0) return -1;
+  }
+  return -1;
+}
+
+int PairGranmixBridge::free_slot(int *list) const
+{
+  for (int k = 0; k < max_partners; k++)
+    if (list[k] == 0) return k;
+  return -1;
+}
+
+void PairGranmixBridge::remove_partner(int *list, int slot) const
+{
+  int last = slot;
+  while (last + 1 < max_partners && list[last + 1] != 0) last++;
+  list[slot] = list[last];
+  list[last] = 0;
+}
+
+// Bridge i-j ruptures: drop it from the owned partner lists, book the work it did.
+void PairGranmixBridge::rupture(int **partners, int i, int j, int slot, bool jlocal, double ri,
+                                double rj, double c, double vf)
+{
+  tagint *tag = atom->tag;
+  remove_partner(partners[i], slot);
+  if (jlocal) {
+    const int sj = find_partner(partners[j], tag[i]);
+    if (sj >= 0) remove_partner(partners[j], sj);
+  }
+  const double rmax = MAX(ri, rj);
+  const double V = vf * 4.0 / 3.0 * MY_PI * rmax * rmax * rmax;
+  const double s_rup = (1.0 + 0.5 * std::acos(c)) * std::cbrt(V);
+  const double Reff = 2.0 * ri * rj / (ri + rj);
+  const double w = jlocal ? 1.0 : 0.5;
+  n_broken += w;
+  e_ruptured += w * 2.0 * MY_PI * Reff * gamma * c * willett_work_factor(0.5 * std::sqrt(Reff / V), 0.0, s_rup);
+}
+
+void PairGranmixBridge::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  double *radius = atom->radius;
+  int *type = atom->type;
+  tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  int **partners = atom->iarray[bridge_index];
+
+  const int inum = list->inum;
+  int *ilist = list->ilist, *numneigh = list->numneigh, **firstneigh = list->firstneigh;
+  double n_active = 0.0;
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int itype = type[i];
+    int *jlist = firstneigh[i];
+    for (int jj = 0; jj < numneigh[i]; jj++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int jtype = type[j];
+      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const bool jlocal = j < nlocal;
+      if (rsq >= cutsq[itype][jtype]) {
+        // beyond contact + the longest rupture distance: a bridge still listed has just
+        // ruptured (the pair stays in the neighbour list for a skin's width beyond the cutoff)
+        const int slot = find_partner(partners[i], tag[j]);
+        if (slot >= 0) rupture(partners, i, j, slot, jlocal, radius[i], radius[j],
+                               costh[itype][jtype], vfrac[itype][jtype]);
+        continue;
+      }
+      const double r = std::sqrt(rsq);
+      const double ri = radius[i], rj = radius[j];
+      const double S = r - ri - rj;
+      const double rmax = MAX(ri, rj);
+      const double V = vfrac[itype][jtype] * 4.0 / 3.0 * MY_PI * rmax * rmax * rmax;
+      const double c = costh[itype][jtype];
+      const double s_rup = (1.0 + 0.5 * std::acos(c)) * std::cbrt(V);
+
+      int slot = find_partner(partners[i], tag[j]);
+      if (slot < 0 && S <= 0.0) {    // surfaces touch: a bridge forms
+        slot = free_slot(partners[i]);
+        if (slot < 0)
+          error->one(FLERR, "pair granmix/bridge: atom {} has more than {} bridges; "
+                     "raise max_partners", tag[i], max_partners);
+        partners[i][slot] = tag[j];
+        if (jlocal) {
+          const int sj = free_slot(partners[j]);
+          if (sj < 0)
+            error->one(FLERR, "pair granmix/bridge: atom {} has more than {} bridges; "
+                       "raise max_partners", tag[j], max_partners);
+          partners[j][sj] = tag[i];
+        }
+        n_formed += jlocal ? 1.0 : 0.5;
+      }
+      if (slot < 0) continue;
+
+      const double Reff = 2.0 * ri * rj / (ri + rj);
+      const double F0 = 2.0 * MY_PI * Reff * gamma * c;
+      const double k = 0.5 * std::sqrt(Reff / V);
+      if (S > s_rup) {                // stretched past rupture: the bridge is gone
+        rupture(partners, i, j, slot, jlocal, ri, rj, c, vfrac[itype][jtype]);
+        continue;
+      }
+      n_active += jlocal ? 1.0 : 0.5;
+      const double Sc = MAX(S, 0.0);
+      const double Sp = k * Sc;
+      double fmag = F0 / (1.0 + 2.1 * Sp + 10.0 * Sp * Sp);    // attractive magnitude
+      double fpair = -fmag / r;                                 // LAMMPS: f_i += dx * fpair
+
+      if (mu > 0.0) {                 // Nase et al. viscous normal force, regularised at s_min
+        const double vdx = v[i][0] - v[j][0], vdy = v[i][1] - v[j][1], vdz = v[i][2] - v[j][2];
+        const double vn = (dx * vdx + dy * vdy + dz * vdz) / r;   // > 0 when separating
+        const double Rstar = ri * rj / (ri + rj);
+        const double fv = 6.0 * MY_PI * mu * Rstar * Rstar * vn / MAX(S, smin);
+        fpair -= fv / r;              // opposes the relative normal motion
+      }
+
+      f[i][0] += dx * fpair;
+      f[i][1] += dy * fpair;
+      f[i][2] += dz * fpair;
+      if (jlocal) {
+        f[j][0] -= dx * fpair;
+        f[j][1] -= dy * fpair;
+        f[j][2] -= dz * fpair;
+      }
+      if (evflag) {
+        // bridge energy: minus the work it would still do until rupture
+        const double evdwl = eflag ? -F0 * willett_work_factor(k, Sc, s_rup) - (S < 0 ? F0 * (-S) : 0.0)
+                                   : 0.0;
+        ev_tally(i, j, nlocal, 0, evdwl, 0.0, fpair, dx, dy, dz);
+      }
+    }
+  }
+  pvector[0] = n_active;
+  pvector[1] = n_formed;
+  pvector[2] = n_broken;
+  pvector[3] = e_ruptured;
+}
+
+// restart: settings and coefficients, so `read_restart` rebuilds the hybrid style whole
+// (and the granular contact history with it); partner lists travel in fix property/atom.
+void PairGranmixBridge::write_restart_settings(FILE *fp)
+{
+  fwrite(&gamma, sizeof(double), 1, fp);
+  fwrite(&mu, sizeof(double), 1, fp);
+  fwrite(&smin, sizeof(double), 1, fp);
+  fwrite(&max_partners, sizeof(int), 1, fp);
+}
+
+void PairGranmixBridge::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &gamma, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &mu, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &smin, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &max_partners, sizeof(int), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&gamma, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&smin, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&max_partners, 1, MPI_INT, 0, world);
+}
+
+void PairGranmixBridge::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j]) {
+        fwrite(&costh[i][j], sizeof(double), 1, fp);
+        fwrite(&vfrac[i][j], sizeof(double), 1, fp);
+      }
+    }
+}
+
+void PairGranmixBridge::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (comm->me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j]) {
+        if (comm->me == 0) {
+          utils::sfread(FLERR, &costh[i][j], sizeof(double), 1, fp, nullptr, error);
+          utils::sfread(FLERR, &vfrac[i][j], sizeof(double), 1, fp, nullptr, error);
+        }
+        MPI_Bcast(&costh[i][j], 1, MPI_DOUBLE, 0, world);
+        MPI_Bcast(&vfrac[i][j], 1, MPI_DOUBLE, 0, world);
+      }
+    }
+}
+
+void *PairGranmixBridge::extract(const char *str, int &dim)
+{
+  dim = 2;
+  if (strcmp(str, "cos_theta") == 0) return (void *) costh;
+  return nullptr;
+}

@@ -1,0 +1,55 @@
+/* granmix: hysteretic pendular liquid bridge between spheres (LAMMPS pair style plugin).
+
+   pair_style granmix/bridge gamma max_partners [viscosity mu s_min]
+   pair_coeff I J cos_theta [volume_fraction]
+
+   A bridge forms when two surfaces touch and pulls with Willett's closed form
+   until the surface separation exceeds Lian's rupture distance; it never acts
+   on approach. Partners are kept per atom (atom IDs) in the integer array of
+   `fix property/atom i2_bridge K ghost no`, which migrates with atoms and is
+   written to restart files. Requires newton_pair off: each rank updates the
+   partner lists of the atoms it owns. */
+
+#ifndef LMP_PAIR_GRANMIX_BRIDGE_H
+#define LMP_PAIR_GRANMIX_BRIDGE_H
+
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairGranmixBridge : public Pair {
+ public:
+  PairGranmixBridge(class LAMMPS *);
+  ~PairGranmixBridge() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void *extract(const char *, int &) override;
+
+ protected:
+  double gamma, mu, smin;
+  int max_partners;
+  int bridge_index;
+  double **costh, **vfrac;
+  double *maxrad;
+  // cumulative diagnostics of this rank; `compute pair` sums pvector over ranks:
+  // [1] active bridges, [2] formed, [3] broken (pairs across ranks count half on each)
+  double n_formed, n_broken, e_ruptured;
+
+  void allocate();
+  int find_partner(int *list, tagint t) const;
+  int free_slot(int *list) const;
+  void remove_partner(int *list, int slot) const;
+  void rupture(int **partners, int i, int j, int slot, bool jlocal, double ri, double rj, double c,
+               double vf);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,42 @@
+/* Registers pair style granmix/bridge with LAMMPS' `plugin load`.
+   The wheel ships no lammpsplugin.h; this is its documented C interface. */
+
+#include "lammps.h"
+#include "pair_granmix_bridge.h"
+
+extern "C" {
+typedef void *(lammpsplugin_factory1)(void *);
+typedef void *(lammpsplugin_factory2)(void *, int, char **);
+typedef struct {
+  const char *version;
+  const char *style;
+  const char *name;
+  const char *info;
+  const char *author;
+  union {
+    lammpsplugin_factory1 *v1;
+    lammpsplugin_factory2 *v2;
+  } creator;
+  void *handle;
+} lammpsplugin_t;
+typedef void (*lammpsplugin_regfunc)(lammpsplugin_t *, void *);
+void lammpsplugin_init(void *, void *, void *);
+}
+
+using namespace LAMMPS_NS;
+
+static Pair *bridge_creator(LAMMPS *lmp) { return new PairGranmixBridge(lmp); }
+
+extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
+{
+  lammpsplugin_t plugin;
+  auto register_plugin = (lammpsplugin_regfunc) regfunc;
+  plugin.version = static_cast<LAMMPS *>(lmp)->version;
+  plugin.style = "pair";
+  plugin.name = "granmix/bridge";
+  plugin.info = "granmix hysteretic liquid bridge (Willett force, Lian rupture)";
+  plugin.author = "granmix";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &bridge_creator;
+  plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+}
