@@ -66,6 +66,13 @@ def _estimate(args) -> int:
     return 0
 
 
+def _status(args) -> int:
+    from pathlib import Path
+    from . import status
+    print(status.render(status.table(load(args.config, args.fidelity), Path(args.results))))
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m granmix")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -79,9 +86,13 @@ def main(argv=None) -> int:
     e = sub.add_parser("estimate", help="particle counts and serial cost of a profile")
     e.add_argument("--config", default="config.yaml")
     e.add_argument("--fidelity", default=None)
+    st = sub.add_parser("status", help="done / running / waiting / failed for every case")
+    st.add_argument("--config", default="config.yaml")
+    st.add_argument("--fidelity", default=None)
+    st.add_argument("--results", default="results")
     args = ap.parse_args(argv)
     try:
-        return {"classify": _classify, "estimate": _estimate}[args.cmd](args)
+        return {"classify": _classify, "estimate": _estimate, "status": _status}[args.cmd](args)
     except ConfigError as err:
         print(err, file=sys.stderr)
         return 2

@@ -47,7 +47,9 @@ def simulate(sim_dir, label: str) -> None:
     if frames_found != frames_expected:
         raise lammps.EngineError(f"{label}: dump has {frames_found} frames, expected {frames_expected}")
     steps = scene["settle_steps"] + scene["rotate_steps"]
+    thermo = lammps.last_thermo((sim_dir / "log.lammps").read_text())
     _write_json(sim_dir / "run.json", {
+        "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
         "wall_s": wall, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
@@ -85,6 +87,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
     out_d |= {
         "sim": scene["sim"], "profile": scene["profile"], "n_particles": scene["n_particles"],
         "revolutions": scene["revolutions"], "wall_s": run["wall_s"],
+        "capillary": scene["capillary"], "final_thermo": run.get("final_thermo", {}),
         "revolution_series": revs, "surface_angle_deg": angles, "wall_following": follow,
         "flow": flow.regime(angles[tail]) | {
             "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None},

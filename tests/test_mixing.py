@@ -109,3 +109,14 @@ def test_overlaps_across_the_periodic_boundary():
     assert ov == pytest.approx([0.1, 0.5])
     s = contacts.overlap_summary([ov, np.zeros(0)])
     assert s["max_overlap"] == pytest.approx(0.5) and s["frames_sampled"] == 2
+
+
+def test_last_thermo_row_of_a_log():
+    from granmix.engine.lammps import last_thermo
+    log = """   Step          Time          v_rev          Atoms         KinEng       c_bridges    c_bridges[1]   CPULeft
+         0   0              0                   300   1e-06          -1e-08         0              0
+       100   0.01           0.5                 300   2e-06          -2e-08         512            3.5
+Loop time of 1.0 on 1 procs for 100 steps with 300 atoms
+"""
+    row = last_thermo(log)
+    assert row["Step"] == 100 and row["c_bridges[1]"] == 512 and row["v_rev"] == 0.5

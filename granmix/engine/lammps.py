@@ -56,6 +56,21 @@ def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
     return wall
 
 
+def last_thermo(log: str) -> dict:
+    """The last thermo row of the last run, keyed by the thermo header."""
+    header, last = None, None
+    for line in log.splitlines():
+        words = line.split()
+        if words[:1] == ["Step"]:
+            header, last = words, None
+        elif header and len(words) == len(header):
+            try:
+                last = [float(w) for w in words]
+            except ValueError:
+                continue
+    return dict(zip(header, last)) if header and last else {}
+
+
 def version() -> str:
     import lammps
     return getattr(lammps, "__version__", "unknown")

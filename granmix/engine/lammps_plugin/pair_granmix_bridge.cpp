@@ -34,7 +34,7 @@ PairGranmixBridge::PairGranmixBridge(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;
-  costh = vfrac = nullptr;
+  costh = vfrac = srup_coef = nullptr;
   maxrad = nullptr;
   gamma = mu = smin = 0.0;
   max_partners = 0;
@@ -53,6 +53,7 @@ PairGranmixBridge::~PairGranmixBridge()
     memory->destroy(cutsq);
     memory->destroy(costh);
     memory->destroy(vfrac);
+    memory->destroy(srup_coef);
   }
   delete[] maxrad;
 }
@@ -65,6 +66,7 @@ void PairGranmixBridge::allocate()
   memory->create(cutsq, n, n, "pair:cutsq");
   memory->create(costh, n, n, "pair:costh");
   memory->create(vfrac, n, n, "pair:vfrac");
+  memory->create(srup_coef, n, n, "pair:srup_coef");
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++) setflag[i][j] = 0;
   maxrad = new double[n];
@@ -138,10 +140,9 @@ double PairGranmixBridge::init_one(int i, int j)
   if (setflag[i][j] == 0) error->all(FLERR, "All pair granmix/bridge coeffs are not set");
   costh[j][i] = costh[i][j];
   vfrac[j][i] = vfrac[i][j];
-  const double rmax = MAX(maxrad[i], maxrad[j]);
-  const double V = vfrac[i][j] * 4.0 / 3.0 * MY_PI * rmax * rmax * rmax;
-  const double s_rup = (1.0 + 0.5 * std::acos(costh[i][j])) * std::cbrt(V);
-  return maxrad[i] + maxrad[j] + s_rup;
+  srup_coef[i][j] = srup_coef[j][i] =
+      (1.0 + 0.5 * std::acos(costh[i][j])) * std::cbrt(vfrac[i][j] * 4.0 / 3.0 * MY_PI);
+  return maxrad[i] + maxrad[j] + srup_coef[i][j] * MAX(maxrad[i], maxrad[j]);
 }
 
 // Partner lists are compact: IDs fill slots from 0 and the first 0 ends the
@@ -182,7 +183,7 @@ void PairGranmixBridge::rupture(int **partners, int i, int j, int slot, bool jlo
   }
   const double rmax = MAX(ri, rj);
   const double V = vf * 4.0 / 3.0 * MY_PI * rmax * rmax * rmax;
-  const double s_rup = (1.0 + 0.5 * std::acos(c)) * std::cbrt(V);
+  const double s_rup = srup_coef[atom->type[i]][atom->type[j]] * rmax;
   const double Reff = 2.0 * ri * rj / (ri + rj);
   const double w = jlocal ? 1.0 : 0.5;
   n_broken += w;
@@ -222,17 +223,12 @@ void PairGranmixBridge::compute(int eflag, int vflag)
                                costh[itype][jtype], vfrac[itype][jtype]);
         continue;
       }
-      const double r = std::sqrt(rsq);
       const double ri = radius[i], rj = radius[j];
-      const double S = r - ri - rj;
-      const double rmax = MAX(ri, rj);
-      const double V = vfrac[itype][jtype] * 4.0 / 3.0 * MY_PI * rmax * rmax * rmax;
-      const double c = costh[itype][jtype];
-      const double s_rup = (1.0 + 0.5 * std::acos(c)) * std::cbrt(V);
-
+      const double radsum = ri + rj;
       int slot = find_partner(partners[i], tag[j]);
-      if (slot < 0 && S <= 0.0) {    // surfaces touch: a bridge forms
-        slot = free_slot(partners[i]);
+      if (slot < 0) {
+        if (rsq > radsum * radsum) continue;    // apart and unbridged: the common, cheap case
+        slot = free_slot(partners[i]);          // surfaces touch: a bridge forms
         if (slot < 0)
           error->one(FLERR, "pair granmix/bridge: atom {} has more than {} bridges; "
                      "raise max_partners", tag[i], max_partners);
@@ -246,8 +242,13 @@ void PairGranmixBridge::compute(int eflag, int vflag)
         }
         n_formed += jlocal ? 1.0 : 0.5;
       }
-      if (slot < 0) continue;
 
+      const double r = std::sqrt(rsq);
+      const double S = r - radsum;
+      const double rmax = MAX(ri, rj);
+      const double c = costh[itype][jtype];
+      const double s_rup = srup_coef[itype][jtype] * rmax;     // (1 + theta/2) V^(1/3)
+      const double V = vfrac[itype][jtype] * (4.0 / 3.0 * MY_PI) * rmax * rmax * rmax;
       const double Reff = 2.0 * ri * rj / (ri + rj);
       const double F0 = 2.0 * MY_PI * Reff * gamma * c;
       const double k = 0.5 * std::sqrt(Reff / V);

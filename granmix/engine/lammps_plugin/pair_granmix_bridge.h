@@ -37,6 +37,7 @@ class PairGranmixBridge : public Pair {
   int max_partners;
   int bridge_index;
   double **costh, **vfrac;
+  double **srup_coef;    // s_rup = srup_coef * max(r_i, r_j): (1 + theta/2) (vfrac 4 pi / 3)^(1/3)
   double *maxrad;
   // cumulative diagnostics of this rank; `compute pair` sums pvector over ranks:
   // [1] active bridges, [2] formed, [3] broken (pairs across ranks count half on each)

@@ -1,0 +1,34 @@
+"""`python -m granmix status` reads the results tree without touching the engine."""
+import json
+
+from granmix import config, status
+
+
+def test_states_from_the_results_tree(raw, tmp_path):
+    cfg = config.parse(raw, "smoke")
+    res = tmp_path
+    # 4h done, 4b simulated, 4c failed, 4i running, 4f stopped, others waiting
+    (res / "4h").mkdir()
+    (res / "4h" / "is.json").write_text(json.dumps({"IS_radial": {"mean": 0.12, "sem": 0.01}}))
+    (res / "4h" / "check.json").write_text(json.dumps({"verdict": "agree"}))
+    for sim in ("4b", "4c", "4i", "4f"):
+        (res / "sims" / sim).mkdir(parents=True)
+    (res / "sims" / "4b" / "run.json").write_text(json.dumps({"wall_s": 12.0, "n_particles": 300}))
+    (res / "sims" / "4c" / "log.lammps").write_text("run 100\nERROR: Lost atoms: original 300 current 299 (src/thermo.cpp:1)\n")
+    (res / "sims" / "4i" / "scene.json").write_text(json.dumps({"revolutions": 4.0}))
+    (res / "sims" / "4i" / "log.lammps").write_text(
+        "   Step Time v_rev Atoms KinEng CPULeft\n 100 0.1 1.5 300 1e-6 90\n")
+    (res / "sims" / "4f" / "log.lammps").write_text("   Step Time v_rev\n")
+    import os
+    os.utime(res / "sims" / "4f" / "log.lammps", (1, 1))
+    rows = {r["case"]: r for r in status.table(cfg, res)}
+    assert rows["4h"]["state"] == "done" and "0.120" in rows["4h"]["detail"] and "agree" in rows["4h"]["detail"]
+    assert rows["4b"]["state"] == "simulated"
+    assert rows["4c"]["state"] == "failed" and "Lost atoms" in rows["4c"]["detail"]
+    assert rows["4i"]["state"] == "running" and "1.50 of 4 revolutions" in rows["4i"]["detail"]
+    assert "ETA 1.5 min" in rows["4i"]["detail"]
+    assert rows["7b"]["state"] == "running"                 # 7b shares 4i's simulation
+    assert rows["4f"]["state"] == "stopped"
+    assert rows["3a"]["state"] == "waiting"
+    text = status.render(list(rows.values()))
+    assert text.splitlines()[0].split() == ["case", "sim", "state", "detail"]
