@@ -220,3 +220,46 @@ print "CONTINUED $(c_bridges[1]) $(ke:%.10g)"
     n2, ke2 = (float(v) for v in log2.split("\nCONTINUED ")[1].split()[:2])
     assert abs(n1 - n2) <= 0.01 * n1
     assert ke2 == pytest.approx(ke1, rel=0.05)
+
+
+def test_bridge_in_a_thin_periodic_slab(tmp_path, plugin_path):
+    """A pair stacked along a periodic axis also meets its far image in the neighbour list:
+    only the nearest image carries the bridge, the far one must not rupture it."""
+    r = 1.0e-3
+    L = 4.4e-3                          # 2.2 diameters: the far image is 2.4 mm away
+    law = BridgeLaw(r, r, GAMMA, COS[1])
+    dt, v = 1e-7, V_APPROACH
+    steps = int(round(1.5 * law.rupture_distance / (v * dt)))
+    deck = f"""units si
+atom_style sphere
+atom_modify map array
+boundary f f p
+newton off
+comm_modify vel yes
+region box block -0.01 0.01 -0.01 0.01 0 {L}
+create_box 2 box
+create_atoms 1 single 0 0 0.0002
+create_atoms 1 single 0 0 {0.0002 + 2 * r - 1e-9:.12g}
+set atom * diameter {2 * r} density 2500
+{_bridge_styles(plugin_path)}
+neighbor 0.0005 bin
+timestep {dt}
+compute cap all pair granmix/bridge
+variable S equal "z[2] - z[1] - {2 * r}"
+variable F equal fz[1]
+group a1 id 1
+group a2 id 2
+fix hold a1 move linear 0 0 0
+fix go a2 move linear 0 0 {v}
+fix out all print 10 "${{S}} ${{F}} $(c_cap[1]) $(c_cap[3])" file retreat.txt screen no
+run {steps}
+"""
+    (tmp_path / "in.slab").write_text(deck)
+    lammps.run(tmp_path / "in.slab", tmp_path, label="thin slab")
+    ret = np.loadtxt(tmp_path / "retreat.txt")
+    S, F = ret[:, 0], ret[:, 1]
+    inside = (S > 0) & (S < 0.999 * law.rupture_distance)
+    assert inside.sum() > 50
+    assert np.max(np.abs(F[inside] - law.force(S[inside])) / law.force(S[inside])) < 0.01
+    beyond = S > 1.001 * law.rupture_distance
+    assert np.all(F[beyond] == 0.0) and ret[-1, 3] == 1      # broken once, at the rupture distance

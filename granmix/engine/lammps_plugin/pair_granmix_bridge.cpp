@@ -4,6 +4,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
@@ -115,6 +116,8 @@ void PairGranmixBridge::init_style()
 {
   if (!atom->radius_flag) error->all(FLERR, "pair granmix/bridge requires atom attribute radius");
   if (force->newton_pair) error->all(FLERR, "pair granmix/bridge requires newton pair off");
+  if (atom->map_style == Atom::MAP_NONE)
+    error->all(FLERR, "pair granmix/bridge requires an atom map (atom_modify map array)");
   int flag, cols;
   bridge_index = atom->find_custom("bridge", flag, cols);
   if (bridge_index < 0 || flag != 0 || cols == 0)
@@ -215,17 +218,19 @@ void PairGranmixBridge::compute(int eflag, int vflag)
       const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
       const bool jlocal = j < nlocal;
+      int slot = find_partner(partners[i], tag[j]);
+      // partners are atom IDs: in a thin periodic slab the pair also meets a far image
+      // of j in the neighbour list; only the nearest image carries the bridge
+      if (slot >= 0 && domain->closest_image(i, atom->map(tag[j])) != j) continue;
       if (rsq >= cutsq[itype][jtype]) {
         // beyond contact + the longest rupture distance: a bridge still listed has just
         // ruptured (the pair stays in the neighbour list for a skin's width beyond the cutoff)
-        const int slot = find_partner(partners[i], tag[j]);
         if (slot >= 0) rupture(partners, i, j, slot, jlocal, radius[i], radius[j],
                                costh[itype][jtype], vfrac[itype][jtype]);
         continue;
       }
       const double ri = radius[i], rj = radius[j];
       const double radsum = ri + rj;
-      int slot = find_partner(partners[i], tag[j]);
       if (slot < 0) {
         if (rsq > radsum * radsum) continue;    // apart and unbridged: the common, cheap case
         slot = free_slot(partners[i]);          // surfaces touch: a bridge forms
