@@ -84,6 +84,20 @@ def lattice_sites(drum_radius: float, slab: float, r_max: float, side: int) -> n
     return pts[order]
 
 
+def check_fits(scene: Scene) -> None:
+    """Raise PackingError (one line, naming the case) if the start cannot be built."""
+    bed = 0.5 * math.pi * scene.drum_radius ** 2 * scene.slab_depth
+    for t, side in ((1, -1), (2, +1)):
+        R = scene.radius[t - 1]
+        need = 0.5 * scene.packing_fraction * bed / (4 / 3 * math.pi * R ** 3 * (1 + scene.size_spread ** 2))
+        sites = len(lattice_sites(scene.drum_radius, scene.slab_depth, R * (1 + scene.size_spread), side))
+        if sites < 1.02 * need:
+            raise PackingError(
+                f"config.yaml: case {scene.sim}: profile {scene.profile}: packing_fraction = "
+                f"{scene.packing_fraction:g}: about {need:.0f} particles of type {t} do not fit in "
+                f"half the drum ({sites} lattice sites); lower it or enlarge the drum")
+
+
 def build(scene: Scene) -> Packing:
     rng = np.random.default_rng(scene.seed)
     bed = 0.5 * math.pi * scene.drum_radius ** 2 * scene.slab_depth
@@ -96,8 +110,9 @@ def build(scene: Scene) -> Packing:
         sites = lattice_sites(scene.drum_radius, scene.slab_depth, r_max, side)
         if len(sites) < len(r):
             raise PackingError(
-                f"{scene.sim}: {len(r)} particles of type {t} do not fit in half the drum "
-                f"({len(sites)} lattice sites): lower packing_fraction or enlarge the drum")
+                f"config.yaml: case {scene.sim}: profile {scene.profile}: packing_fraction = "
+                f"{scene.packing_fraction:g}: {len(r)} particles of type {t} do not fit in half "
+                f"the drum ({len(sites)} lattice sites); lower it or enlarge the drum")
         p = sites[: len(r)].copy()
         jitter = 0.5 * (2 * r_max * (GAP - 1)) * 0.4
         p[:, :2] += rng.uniform(-jitter, jitter, (len(r), 2))

@@ -3,13 +3,17 @@ import sys
 from pathlib import Path
 
 from granmix.config import ConfigError, load
+from granmix.packing import PackingError, check_fits
 from granmix.scene import derive
 from granmix import pipeline
 
 try:
     CFG = load(config.get("config_file", "config.yaml"), config.get("fidelity"))
-    DIGEST = {sim: derive(CFG, sim).digest() for sim in CFG.sims()}
-except (ConfigError, ValueError) as err:
+    SCENES = {sim: derive(CFG, sim) for sim in CFG.sims()}
+    for scene in SCENES.values():
+        check_fits(scene)
+    DIGEST = {sim: s.digest() for sim, s in SCENES.items()}
+except (ConfigError, PackingError, ValueError) as err:
     sys.stderr.write(f"{err}\n")
     sys.exit(1)
 

@@ -88,3 +88,16 @@ def test_snakemake_refuses_bad_config_before_running(raw, tmp_path):
     assert proc.returncode != 0
     assert "case 4h: R1_mm = -0.4: must be >= 0.01" in proc.stderr + proc.stdout
     assert "Job stats" not in proc.stdout
+
+
+def test_snakemake_refuses_a_start_that_cannot_be_packed(raw, tmp_path):
+    raw["profiles"]["default"]["packing_fraction"] = 0.64
+    raw["profiles"]["default"]["drum_diameter_in_large_d"] = 6
+    raw["profiles"]["default"]["min_particles"] = 0
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(raw))
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-n", "all", "--config",
+                           f"config_file={bad}"], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode != 0
+    line = [ln for ln in (proc.stderr + proc.stdout).splitlines() if "packing_fraction = 0.64" in ln]
+    assert line and line[0].startswith("config.yaml: case 3a: profile default:")
