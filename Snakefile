@@ -11,6 +11,7 @@ rule all:
         expand("results/{case}/phase.json", case=CASES),
         expand("results/{case}/check.json", case=WET),
         "results/summary.csv",
+        "results/report.html",
 
 
 rule prepare:
@@ -39,6 +40,7 @@ rule simulate:
 
 
 rule measure:
+    priority: 50  # seconds of work: run before the next engine starts
     output:
         "results/sims/{sim}/is.json",
     input:
@@ -48,6 +50,7 @@ rule measure:
 
 
 rule case_is:
+    priority: 50  # seconds of work: run before the next engine starts
     output:
         "results/{case}/is.json",
     input:
@@ -57,6 +60,7 @@ rule case_is:
 
 
 rule phase:
+    priority: 50  # seconds of work: run before the next engine starts
     output:
         "results/{case}/phase.json",
     params:
@@ -66,6 +70,7 @@ rule phase:
 
 
 rule check:
+    priority: 50  # seconds of work: run before the next engine starts
     output:
         "results/{case}/check.json",
     input:
@@ -85,3 +90,16 @@ rule summary:
         expand("results/{case}/check.json", case=WET),
     run:
         pipeline.summary(CFG, RESULTS, output[0])
+
+
+rule report:
+    output:
+        "results/report.html",
+    input:
+        rules.summary.output,
+        rules.summary.input,
+        expand("results/sims/{sim}/dump.txt", sim=CFG.sims()),
+    run:
+        from granmix import report
+
+        report.build(CFG, RESULTS, Path(input[0]), Path(output[0]))

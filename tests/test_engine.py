@@ -112,3 +112,11 @@ def test_smoke_all_target(tmp_path):
     assert sims == sorted(cfg.sims()) and "7a" not in sims
     rows = (res / "summary.csv").read_text().strip().splitlines()
     assert len(rows) == 1 + len(cfg.cases)
+    # the report: every figure present, non-empty, embedded in one self-contained page
+    from granmix import report
+    page = (res / "report.html").read_text()
+    for name in report.FIGURES:
+        png = res / "figures" / name
+        assert png.stat().st_size > 10_000, name
+        assert f'alt="{name}" src="data:image/png;base64,' in page
+    assert page.count("<tr>") == 1 + len(cfg.cases)

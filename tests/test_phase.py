@@ -110,3 +110,14 @@ def test_boundaries_of_the_m_band():
 def test_rejects_non_wetting_angles():
     with pytest.raises(ValueError):
         phase.classify(1e-3, 1e-3, 2500, 2500, math.pi / 2, 0.1)
+
+
+def test_report_phase_grid_matches_the_classifier():
+    from granmix.report import phase_grid
+    for alpha in (0.56, 1.0, 1.78):
+        B, L, remax, m_mask = phase_grid(alpha, n=40)
+        for k in range(0, 40, 7):
+            for m in range(0, 40, 5):
+                re1, re2 = phase.re_closed_form(alpha, B[k, m], L[k, m])
+                assert remax[k, m] == pytest.approx(max(re1, re2))
+                assert m_mask[k, m] == (phase.phase_of(re1, re2) == "M")

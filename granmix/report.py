@@ -1,0 +1,260 @@
+"""The reproduction report: phase diagrams, change vs critical Re, snapshots, IS series, table.
+
+Figures are PNG files under results/figures/; report.html embeds them (base64)
+so the page is one self-contained file a colleague can open anywhere.
+"""
+from __future__ import annotations
+
+import base64
+import csv
+import html
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import dump, mixing
+from .config import Config
+
+COMPONENT_COLOURS = ("#d95f02", "#1b9e77")      # component 1, component 2
+VERDICT_STYLE = {"agree": ("o", "#1a9850"), "disagree": ("X", "#d73027"),
+                 "inconclusive": ("s", "#878787"), None: ("^", "#4575b4")}
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _read(path: Path) -> dict:
+    return json.loads(path.read_text())
+
+
+def phase_grid(alpha: float, n: int = 300, lam_range=(0.1, 10.0)):
+    """max(Re1, Re2) and the M mask on a (beta, lambda) grid, lambda log-spaced."""
+    beta = np.linspace(0.02, 1.0, n)
+    lam = np.geomspace(*lam_range, n)
+    B, L = np.meshgrid(beta, lam)
+    ab3 = alpha * B ** 3
+    re1 = (B + 1) / 2 * L / np.minimum(L, 1) * np.minimum(ab3, 1) / ab3
+    re2 = (B + 1) / (2 * B) / np.minimum(L, 1) * np.minimum(ab3, 1)
+    return B, L, np.maximum(re1, re2), (re1 < 1) & (re2 < 1)
+
+
+def case_points(cfg: Config, results: Path) -> list[dict]:
+    pts = []
+    for case in cfg.wet_cases():
+        ph = _read(results / case / "phase.json")
+        ck = results / case / "check.json"
+        verdict = _read(ck) if ck.exists() else {}
+        pts.append({"case": case, "alpha": ph["alpha"], "beta": ph["beta"], "lambda": ph["lambda"],
+                    "Re1": ph["Re1"], "Re2": ph["Re2"], "phase": ph["phase"],
+                    "critical": ph["critical_Re"], "verdict": verdict.get("verdict"),
+                    "change": verdict.get("change_pct"), "change_sem": verdict.get("change_sem")})
+    return pts
+
+
+def fig_phase_diagrams(cfg: Config, results: Path, out: Path) -> None:
+    plt = _plt()
+    pts = case_points(cfg, results)
+    alphas = sorted({1.0} | {round(p["alpha"], 3) for p in pts})
+    fig, axes = plt.subplots(1, len(alphas), figsize=(5.2 * len(alphas), 4.6), squeeze=False)
+    for ax, alpha in zip(axes[0], alphas):
+        B, L, remax, m_mask = phase_grid(alpha)
+        cs = ax.contour(B, L, remax, levels=[1.0, 1.25, 1.5, 2, 3, 5], colors="k", linewidths=0.7)
+        ax.clabel(cs, fmt="%g", fontsize=7)
+        ax.contourf(B, L, m_mask.astype(float), levels=[0.5, 1.5], colors=["#c6dbef"])
+        if abs(alpha - 1.0) < 1e-9:
+            for a, ls in ((0.56, "--"), (1.78, ":")):
+                _, _, _, mk = phase_grid(a)
+                ax.contour(B, L, mk.astype(float), levels=[0.5], colors="#08519c", linestyles=ls,
+                           linewidths=1.2)
+                ax.plot([], [], ls, color="#08519c", label=f"M region, alpha = {a}")
+        for p in pts:
+            if abs(p["alpha"] - alpha) > 1e-3:
+                continue
+            mk, col = VERDICT_STYLE.get(p["verdict"], VERDICT_STYLE[None])
+            ax.plot(p["beta"], p["lambda"], mk, color=col, ms=9, mec="k")
+            ax.annotate(p["case"], (p["beta"], p["lambda"]), xytext=(5, 4), textcoords="offset points",
+                        fontsize=8)
+        for v, (mk, col) in VERDICT_STYLE.items():
+            ax.plot([], [], mk, color=col, mec="k", label=v or "not run")
+        ax.set_yscale("log")
+        ax.set_xlabel(r"$\beta = R_1/R_2$")
+        ax.set_ylabel(r"$\lambda = \cos\theta_1/\cos\theta_2$")
+        ax.set_title(f"alpha = {alpha:g}: M shaded, contours of max(Re1, Re2)", fontsize=9)
+        ax.legend(fontsize=7, loc="lower left", framealpha=0.8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
+    plt = _plt()
+    pts = [p for p in case_points(cfg, results) if p["change"] is not None]
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    for p in pts:
+        _, col = VERDICT_STYLE.get(p["verdict"], VERDICT_STYLE[None])
+        crit = p["critical"]
+        other = p["Re2"] if math.isclose(crit, p["Re1"]) else p["Re1"]
+        ax.errorbar(crit, p["change"], yerr=p["change_sem"] or 0, fmt="o", color=col, mec="k",
+                    ms=8, capsize=3)
+        ax.plot(other, p["change"], "o", mfc="none", mec=col, ms=8)
+        ax.plot([crit, other], [p["change"]] * 2, color=col, lw=0.6, alpha=0.6)
+        ax.annotate(p["case"], (crit, p["change"]), xytext=(5, 4), textcoords="offset points", fontsize=8)
+    ax.axvline(1.0, color="k", lw=0.8)
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xscale("log")
+    ax.set_xlabel("Re (filled: critical, max for E and min for M; open: the other)")
+    ax.set_ylabel("IS change dry -> wet (%)   (+ = more mixed)")
+    ax.set_title("Expected: E pairs below zero, M pairs above (as in the paper's Fig. 6)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def _last_frame(sim_dir: Path):
+    text = (sim_dir / "dump.txt").read_text()
+    return dump.parse_text(text[text.rfind("ITEM: TIMESTEP"):])[0]
+
+
+def _draw_bed(ax, frame, drum_radius: float, title: str) -> None:
+    from matplotlib.collections import PatchCollection
+    from matplotlib.patches import Circle
+    order = np.argsort(frame["z"])                       # back to front along the axis
+    circles = [Circle((frame["x"][k], frame["y"][k]), frame["radius"][k]) for k in order]
+    cols = [COMPONENT_COLOURS[int(frame["type"][k]) - 1] for k in order]
+    ax.add_collection(PatchCollection(circles, facecolors=cols, edgecolors="k", linewidths=0.1))
+    ax.add_patch(Circle((0, 0), drum_radius, fill=False, lw=1.2))
+    ax.set_xlim(-drum_radius * 1.03, drum_radius * 1.03)
+    ax.set_ylim(-drum_radius * 1.03, drum_radius * 1.03)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    ax.set_title(title, fontsize=9)
+
+
+def _draw_polar_map(ax, frame, drum_radius: float, cfg: Config) -> None:
+    from matplotlib.patches import Wedge
+    a = cfg.analysis
+    ring, sector = mixing.polar_cells(frame["x"], frame["y"], drum_radius, a.radial_bins, a.sector_bins)
+    cell = ring * a.sector_bins + sector
+    n = a.radial_bins * a.sector_bins
+    vol = frame["radius"] ** 3
+    count = np.bincount(cell, minlength=n)
+    c1 = np.bincount(cell, weights=vol * (frame["type"] == 1), minlength=n) / \
+        np.maximum(np.bincount(cell, weights=vol, minlength=n), 1e-300)
+    cmap = _plt().get_cmap("PuOr")
+    edges = drum_radius * np.sqrt(np.arange(a.radial_bins + 1) / a.radial_bins)
+    for k in range(n):
+        rg, sc = divmod(k, a.sector_bins)
+        th0, th1 = 360 * sc / a.sector_bins, 360 * (sc + 1) / a.sector_bins
+        useful = count[k] >= a.min_cell_particles
+        ax.add_patch(Wedge((0, 0), edges[rg + 1], th0, th1, width=edges[rg + 1] - edges[rg],
+                           facecolor=cmap(c1[k]) if useful else "white", edgecolor="0.7", lw=0.3))
+    ax.set_xlim(-drum_radius, drum_radius)
+    ax.set_ylim(-drum_radius, drum_radius)
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    ax.set_title("C1 by cell (white: < %d particles)" % a.min_cell_particles, fontsize=8)
+
+
+def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
+    """Final state, dry and wet side by side, each with its polar-grid concentration map."""
+    plt = _plt()
+    pairs = [(c.dry_partner, n) for n, c in cfg.cases.items() if c.wet]
+    fig, axes = plt.subplots(len(pairs), 4, figsize=(11, 2.9 * len(pairs)), squeeze=False)
+    for row, (dry, wet) in zip(axes, pairs):
+        for k, case in enumerate((dry, wet)):
+            sim_dir = results / "sims" / cfg.sim_of[case]
+            scene = _read(sim_dir / "scene.json")
+            isj = _read(results / case / "is.json")
+            f = _last_frame(sim_dir)
+            m = isj[cfg.analysis.verdict_measure]
+            title = (f"{case} ({'wet' if cfg.cases[case].wet else 'dry'}), {isj['revolutions']:.1f} rev, "
+                     f"{isj['flow']['regime']}\nIS {m['mean']:.3f} +- {m['sem'] or 0:.3f}")
+            _draw_bed(row[2 * k], f, scene["drum_radius"], title)
+            _draw_polar_map(row[2 * k + 1], f, scene["drum_radius"], cfg)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
+def fig_is_series(cfg: Config, results: Path, out: Path) -> None:
+    plt = _plt()
+    cases = list(cfg.cases)
+    ncol = 4
+    nrow = math.ceil(len(cases) / ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.2 * ncol, 2.3 * nrow), sharey=True, squeeze=False)
+    for ax, case in zip(axes.flat, cases):
+        isj = _read(results / case / "is.json")
+        rev = isj["revolution_series"]
+        for key, col in (("IS_radial", "C0"), ("IS_sector", "C1"), ("IS_polar", "C2")):
+            y = [np.nan if v is None else v for v in isj[key]["series"]]
+            ax.plot(rev, y, color=col, lw=1, label=key[3:])
+        start = rev[len(rev) - isj[cfg.analysis.verdict_measure]["n_frames"]] if rev else 0
+        ax.axvspan(start, rev[-1] if rev else 1, color="0.92")
+        ax.set_title(f"{case} ({'wet' if cfg.cases[case].wet else 'dry'}, {isj['flow']['regime']})", fontsize=8)
+        ax.set_xlabel("revolutions", fontsize=7)
+    for ax in axes.flat[len(cases):]:
+        ax.set_axis_off()
+    axes[0, 0].legend(fontsize=7)
+    axes[0, 0].set_ylabel("IS")
+    fig.suptitle("IS against revolutions (grey: averaging window)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
+FIGURES = {
+    "phase_diagrams.png": (fig_phase_diagrams, "Phase diagrams (classifier) with every wet case at its "
+                           "(beta, lambda), marked by what the simulation found"),
+    "change_vs_re.png": (fig_change_vs_re, "IS change from dry to wet against the critical Re"),
+    "snapshots.png": (fig_snapshots, "Final state, front view of the slab: dry and wet side by side, "
+                      "with the polar-grid concentration of component 1"),
+    "is_series.png": (fig_is_series, "Is each run asymptotic? IS against revolutions"),
+}
+
+
+def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list[Path]:
+    figdir = results / "figures"
+    figdir.mkdir(parents=True, exist_ok=True)
+    made = []
+    for name, (fn, _) in FIGURES.items():
+        fn(cfg, results, figdir / name)
+        made.append(figdir / name)
+    rows = list(csv.DictReader(summary_csv.open()))
+    cols = ["case", "alpha", "beta", "lambda", "Re1", "Re2", "predicted_phase", "IS_dry", "IS_dry_sem",
+            "IS_mean", "IS_sem", "change_pct", "change_sem", "verdict", "regime", "n_particles", "wall_s"]
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(c, '')))}</td>" for c in cols) + "</tr>"
+                   for r in rows)
+    profile = rows[0]["profile"] if rows else cfg.fidelity
+    parts = [f"<h1>granmix: cohesive mixing in a rotating drum</h1>",
+             f"<p>Li &amp; McCarthy, Phys. Rev. E 71, 021305 (2005), reproduced with DEM (LAMMPS). "
+             f"Profile <b>{html.escape(profile)}</b>; verdicts on <b>{cfg.analysis.verdict_measure}</b>, "
+             f"inconclusive unless dry and wet differ by more than {cfg.analysis.verdict_sigma:g} combined "
+             f"standard errors. IS column: the case's own asymptotic IS (wet: IS_wet).</p>",
+             "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>"]
+    for name, (_, caption) in FIGURES.items():
+        data = base64.b64encode((figdir / name).read_bytes()).decode()
+        parts += [f"<h2>{html.escape(caption)}</h2>",
+                  f'<img alt="{name}" src="data:image/png;base64,{data}">']
+    style = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}"
+             "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #bbb;padding:2px 6px}"
+             "img{max-width:100%;border:1px solid #ddd}")
+    out_html.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>granmix report</title>"
+                        f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")
+    return made
+
+
+def _fmt(v: str) -> str:
+    try:
+        f = float(v)
+    except ValueError:
+        return v
+    if f != f:
+        return ""
+    return f"{f:.3g}" if abs(f) < 1e4 else f"{f:.0f}"
