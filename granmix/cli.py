@@ -9,9 +9,10 @@ import sys
 from . import phase
 from .config import ConfigError, load, DEG, G_CM3, MM
 
-# serial cost of the generated decks measured on this 2-core machine class
-# (4b dry / 4h wet, default profile, N = 1998: 0.425 / 0.592 us per atom-step)
-US_PER_ATOM_STEP = {"dry": 0.43, "wet": 0.59}
+# serial cost of the generated decks on this 2-core machine class: default-profile
+# runs of 4a/4c dry (0.38 / 0.45 us per atom-step) and bridge-model wet runs
+# (docs/benchmarks/capillary_cost.md: 0.56 at N = 2000, 0.73 at N = 8000)
+US_PER_ATOM_STEP = {"dry": 0.42, "wet": 0.65}
 
 
 def _classify(args) -> int:

@@ -43,6 +43,7 @@ class Case:
     particles: tuple[Particle, Particle]
     liquid: Liquid | None
     dry_partner: str | None
+    capillary: str | None = None     # overrides the profile's model for this wet case
 
     @property
     def wet(self) -> bool:
@@ -50,7 +51,12 @@ class Case:
 
     def physics_key(self) -> tuple:
         """What makes two cases the same simulation (names do not)."""
-        return (self.particles, self.liquid)
+        return (self.particles, self.liquid, self.capillary)
+
+    def capillary_model(self, profile: "Profile") -> str | None:
+        if not self.wet:
+            return None
+        return self.capillary or profile.capillary
 
 
 @dataclass(frozen=True)
@@ -166,7 +172,7 @@ def _no_unknown(d: dict, allowed: set[str], section: str) -> None:
 
 
 CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2_deg",
-             "liquid", "dry_partner"}
+             "liquid", "dry_partner", "capillary"}
 PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
                 "timestep_fraction", "revolutions", "froude", "rpm", "dumps_per_revolution",
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "capillary",
@@ -210,7 +216,13 @@ def _case(name: str, d: dict, liquids: dict[str, Liquid]) -> Case:
         raise ConfigError(f"{_where(sec, 'dry_partner')}: only wet cases have a dry partner")
     if partner is not None and not isinstance(partner, str):
         raise ConfigError(f"{_where(sec, 'dry_partner')} = {partner!r}: must be a case name")
-    return Case(name, (parts[0], parts[1]), liquid, partner)
+    cap = d.get("capillary")
+    if cap is not None:
+        if liquid is None:
+            raise ConfigError(f"{_where(sec, 'capillary')}: only wet cases have a capillary model")
+        if cap not in CAPILLARY_MODELS:
+            raise ConfigError(f"{_where(sec, 'capillary')} = {cap!r}: must be one of {', '.join(CAPILLARY_MODELS)}")
+    return Case(name, (parts[0], parts[1]), liquid, partner, cap)
 
 
 def _profile(name: str, d: dict) -> Profile:

@@ -6,6 +6,7 @@ limit that set it, rotation rate, which effects are on). Templates only read it.
 from __future__ import annotations
 
 import hashlib
+from pathlib import Path
 import json
 import math
 from dataclasses import dataclass, asdict, field
@@ -114,8 +115,23 @@ class Scene:
         return d
 
     def digest(self) -> str:
-        """Changes whenever anything that reaches the deck changes."""
-        return hashlib.sha256(json.dumps(self.as_dict(), sort_keys=True).encode()).hexdigest()[:16]
+        """Changes whenever anything that reaches the engine changes: the scene, the deck
+        template, the code that packs the initial state and, for bridge decks, the plugin."""
+        h = hashlib.sha256(json.dumps(self.as_dict(), sort_keys=True).encode())
+        for f in _engine_inputs(self.capillary == "bridge"):
+            h.update(f.name.encode() + f.read_bytes())
+        return h.hexdigest()[:16]
+
+
+_PKG = Path(__file__).resolve().parent
+
+
+def _engine_inputs(bridge: bool) -> list[Path]:
+    files = sorted((_PKG.parent / "templates").glob("*.j2")) + [_PKG / "packing.py"]
+    if bridge:
+        src = _PKG / "engine" / "lammps_plugin"
+        files += sorted(src.glob("*.cpp")) + sorted(src.glob("*.h"))
+    return files
 
 
 def derive(cfg: Config, sim: str) -> Scene:
@@ -162,7 +178,8 @@ def derive(cfg: Config, sim: str) -> Scene:
             bridges.append(PairBridge(i, j, BridgeLaw(pi_.radius, pj.radius, gamma, cos_min)))
 
     r_small = min(p1.radius, p2.radius) * (1 - prof.size_spread)
-    bridge = case.wet and prof.capillary == "bridge"
+    model = case.capillary_model(prof)
+    bridge = model == "bridge"
     viscosity = case.liquid.viscosity if bridge else 0.0
     return Scene(
         sim=sim, profile=prof.name,
@@ -174,7 +191,7 @@ def derive(cfg: Config, sim: str) -> Scene:
         omega=omega, froude=froude, revolutions=rotate * dt / period,
         settle_steps=settle, rotate_steps=rotate, dump_every=dump_every,
         thermo_every=thermo_every, skin=0.5 * r_small, seed=prof.seed,
-        capillary=prof.capillary if case.wet else None, gamma=gamma,
+        capillary=model, gamma=gamma,
         cohesion_scale=prof.cohesion_scale, bridges=bridges,
         viscosity=viscosity, viscous_min_gap=0.01 * r_small if viscosity > 0 else 0.0,
         max_bridges=max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread) if bridge else 0,

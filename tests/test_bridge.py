@@ -42,13 +42,13 @@ def plugin_path():
     return plugin.build()
 
 
-def _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt):
+def _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt, viscosity=""):
     ri, rj = R[ti], R[tj]
     return _header(plugin_path) + f"""create_atoms {ti} single 0 0 0
 create_atoms {tj} single {ri + rj + s0:.12g} 0 0
 set atom 1 diameter {2 * ri:.12g} density 2500
 set atom 2 diameter {2 * rj:.12g} density 2500
-{_bridge_styles(plugin_path)}
+{_bridge_styles(plugin_path, viscosity)}
 timestep {dt}
 compute cap all pair granmix/bridge
 variable S equal "sqrt((x[2]-x[1])^2+(y[2]-y[1])^2+(z[2]-z[1])^2) - {ri + rj:.12g}"
@@ -87,6 +87,33 @@ def test_two_spheres_force_separation(tmp_path, plugin_path, ti, tj):
     assert np.max(np.abs(F[inside] - expect) / expect) < 0.01   # atom 1 pulled towards +x
     beyond = S > 1.001 * law.rupture_distance
     assert beyond.sum() > 50 and np.all(F[beyond] == 0.0) and np.all(ret[beyond, 2] == 0)
+
+
+def test_viscous_bridge_force_adds_reynolds_lubrication(tmp_path, plugin_path):
+    """Retreat at constant speed: F = Willett + 6 pi mu R*^2 v / max(S, s_min), zero past rupture."""
+    ti, tj, mu = 1, 2, 0.05
+    ri, rj = R[ti], R[tj]
+    law = BridgeLaw(ri, rj, GAMMA, min(COS[ti], COS[tj]))
+    smin = 0.02 * law.rupture_distance
+    s0, dt = 0.5 * law.rupture_distance, 1e-7
+    steps_in = int(round((s0 + 1e-7) / (V_APPROACH * dt)))
+    steps_out = int(round(2 * law.rupture_distance / (V_APPROACH * dt)))
+    deck = _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt,
+                            viscosity=f"viscosity {mu} {smin:.10g}")
+    (tmp_path / "in.two").write_text(deck)
+    lammps.run(tmp_path / "in.two", tmp_path, label="viscous two spheres")
+    app = np.loadtxt(tmp_path / "approach.txt")
+    ret = np.loadtxt(tmp_path / "retreat.txt")
+    assert np.all(app[app[:, 0] > 0, 1] == 0.0)           # no bridge, so no viscous force either
+    S, F = ret[:, 0], ret[:, 1]
+    inside = (S > 0) & (S < 0.999 * law.rupture_distance)
+    rstar = ri * rj / (ri + rj)
+    expect = law.force(S[inside]) + 6 * math.pi * mu * rstar ** 2 * V_APPROACH / np.maximum(S[inside], smin)
+    viscous_share = 1 - law.force(S[inside]) / expect
+    assert viscous_share.max() > 0.3                       # the test really sees the viscous term
+    assert np.max(np.abs(F[inside] - expect) / expect) < 0.01
+    beyond = S > 1.001 * law.rupture_distance
+    assert beyond.sum() > 50 and np.all(F[beyond] == 0.0)
 
 
 def test_rupture_removes_the_work_of_the_bridge(tmp_path, plugin_path):

@@ -28,6 +28,17 @@ def test_identical_cases_share_one_simulation(raw):
     assert len(cfg.sims()) == 17 and len(cfg.cases) == 20
 
 
+def test_a_case_can_pick_its_own_capillary_model(raw):
+    """Same particles, other model: a simulation of its own, the profile's model elsewhere."""
+    raw["cases"]["4i_table"] = dict(raw["cases"]["4i"], capillary="table")
+    cfg = config.parse(raw, "default")
+    assert cfg.profile.capillary == "bridge"
+    assert cfg.sim_of["4i_table"] == "4i_table" and cfg.sim_of["7b"] == "4i"
+    assert cfg.cases["4i_table"].capillary_model(cfg.profile) == "table"
+    assert cfg.cases["4i"].capillary_model(cfg.profile) == "bridge"
+    assert cfg.cases["4c"].capillary_model(cfg.profile) is None
+
+
 def test_all_cases_of_table_one_present(raw):
     cfg = config.parse(raw)
     expected = "3a 3b 4a 4b 4c 4d 4e 4f 4g 4h 4i 4j 4k 4l 5a 5b 7a 7b 7c 7d".split()
@@ -63,6 +74,8 @@ BAD = [
     (("profiles", "default", "revolutions"), True, "profile default: revolutions = True: must be a number"),
     (("profiles", "default", "slab_depth_in_large_d"), 1.5, "profile default: slab_depth_in_large_d = 1.5: must be >= 2.1"),
     (("profiles", "default", "capillary"), "magic", "profile default: capillary = 'magic'"),
+    (("cases", "4h", "capillary"), "magic", "case 4h: capillary = 'magic': must be one of bridge, table"),
+    (("cases", "4a", "capillary"), "table", "case 4a: capillary: only wet cases have a capillary model"),
     (("liquids", "water", "surface_tension_N_m"), 72, "liquid water: surface_tension_N_m = 72"),
     (("contact", "restitution"), 1.5, "contact: restitution = 1.5: must be <= 1.0"),
     (("analysis", "verdict_measure"), "IS_foo", "analysis: verdict_measure = 'IS_foo'"),

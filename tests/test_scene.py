@@ -157,3 +157,18 @@ def test_digest_changes_with_profile(raw):
     a = scene.derive(config.parse(raw, "default"), "4c").digest()
     b = scene.derive(config.parse(raw, "smoke"), "4c").digest()
     assert a != b
+
+
+def test_digest_follows_what_reaches_the_engine(cfg, tmp_path, monkeypatch):
+    """A sim reruns when its scene, the deck template or (wet) the plugin changes."""
+    dry, wet = scene.derive(cfg, "4c"), scene.derive(cfg, "4i")
+    names = lambda bridge: {p.name for p in scene._engine_inputs(bridge)}
+    assert "drum.lammps.j2" in names(False) and "pair_granmix_bridge.cpp" in names(True)
+    assert not any(n.endswith((".cpp", ".h")) for n in names(False))
+    fake = tmp_path / "drum.lammps.j2"
+    fake.write_text("deck v1")
+    monkeypatch.setattr(scene, "_engine_inputs", lambda bridge: [fake])
+    d1 = wet.digest()
+    assert wet.digest() == d1 and dry.digest() != d1
+    fake.write_text("deck v2")
+    assert wet.digest() != d1

@@ -56,7 +56,7 @@ def build(force: bool = False) -> Path:
     lib.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=lib.parent)
     os.close(fd)
-    cmd = [cxx, "-O2", "-std=c++17", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG", f"-I{inc}", f"-I{mpi_inc}",
+    cmd = [cxx, "-O3", "-fno-semantic-interposition", "-std=c++17", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG", f"-I{inc}", f"-I{mpi_inc}",
            *map(str, SOURCES), "-o", tmp, f"-L{pkg}", "-l:liblammps.so.0", f"-Wl,-rpath,{pkg}"]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:

@@ -35,7 +35,7 @@ PairGranmixBridge::PairGranmixBridge(LAMMPS *lmp) : Pair(lmp)
   restartinfo = 1;
   no_virial_fdotr_compute = 1;
   finitecutflag = 1;
-  costh = vfrac = srup_coef = nullptr;
+  costh = vfrac = srup_coef = f0_coef = v_coef = k_coef = nullptr;
   maxrad = nullptr;
   gamma = mu = smin = 0.0;
   max_partners = 0;
@@ -55,6 +55,9 @@ PairGranmixBridge::~PairGranmixBridge()
     memory->destroy(costh);
     memory->destroy(vfrac);
     memory->destroy(srup_coef);
+    memory->destroy(f0_coef);
+    memory->destroy(v_coef);
+    memory->destroy(k_coef);
   }
   delete[] maxrad;
 }
@@ -68,6 +71,9 @@ void PairGranmixBridge::allocate()
   memory->create(costh, n, n, "pair:costh");
   memory->create(vfrac, n, n, "pair:vfrac");
   memory->create(srup_coef, n, n, "pair:srup_coef");
+  memory->create(f0_coef, n, n, "pair:f0_coef");
+  memory->create(v_coef, n, n, "pair:v_coef");
+  memory->create(k_coef, n, n, "pair:k_coef");
   for (int i = 0; i < n; i++)
     for (int j = 0; j < n; j++) setflag[i][j] = 0;
   maxrad = new double[n];
@@ -116,8 +122,7 @@ void PairGranmixBridge::init_style()
 {
   if (!atom->radius_flag) error->all(FLERR, "pair granmix/bridge requires atom attribute radius");
   if (force->newton_pair) error->all(FLERR, "pair granmix/bridge requires newton pair off");
-  if (atom->map_style == Atom::MAP_NONE)
-    error->all(FLERR, "pair granmix/bridge requires an atom map (atom_modify map array)");
+  if (domain->triclinic) error->all(FLERR, "pair granmix/bridge requires an orthogonal box");
   int flag, cols;
   bridge_index = atom->find_custom("bridge", flag, cols);
   if (bridge_index < 0 || flag != 0 || cols == 0)
@@ -145,6 +150,9 @@ double PairGranmixBridge::init_one(int i, int j)
   vfrac[j][i] = vfrac[i][j];
   srup_coef[i][j] = srup_coef[j][i] =
       (1.0 + 0.5 * std::acos(costh[i][j])) * std::cbrt(vfrac[i][j] * 4.0 / 3.0 * MY_PI);
+  f0_coef[i][j] = f0_coef[j][i] = 2.0 * MY_PI * gamma * costh[i][j];
+  v_coef[i][j] = v_coef[j][i] = vfrac[i][j] * 4.0 / 3.0 * MY_PI;
+  k_coef[i][j] = k_coef[j][i] = 0.5 * std::sqrt(2.0 / v_coef[i][j]);
   return maxrad[i] + maxrad[j] + srup_coef[i][j] * MAX(maxrad[i], maxrad[j]);
 }
 
@@ -203,6 +211,14 @@ void PairGranmixBridge::compute(int eflag, int vflag)
   tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   int **partners = atom->iarray[bridge_index];
+  const int np = max_partners;
+
+  // Partners are atom IDs, so in a thin periodic slab a pair also meets far images of j
+  // in the neighbour list: only the nearest image carries the bridge. With an orthogonal
+  // box that image is the one within half a period along every periodic axis.
+  const double hx = domain->xperiodic ? domain->prd_half[0] : INFINITY;
+  const double hy = domain->yperiodic ? domain->prd_half[1] : INFINITY;
+  const double hz = domain->zperiodic ? domain->prd_half[2] : INFINITY;
 
   const int inum = list->inum;
   int *ilist = list->ilist, *numneigh = list->numneigh, **firstneigh = list->firstneigh;
@@ -211,73 +227,76 @@ void PairGranmixBridge::compute(int eflag, int vflag)
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
     const int itype = type[i];
-    int *jlist = firstneigh[i];
-    for (int jj = 0; jj < numneigh[i]; jj++) {
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double ri = radius[i];
+    int *pi = partners[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+    for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const int jtype = type[j];
-      const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
       const double rsq = dx * dx + dy * dy + dz * dz;
-      const bool jlocal = j < nlocal;
-      int slot = find_partner(partners[i], tag[j]);
-      // partners are atom IDs: in a thin periodic slab the pair also meets a far image
-      // of j in the neighbour list; only the nearest image carries the bridge
-      if (slot >= 0 && domain->closest_image(i, atom->map(tag[j])) != j) continue;
-      if (rsq >= cutsq[itype][jtype]) {
-        // beyond contact + the longest rupture distance: a bridge still listed has just
-        // ruptured (the pair stays in the neighbour list for a skin's width beyond the cutoff)
-        if (slot >= 0) rupture(partners, i, j, slot, jlocal, radius[i], radius[j],
-                               costh[itype][jtype], vfrac[itype][jtype]);
-        continue;
-      }
-      const double ri = radius[i], rj = radius[j];
+      const double rj = radius[j];
       const double radsum = ri + rj;
+      const tagint tj = tag[j];
+      int slot = -1;
+      for (int k = 0; k < np && pi[k] != 0; k++)     // compact list: the first 0 ends it
+        if (pi[k] == tj) { slot = k; break; }
+      const int jtype = type[j];
+      const bool jlocal = j < nlocal;
       if (slot < 0) {
         if (rsq > radsum * radsum) continue;    // apart and unbridged: the common, cheap case
-        slot = free_slot(partners[i]);          // surfaces touch: a bridge forms
+        slot = free_slot(pi);                   // surfaces touch: a bridge forms
         if (slot < 0)
           error->one(FLERR, "pair granmix/bridge: atom {} has more than {} bridges; "
                      "raise max_partners", tag[i], max_partners);
-        partners[i][slot] = tag[j];
+        pi[slot] = tj;
         if (jlocal) {
           const int sj = free_slot(partners[j]);
           if (sj < 0)
             error->one(FLERR, "pair granmix/bridge: atom {} has more than {} bridges; "
-                       "raise max_partners", tag[j], max_partners);
+                       "raise max_partners", tj, max_partners);
           partners[j][sj] = tag[i];
         }
         n_formed += jlocal ? 1.0 : 0.5;
+      } else if (std::fabs(dx) > hx || std::fabs(dy) > hy || std::fabs(dz) > hz) {
+        continue;                               // a far periodic image of a bridged partner
       }
 
-      const double r = std::sqrt(rsq);
-      const double S = r - radsum;
-      const double rmax = MAX(ri, rj);
-      const double c = costh[itype][jtype];
-      const double s_rup = srup_coef[itype][jtype] * rmax;     // (1 + theta/2) V^(1/3)
-      const double V = vfrac[itype][jtype] * (4.0 / 3.0 * MY_PI) * rmax * rmax * rmax;
-      const double Reff = 2.0 * ri * rj / (ri + rj);
-      const double F0 = 2.0 * MY_PI * Reff * gamma * c;
-      const double k = 0.5 * std::sqrt(Reff / V);
-      if (S > s_rup) {                // stretched past rupture: the bridge is gone
-        rupture(partners, i, j, slot, jlocal, ri, rj, c, vfrac[itype][jtype]);
+      const double rmax = ri > rj ? ri : rj;
+      const double s_rup = srup_coef[itype][jtype] * rmax;    // (1 + theta/2) V^(1/3)
+      const double rup = radsum + s_rup;
+      if (rsq > rup * rup) {          // stretched past rupture: the bridge is gone
+        rupture(partners, i, j, slot, jlocal, ri, rj, costh[itype][jtype], vfrac[itype][jtype]);
         continue;
       }
       n_active += jlocal ? 1.0 : 0.5;
-      const double Sc = MAX(S, 0.0);
-      const double Sp = k * Sc;
-      double fmag = F0 / (1.0 + 2.1 * Sp + 10.0 * Sp * Sp);    // attractive magnitude
-      double fpair = -fmag / r;                                 // LAMMPS: f_i += dx * fpair
-
+      // Willett: F = 2 pi Reff gamma cos / (1 + 2.1 k S + 10 (k S)^2), k = sqrt(Reff / V) / 2,
+      // Reff = 2 ri rj / (ri + rj), V = v_coef rmax^3; written with two divisions and two roots
+      // (this loop is most of the wet step's extra cost)
+      const double rr = ri * rj;
+      const double r = std::sqrt(rsq);
+      const double S = r - radsum;
+      const double Sc = S > 0.0 ? S : 0.0;
+      const double Sp = k_coef[itype][jtype] * std::sqrt(rr / (radsum * rmax * rmax * rmax)) * Sc;
+      const double denom = (1.0 + 2.1 * Sp + 10.0 * Sp * Sp) * radsum * r;
+      double fpair;                   // f_i += dx * fpair; < 0 attracts
       if (mu > 0.0) {                 // Nase et al. viscous normal force, regularised at s_min
+        // F = 6 pi mu R*^2 v_n / max(S, s_min), R* = ri rj / (ri + rj), v_n > 0 when separating;
+        // capillary and viscous terms over one common denominator: one division per bridge
         const double vdx = v[i][0] - v[j][0], vdy = v[i][1] - v[j][1], vdz = v[i][2] - v[j][2];
-        const double vn = (dx * vdx + dy * vdy + dz * vdz) / r;   // > 0 when separating
-        const double Rstar = ri * rj / (ri + rj);
-        const double fv = 6.0 * MY_PI * mu * Rstar * Rstar * vn / MAX(S, smin);
-        fpair -= fv / r;              // opposes the relative normal motion
+        const double vis_den = radsum * radsum * rsq * (S > smin ? S : smin);
+        fpair = -(2.0 * f0_coef[itype][jtype] * rr * vis_den +
+                  6.0 * MY_PI * mu * rr * rr * (dx * vdx + dy * vdy + dz * vdz) * denom) /
+            (denom * vis_den);
+      } else {
+        fpair = -2.0 * f0_coef[itype][jtype] * rr / denom;
       }
 
-      f[i][0] += dx * fpair;
-      f[i][1] += dy * fpair;
-      f[i][2] += dz * fpair;
+      fxi += dx * fpair;
+      fyi += dy * fpair;
+      fzi += dz * fpair;
       if (jlocal) {
         f[j][0] -= dx * fpair;
         f[j][1] -= dy * fpair;
@@ -285,11 +304,19 @@ void PairGranmixBridge::compute(int eflag, int vflag)
       }
       if (evflag) {
         // bridge energy: minus the work it would still do until rupture
-        const double evdwl = eflag ? -F0 * willett_work_factor(k, Sc, s_rup) - (S < 0 ? F0 * (-S) : 0.0)
-                                   : 0.0;
+        double evdwl = 0.0;
+        if (eflag) {
+          const double Reff = 2.0 * rr / radsum;
+          const double F0 = f0_coef[itype][jtype] * Reff;
+          const double k = 0.5 * std::sqrt(Reff / (v_coef[itype][jtype] * rmax * rmax * rmax));
+          evdwl = -F0 * willett_work_factor(k, Sc, s_rup) - (S < 0 ? F0 * (-S) : 0.0);
+        }
         ev_tally(i, j, nlocal, 0, evdwl, 0.0, fpair, dx, dy, dz);
       }
     }
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    f[i][2] += fzi;
   }
   pvector[0] = n_active;
   pvector[1] = n_formed;

@@ -38,6 +38,9 @@ class PairGranmixBridge : public Pair {
   int bridge_index;
   double **costh, **vfrac;
   double **srup_coef;    // s_rup = srup_coef * max(r_i, r_j): (1 + theta/2) (vfrac 4 pi / 3)^(1/3)
+  double **f0_coef;      // F0 = f0_coef * Reff = 2 pi gamma cos(theta) Reff
+  double **v_coef;       // V = v_coef * max(r_i, r_j)^3
+  double **k_coef;       // k = k_coef * sqrt(ri rj / ((ri + rj) rmax^3)) = sqrt(Reff / V) / 2
   double *maxrad;
   // cumulative diagnostics of this rank; `compute pair` sums pvector over ranks:
   // [1] active bridges, [2] formed, [3] broken (pairs across ranks count half on each)
