@@ -54,10 +54,18 @@ analysis:
   verdict_measure: IS_radial   # which IS the wet/dry verdict uses (see README: why radial)
   verdict_sigma: 2.0           # |IS_dry - IS_wet| must exceed this many combined sems
 
+# Numerical health: a run that breaks one of these stops with the guard's name and
+# step, and its rule fails (README: Guards).
+guards:
+  max_overlap_fraction: 0.15   # of the smaller radius of the pair (checked in the deck and on every frame)
+  energy_factor: 1.0           # kinetic energy above M g D (bed mass x gravity x drum diameter) is a blow-up
+  checks_per_revolution: 200   # in-deck guard evaluations per revolution (and while settling)
+  checkpoints_per_revolution: 2  # restart files while the drum turns: a killed run resumes from the newest
+
 # Fidelity profiles. Sizes are in diameters of the larger particle of the case;
 # the drum grows beyond drum_diameter_in_large_d until the bed holds min_particles;
 # the periodic slab must be at least 2 x (1 + size_spread) large diameters deep;
-# the timestep is a fraction of the Rayleigh time of the smallest particle.
+# the timestep is the smallest of the limits in granmix/timestep.py (README: Timestep).
 profiles:
   smoke:                        # CI: small scenes, half a revolution; checks the plumbing, not the physics
     drum_diameter_in_large_d: 8

@@ -75,6 +75,7 @@ class Profile:
     slab_depth_in_large_d: float
     youngs_modulus: float     # Pa
     timestep_fraction: float
+    steps_per_collision: float
     revolutions: float
     froude: float | None
     rpm: float | None
@@ -98,6 +99,15 @@ class Analysis:
 
 
 @dataclass(frozen=True)
+class Guards:
+    """Numerical-health limits every run is held to (README: Guards)."""
+    max_overlap_fraction: float      # of the smaller radius of a pair
+    energy_factor: float             # KE limit in units of M g D (bed mass, gravity, drum diameter)
+    checks_per_revolution: int       # in-deck guard evaluations per drum revolution
+    checkpoints_per_revolution: float  # restart files written while the drum turns
+
+
+@dataclass(frozen=True)
 class Experiment:
     drum_radius: float        # m
     omega: float              # rad/s
@@ -113,6 +123,7 @@ class Config:
     experiment: Experiment
     contact: Contact
     analysis: Analysis
+    guards: Guards
     cases: dict[str, Case]
     profiles: dict[str, Profile]
     sim_of: dict[str, str] = field(default_factory=dict)
@@ -174,7 +185,7 @@ def _no_unknown(d: dict, allowed: set[str], section: str) -> None:
 CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2_deg",
              "liquid", "dry_partner", "capillary"}
 PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
-                "timestep_fraction", "revolutions", "froude", "rpm", "dumps_per_revolution",
+                "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "capillary",
                 "seed"}
 CAPILLARY_MODELS = ("bridge", "table")
@@ -249,6 +260,7 @@ def _profile(name: str, d: dict) -> Profile:
         slab_depth_in_large_d=slab,
         youngs_modulus=_num(d, "youngs_modulus_Pa", sec, lo=1e4, hi=1e12),
         timestep_fraction=_num(d, "timestep_fraction", sec, lo=0.0, hi=1.0, lo_open=True),
+        steps_per_collision=_num(d, "steps_per_collision", sec, lo=1.0, hi=1000.0, default=10.0),
         revolutions=_num(d, "revolutions", sec, lo=0.0, hi=1000.0, lo_open=True),
         froude=froude,
         rpm=rpm,
@@ -264,8 +276,8 @@ def _profile(name: str, d: dict) -> Profile:
 
 def parse(raw: dict, fidelity: str | None = None) -> Config:
     raw = _mapping(raw, "top level")
-    _no_unknown(raw, {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "profiles"},
-                "top level")
+    _no_unknown(raw, {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
+                      "profiles"}, "top level")
     exp_d = _mapping(raw.get("experiment", {}), "experiment")
     _no_unknown(exp_d, {"drum_diameter_mm", "rpm"}, "experiment")
     experiment = Experiment(
@@ -302,6 +314,16 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
         verdict_measure=measure,
         verdict_sigma=_num(ad, "verdict_sigma", "analysis", lo=0.0, hi=10.0, lo_open=True),
     )
+    gd = _mapping(raw.get("guards", {}), "guards")
+    _no_unknown(gd, {f.name for f in Guards.__dataclass_fields__.values()}, "guards")
+    guards = Guards(
+        max_overlap_fraction=_num(gd, "max_overlap_fraction", "guards", lo=0.001, hi=0.5, default=0.15),
+        energy_factor=_num(gd, "energy_factor", "guards", lo=0.01, hi=1e6, default=1.0),
+        checks_per_revolution=_num(gd, "checks_per_revolution", "guards", lo=1, hi=100000, integer=True,
+                                   default=200),
+        checkpoints_per_revolution=_num(gd, "checkpoints_per_revolution", "guards", lo=0.0, hi=1000.0,
+                                        default=2.0),
+    )
     cases_raw = _mapping(raw.get("cases"), "cases")
     if not cases_raw:
         raise ConfigError("config.yaml: cases: no cases defined")
@@ -321,7 +343,7 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     fid = fidelity if fidelity is not None else raw.get("fidelity", "default")
     if fid not in profiles:
         raise ConfigError(f"config.yaml: fidelity = {fid!r}: no such profile (have: {', '.join(profiles)})")
-    cfg = Config(str(fid), experiment, contact, analysis, cases, profiles)
+    cfg = Config(str(fid), experiment, contact, analysis, guards, cases, profiles)
     first: dict[tuple, str] = {}
     for n, c in cases.items():
         cfg.sim_of[n] = first.setdefault(c.physics_key(), n)

@@ -32,9 +32,12 @@ def capillary_tables(s: Scene) -> tuple[str, dict]:
     return "\n".join(texts), cutoffs
 
 
-def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None = None) -> str:
+def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None = None,
+                resume: bool = False) -> str:
+    """The deck of a fresh run, or (resume) the one that continues from `-var checkpoint FILE`."""
     return _env().get_template("drum.lammps.j2").render(
-        s=s, contact=lambda mu: contact_args(s, mu), cutoffs=cutoffs or {}, plugin=plugin_path)
+        s=s, contact=lambda mu: contact_args(s, mu), cutoffs=cutoffs or {}, plugin=plugin_path,
+        resume=resume)
 
 
 def write(s: Scene, outdir: str | Path) -> dict:
@@ -50,5 +53,6 @@ def write(s: Scene, outdir: str | Path) -> dict:
     pk = packing.build(s)
     packing.write_data(pk, s, out / "data.init")
     (out / "in.lammps").write_text(render_deck(s, cutoffs, plugin_path))
+    (out / "resume.lammps").write_text(render_deck(s, cutoffs, plugin_path, resume=True))
     return {"n_particles": pk.n, "n_type1": int((pk.type == 1).sum()), "n_type2": int((pk.type == 2).sum()),
             "solid_volume_1": pk.solid_volume(1), "solid_volume_2": pk.solid_volume(2)}

@@ -21,26 +21,54 @@ class Frame:
 
 
 def parse_text(text: str) -> list[Frame]:
-    frames = []
+    """Frames in step order. A resumed run appends frames from its checkpoint on, so a step
+    can occur twice: the later frame (from the resumed run) is the one kept."""
+    by_step: dict[int, Frame] = {}
     for block in text.split("ITEM: TIMESTEP\n")[1:]:
-        lines = block.split("\n", 8)
-        step = int(lines[0])
-        n = int(lines[2])
-        header = lines[7].split()
-        if header[:2] != ["ITEM:", "ATOMS"]:
-            raise ValueError(f"unexpected dump layout at step {step}")
-        names = header[2:]
-        body = lines[8] if len(lines) > 8 else ""
-        data = np.array(body.split(), dtype=float)
-        if data.size != n * len(names):
-            raise ValueError(f"dump frame at step {step} is truncated ({data.size} of {n * len(names)} values)")
-        data = data.reshape(n, len(names))
-        cols = {k: data[:, i] for i, k in enumerate(names)}
-        for k in ("id", "type"):
-            if k in cols:
-                cols[k] = cols[k].astype(np.int64)
-        frames.append(Frame(step, cols))
-    return frames
+        f = _frame(block)
+        by_step[f.step] = f
+    return [by_step[k] for k in sorted(by_step)]
+
+
+def keep_complete_frames(path: str | Path) -> int:
+    """Cut a dump that a killed run left behind after its last complete frame; returns the
+    number of frames kept. Resuming appends to what is left."""
+    path = Path(path)
+    text = path.read_text() if path.exists() else ""
+    blocks = text.split("ITEM: TIMESTEP\n")[1:]
+    kept = []
+    for block in blocks:
+        if not block.endswith("\n"):            # the last line was cut mid-write
+            break
+        try:
+            _frame(block)
+        except (ValueError, IndexError):
+            break
+        kept.append(block)
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text("".join("ITEM: TIMESTEP\n" + b for b in kept))
+    tmp.replace(path)
+    return len(kept)
+
+
+def _frame(block: str) -> Frame:
+    lines = block.split("\n", 8)
+    step = int(lines[0])
+    n = int(lines[2])
+    header = lines[7].split()
+    if header[:2] != ["ITEM:", "ATOMS"]:
+        raise ValueError(f"unexpected dump layout at step {step}")
+    names = header[2:]
+    body = lines[8] if len(lines) > 8 else ""
+    data = np.array(body.split(), dtype=float)
+    if data.size != n * len(names):
+        raise ValueError(f"dump frame at step {step} is truncated ({data.size} of {n * len(names)} values)")
+    data = data.reshape(n, len(names))
+    cols = {k: data[:, i] for i, k in enumerate(names)}
+    for k in ("id", "type"):
+        if k in cols:
+            cols[k] = cols[k].astype(np.int64)
+    return Frame(step, cols)
 
 
 def read(path: str | Path) -> list[Frame]:

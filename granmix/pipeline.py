@@ -34,27 +34,78 @@ def prepare(cfg: Config, sim: str, outdir) -> None:
     _write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"digest": s.digest()})
 
 
+CHECKPOINTS = ("checkpoint.a", "checkpoint.b")
+
+
+def _checkpoints_newest_first(sim_dir: Path) -> list[Path]:
+    found = [sim_dir / c for c in CHECKPOINTS if (sim_dir / c).exists()]
+    return sorted(found, key=lambda p: p.stat().st_mtime, reverse=True)
+
+
 def simulate(sim_dir, label: str) -> None:
-    """Run the engine; run.json appears only after a complete, successful run."""
+    """Run the engine; dump.txt and run.json appear only after a complete, successful run.
+
+    A run that was killed left its frames in frames.part and checkpoints behind: the
+    next call resumes from the newest readable checkpoint instead of starting over.
+    """
     sim_dir = Path(sim_dir)
     scene = _read_json(sim_dir / "scene.json")
     for stale in ("dump.txt", "run.json"):
         (sim_dir / stale).unlink(missing_ok=True)
-    wall = lammps.run(sim_dir / "in.lammps", sim_dir, label=label)
-    frames_expected = scene["rotate_steps"] // scene["dump_every"] + 1
-    text = (sim_dir / "dump.txt").read_text()
-    frames_found = text.count("ITEM: TIMESTEP")
-    if frames_found != frames_expected:
-        raise lammps.EngineError(f"{label}: dump has {frames_found} frames, expected {frames_expected}")
+    wall, resumed = None, []
+    points = _checkpoints_newest_first(sim_dir) if (sim_dir / "frames.part").exists() else []
+    kept = dump.keep_complete_frames(sim_dir / "frames.part") if points else 0
+    for ck in points if kept else []:
+        log_name = f"log.resume{len(resumed) + 1}.lammps"
+        try:
+            wall = lammps.run(sim_dir / "resume.lammps", sim_dir, log_name=log_name, label=label,
+                              variables={"checkpoint": ck.name})
+            resumed.append({"checkpoint": ck.name, "frames_kept": kept, "log": log_name})
+            break
+        except lammps.EngineError as err:
+            if "read_restart" not in str(err) and "restart file" not in str(err).lower():
+                raise                                  # the resumed run itself failed
+            resumed.append({"checkpoint": ck.name, "unreadable": str(err)})
+    if wall is None:                                   # nothing to resume from: start over
+        for leftover in (*CHECKPOINTS, "frames.part"):
+            (sim_dir / leftover).unlink(missing_ok=True)
+        wall = lammps.run(sim_dir / "in.lammps", sim_dir, label=label)
+    frames = dump.read(sim_dir / "frames.part")
+    steps_seen = [f.step for f in frames]
+    expected = list(range(scene["settle_steps"], scene["settle_steps"] + scene["rotate_steps"] + 1,
+                          scene["dump_every"]))
+    if steps_seen != expected:
+        raise lammps.EngineError(f"{label}: dump has {len(steps_seen)} distinct frames, expected "
+                                 f"{len(expected)} (steps {expected[0]}..{expected[-1]})")
+    # the frames, deduplicated, become dump.txt in one rename
+    text = (sim_dir / "frames.part").read_text()
+    if resumed and any("frames_kept" in r for r in resumed):
+        text = _dedupe_dump_text(text)
+    tmp = sim_dir / "dump.txt.tmp"
+    tmp.write_text(text)
+    os.replace(tmp, sim_dir / "dump.txt")
+    for leftover in (*CHECKPOINTS, "frames.part"):
+        (sim_dir / leftover).unlink(missing_ok=True)
     steps = scene["settle_steps"] + scene["rotate_steps"]
-    thermo = lammps.last_thermo((sim_dir / "log.lammps").read_text())
+    log_file = sim_dir / (resumed[-1]["log"] if resumed and "log" in resumed[-1] else "log.lammps")
+    thermo = lammps.last_thermo(log_file.read_text())
     _write_json(sim_dir / "run.json", {
         "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
         "wall_s": wall, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
-        "revolutions": scene["revolutions"], "digest": scene["digest"]})
+        "timestep_limits": scene["timestep_limits"],
+        "revolutions": scene["revolutions"], "digest": scene["digest"],
+        "resumed": resumed})
+
+
+def _dedupe_dump_text(text: str) -> str:
+    """Keep the last copy of every frame (a resumed run rewrites those after its checkpoint)."""
+    by_step: dict[int, str] = {}
+    for block in text.split("ITEM: TIMESTEP\n")[1:]:
+        by_step[int(block.split("\n", 1)[0])] = block
+    return "".join("ITEM: TIMESTEP\n" + by_step[k] for k in sorted(by_step))
 
 
 def measure(cfg: Config, sim_dir, out) -> None:
@@ -69,10 +120,16 @@ def measure(cfg: Config, sim_dir, out) -> None:
     series = {k: [] for k in ("IS_radial", "IS_sector", "IS_polar")}
     cells = {k: [] for k in series}
     revs, angles, follow, ovl = [], [], [], []
+    bound = cfg.guards.max_overlap_fraction
     for k, f in enumerate(frames):
-        if k % 4 == 0 or k == len(frames) - 1:
-            pos = np.column_stack([f["x"], f["y"], f["z"]])
-            ovl.append(contacts.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R))
+        # the exact overlap guard: every pair of every frame (the deck's guard sees like pairs only)
+        pos = np.column_stack([f["x"], f["y"], f["z"]])
+        ovl.append(contacts.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R))
+        if ovl[-1].size and ovl[-1].max() > bound:
+            raise lammps.EngineError(
+                f"simulation {scene['sim']}: guard max_overlap tripped at step {f.step}: a pair overlaps "
+                f"{ovl[-1].max():.1%} of its smaller radius > guards.max_overlap_fraction {bound:g} "
+                "(stiffen the particles, lower timestep_fraction, or raise the bound knowingly)")
         revs.append((f.step - scene["settle_steps"]) * scene["timestep"] * omega / (2 * math.pi))
         res = mixing.frame_is(f["x"], f["y"], f["radius"], f["type"], R, a.radial_bins,
                               a.sector_bins, a.min_cell_particles)

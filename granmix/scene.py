@@ -11,16 +11,14 @@ import json
 import math
 from dataclasses import dataclass, asdict, field
 
+from . import timestep
 from .capillary import BridgeLaw
-from .config import Case, Config
+from .config import Case, Config, ConfigError
 
 G = 9.81
 
 
-def rayleigh_time(radius: float, density: float, youngs: float, poisson: float) -> float:
-    """Rayleigh wave time of a sphere: pi R sqrt(rho/G_shear) / (0.1631 nu + 0.8766)."""
-    shear = youngs / (2.0 * (1.0 + poisson))
-    return math.pi * radius * math.sqrt(density / shear) / (0.1631 * poisson + 0.8766)
+rayleigh_time = timestep.rayleigh_time
 
 
 def expected_count(drum_radius: float, case: Case, slab: float, packing: float, spread: float) -> float:
@@ -68,7 +66,8 @@ class Scene:
     friction: float
     wall_friction: float
     timestep: float
-    timestep_limit: str
+    timestep_limit: str                   # the limit that set the timestep, and why
+    timestep_limits: dict                 # every limit considered: name -> dt (s)
     rayleigh_time: float
     omega: float
     froude: float
@@ -87,6 +86,13 @@ class Scene:
     viscosity: float = 0.0               # Pa s; > 0 only when the bridge model adds the viscous force
     viscous_min_gap: float = 0.0         # m, regularisation of 6 pi mu R*^2 v_n / S
     max_bridges: int = 0                 # partner slots per atom for the bridge model
+    # guards (granmix/config.py Guards) and checkpoints
+    guard_every: int = 0                 # steps between in-deck guard checks
+    ke_limit: float = 0.0                # J: energy_factor x M g D
+    max_overlap_fraction: float = 0.15
+    overlap_guard_types: tuple = (1, 2)
+    radius_min: tuple = (0.0, 0.0)       # smallest radius per type (m), spread included
+    checkpoint_every: int = 0            # steps between restart files while the drum turns; 0 = none
 
     @property
     def wet(self) -> bool:
@@ -134,6 +140,33 @@ def _engine_inputs(bridge: bool) -> list[Path]:
     return files
 
 
+def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges) -> None:
+    """Refuse, before anything runs, a scene whose own physics would break the overlap guard:
+    collisions at the scene's impact speed, or a bridge pulling two particles into contact."""
+    prof, con, bound = cfg.profile, cfg.contact, cfg.guards.max_overlap_fraction
+    where = f"config.yaml: case {sim}: profile {prof.name}: youngs_modulus_Pa = {prof.youngs_modulus:g}"
+    rho = {t: d for t, _, d in smallest}
+    rad = {t: r for t, r, _ in smallest}
+    mass = {t: rho[t] * 4 / 3 * math.pi * rad[t] ** 3 for t in rad}
+    for a in rad:
+        for b in rad:
+            if a > b:
+                continue
+            d = timestep.hertz_max_overlap(rad[a], mass[a], rad[b], mass[b], prof.youngs_modulus,
+                                           con.poisson, speed) / min(rad[a], rad[b])
+            if d > bound:
+                raise ConfigError(f"{where}: collisions of types {a}-{b} at {speed:.2g} m/s overlap "
+                                  f"{d:.0%} of the smaller radius > guards.max_overlap_fraction {bound:g}")
+    for b in bridges:
+        r_i, r_j = rad[b.i], rad[b.j]
+        d = timestep.hertz_static_overlap(r_i, r_j, prof.youngs_modulus, con.poisson,
+                                          b.law.contact_force) / min(r_i, r_j)
+        if d > 0.5 * bound:
+            raise ConfigError(f"{where}: the bridge of types {b.i}-{b.j} alone pulls them {d:.0%} of the "
+                              f"smaller radius into overlap (> half of guards.max_overlap_fraction {bound:g}); "
+                              "stiffen the particles or lower cohesion_scale")
+
+
 def derive(cfg: Config, sim: str) -> Scene:
     case: Case = cfg.cases[sim]
     prof = cfg.profile
@@ -145,15 +178,6 @@ def derive(cfg: Config, sim: str) -> Scene:
                       radius_for_count(prof.min_particles, case, slab, prof.packing_fraction,
                                        prof.size_spread))
 
-    # timestep: Rayleigh time of the smallest (and lightest for its size) particle
-    cands = [(rayleigh_time(p.radius * (1 - prof.size_spread), p.density, prof.youngs_modulus,
-                            con.poisson), k + 1) for k, p in enumerate(case.particles)]
-    t_r, k_min = min(cands)
-    dt = prof.timestep_fraction * t_r
-    limit = (f"{prof.timestep_fraction:g} x Rayleigh time {t_r:.4g} s of type {k_min} "
-             f"(r = {case.particles[k_min - 1].radius * (1 - prof.size_spread) * 1e3:.4g} mm, "
-             f"E = {prof.youngs_modulus:.3g} Pa)")
-
     if prof.rpm is not None:
         omega = prof.rpm * 2 * math.pi / 60
     else:
@@ -161,12 +185,6 @@ def derive(cfg: Config, sim: str) -> Scene:
         omega = math.sqrt(fr * G / drum_radius)
     froude = omega ** 2 * drum_radius / G
     period = 2 * math.pi / omega
-
-    steps_per_rev = period / dt
-    dump_every = max(1, round(steps_per_rev / prof.dumps_per_revolution))
-    settle = math.ceil(prof.settle_s / dt / dump_every) * dump_every
-    rotate = math.ceil(prof.revolutions * steps_per_rev / dump_every) * dump_every
-    thermo_every = max(1, round(steps_per_rev / 100))
 
     bridges: list[PairBridge] = []
     gamma = None
@@ -181,18 +199,49 @@ def derive(cfg: Config, sim: str) -> Scene:
     model = case.capillary_model(prof)
     bridge = model == "bridge"
     viscosity = case.liquid.viscosity if bridge else 0.0
+    viscous_min_gap = 0.01 * r_small if viscosity > 0 else 0.0
+
+    # timestep: the smallest of every stiff time scale present (granmix/timestep.py)
+    smallest = [(k + 1, p.radius * (1 - prof.size_spread), p.density) for k, p in enumerate(case.particles)]
+    speed = timestep.collision_speed(r_large, omega, drum_radius)
+    lims = timestep.limits(smallest, prof.youngs_modulus, con.poisson, prof.timestep_fraction,
+                           prof.steps_per_collision, speed,
+                           [(b.i, b.j, b.law) for b in bridges], viscosity, viscous_min_gap)
+    chosen = timestep.choose(lims)
+    dt = chosen.dt
+    _check_overlaps(cfg, sim, smallest, speed, bridges)
+
+    gd = cfg.guards
+    per_component = 0.5 * prof.packing_fraction * 0.5 * math.pi * drum_radius ** 2 * slab
+    bed_mass = sum(per_component * p.density for p in case.particles)
+
+    steps_per_rev = period / dt
+    dump_every = max(1, round(steps_per_rev / prof.dumps_per_revolution))
+    settle = math.ceil(prof.settle_s / dt / dump_every) * dump_every
+    rotate = math.ceil(prof.revolutions * steps_per_rev / dump_every) * dump_every
+    thermo_every = max(1, round(steps_per_rev / 100))
+    t_r = timestep.rayleigh_time(min(r for _, r, _ in smallest),
+                                 min(smallest, key=lambda t: t[1])[2], prof.youngs_modulus, con.poisson)
+
     return Scene(
         sim=sim, profile=prof.name,
         radius=(p1.radius, p2.radius), density=(p1.density, p2.density),
         size_spread=prof.size_spread, drum_radius=drum_radius, slab_depth=slab,
         packing_fraction=prof.packing_fraction, youngs_modulus=prof.youngs_modulus,
         poisson=con.poisson, restitution=con.restitution, friction=con.friction,
-        wall_friction=con.wall_friction, timestep=dt, timestep_limit=limit, rayleigh_time=t_r,
+        wall_friction=con.wall_friction, timestep=dt, timestep_limit=f"{chosen.name}: {chosen.why}",
+        timestep_limits={lim.name: lim.dt for lim in lims}, rayleigh_time=t_r,
         omega=omega, froude=froude, revolutions=rotate * dt / period,
         settle_steps=settle, rotate_steps=rotate, dump_every=dump_every,
         thermo_every=thermo_every, skin=0.5 * r_small, seed=prof.seed,
         capillary=model, gamma=gamma,
         cohesion_scale=prof.cohesion_scale, bridges=bridges,
-        viscosity=viscosity, viscous_min_gap=0.01 * r_small if viscosity > 0 else 0.0,
+        viscosity=viscosity, viscous_min_gap=viscous_min_gap,
         max_bridges=max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread) if bridge else 0,
+        guard_every=max(1, round(steps_per_rev / gd.checks_per_revolution)),
+        ke_limit=gd.energy_factor * bed_mass * G * 2.0 * drum_radius,
+        max_overlap_fraction=gd.max_overlap_fraction,
+        radius_min=tuple(r for _, r, _ in smallest),
+        checkpoint_every=(max(dump_every, round(steps_per_rev / gd.checkpoints_per_revolution / dump_every)
+                              * dump_every) if gd.checkpoints_per_revolution > 0 else 0),
     )

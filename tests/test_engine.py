@@ -76,11 +76,11 @@ def test_incomplete_dump_is_never_taken(tmp_path, raw_config):
     deck = (tmp_path / "in.lammps").read_text()
     # stop the run half way: the engine exits cleanly but the dump is short
     steps = int(deck.rsplit("run             ", 1)[1].split()[0])
-    (tmp_path / "in.lammps").write_text(deck.replace(f"run             {steps}\n",
-                                                     f"run             {steps // 2}\n"))
+    (tmp_path / "in.lammps").write_text(deck.replace(f"run             {steps} upto\n",
+                                                     f"run             {steps // 2} upto\n"))
     with pytest.raises(lammps.EngineError, match="frames, expected"):
         pipeline.simulate(tmp_path, "short run")
-    assert not (tmp_path / "run.json").exists()
+    assert not (tmp_path / "run.json").exists() and not (tmp_path / "dump.txt").exists()
 
 
 def test_smoke_all_target(tmp_path):

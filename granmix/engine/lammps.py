@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import time
@@ -33,18 +34,50 @@ def error_from_log(text: str) -> str | None:
     for k, line in enumerate(lines):
         if line.startswith("ERROR") or " ERROR:" in line or line.startswith("granmix: GUARD"):
             nxt = lines[k + 1].strip() if k + 1 < len(lines) else ""
-            return line.strip() + (f" | {nxt}" if nxt.startswith("Last command") else "")
+            return line.strip() + (f" | {nxt}" if nxt.startswith(("Last command", "Last input line")) else "")
     return None
 
 
-def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
-        ranks: int = 1, label: str = "") -> float:
-    """Run a deck in workdir; returns wall seconds, raises EngineError with LAMMPS' message."""
+GUARDS = {
+    "nonfinite_state": "a position or force is NaN or infinite",
+    "kinetic_energy_blowup": "kinetic energy above guards.energy_factor x M g D (value in those units)",
+    "overlap_type1": "a type-1 pair overlaps more than guards.max_overlap_fraction (value: overlap / r_min)",
+    "overlap_type2": "a type-2 pair overlaps more than guards.max_overlap_fraction (value: overlap / r_min)",
+}
+_HALT = re.compile(r"Fix halt condition for fix-id guard_(\w+) met on step (\d+) with value (\S+)")
+
+
+def explain(msg: str, log: str = "") -> str:
+    """Name the guard that stopped a run, and the step, in words a user can act on."""
+    m = _HALT.search(msg)
+    if m:
+        name, step, value = m.groups()
+        return (f"guard {name} tripped at step {step} (value {float(value):.4g}): {GUARDS.get(name, name)}; "
+                "the run is numerically unstable (lower timestep_fraction, stiffen, or check the scene)")
+    if "Lost atoms" in msg:
+        last = last_thermo(log).get("Step")
+        after = f" after step {int(last)}" if last is not None else ""
+        return (f"guard lost_atoms tripped{after}: {msg.removeprefix('ERROR: ')}; particles left the drum, "
+                "usually a timestep too large for the stiffness")
+    return msg
+
+
+def command(deck: str | Path, log_name: str = "log.lammps", ranks: int = 1,
+            variables: dict | None = None) -> list[str]:
     lmp, _ = paths()
-    workdir = Path(workdir)
     cmd = [str(lmp), "-in", str(Path(deck).name), "-log", log_name, "-screen", "none", "-nocite"]
+    for k, v in (variables or {}).items():
+        cmd += ["-var", str(k), str(v)]
     if ranks > 1:
         cmd = [str(Path(sys.prefix) / "bin" / "mpiexec"), "-n", str(ranks)] + cmd
+    return cmd
+
+
+def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
+        ranks: int = 1, label: str = "", variables: dict | None = None) -> float:
+    """Run a deck in workdir; returns wall seconds, raises EngineError with LAMMPS' message."""
+    workdir = Path(workdir)
+    cmd = command(deck, log_name, ranks, variables)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=workdir, env=environment(), capture_output=True, text=True)
     wall = time.perf_counter() - t0
@@ -52,6 +85,7 @@ def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
         log = (workdir / log_name).read_text(errors="replace") if (workdir / log_name).exists() else ""
         msg = error_from_log(log) or error_from_log(proc.stdout + proc.stderr) \
             or (proc.stderr.strip().splitlines() or ["(no message)"])[-1]
+        msg = explain(msg, log)
         raise EngineError(f"LAMMPS failed{' for ' + label if label else ''} (exit {proc.returncode}): {msg}")
     return wall
 

@@ -1,0 +1,99 @@
+"""A deck holds only the physics its case calls for (rendered decks, no engine)."""
+import re
+
+import pytest
+
+from granmix import config, deck, scene
+
+
+@pytest.fixture
+def cfg(raw):
+    return config.parse(raw, "default")
+
+
+def _render(cfg, sim, resume=False):
+    return deck.render_deck(scene.derive(cfg, sim), cutoffs={}, plugin_path="/p/granmix_bridge.so",
+                            resume=resume)
+
+
+def _commands(text):
+    return [ln.split()[0] for ln in text.splitlines() if ln.strip() and not ln.startswith("#")]
+
+
+def _ids(text, command):
+    return sorted(ln.split()[1] for ln in text.splitlines() if ln.startswith(command + " "))
+
+
+def test_dry_deck_loads_nothing_capillary(cfg):
+    for sim in ("3a", "4a", "4b", "4c", "5a"):
+        text = _render(cfg, sim)
+        assert "plugin" not in _commands(text)
+        for absent in ("granmix/bridge", "table", "property/atom", "hybrid", "viscosity"):
+            assert absent not in text, (sim, absent)
+        assert _ids(text, "compute") == ["g_dmin1", "g_dmin2", "g_pairs1", "g_pairs2", "g_sum"]
+
+
+def test_no_rolling_resistance_no_wall_bridges_one_dump(cfg):
+    for sim in ("4a", "4d", "5b"):
+        text = _render(cfg, sim)
+        assert "rolling" not in text and "twisting" not in text            # not configured
+        wall = [ln for ln in text.splitlines() if ln.startswith("fix             wall ")]
+        assert len(wall) == 1 and "granmix" not in wall[0]                  # hydrophobic drum
+        assert _ids(text, "dump") == ["frames"]
+        assert text.count("thermo_style") == 1
+
+
+def test_wet_deck_has_only_its_own_computes(cfg):
+    text = _render(cfg, "4d")
+    assert _ids(text, "compute") == ["bridges", "g_dmin1", "g_dmin2", "g_pairs1", "g_pairs2", "g_sum"]
+    assert _commands(text).count("plugin") == 1
+
+
+def test_one_wetting_angle_collapses_to_one_coefficient(cfg):
+    same = _render(cfg, "4g")          # 20 / 20 deg: all three pairs alike
+    assert re.findall(r"^pair_coeff +(\S+) (\S+) granmix/bridge", same, re.M) == [("*", "*")]
+    mixed = _render(cfg, "4d")         # 20 / 60 deg: three distinct pairs
+    assert re.findall(r"^pair_coeff +(\S+) (\S+) granmix/bridge", mixed, re.M) == [
+        ("1", "1"), ("1", "2"), ("2", "2")]
+
+
+def test_identical_components_share_one_contact_law(cfg):
+    text = _render(cfg, "3a")          # two labels of one glass bead
+    assert re.findall(r"^pair_coeff .*$", text, re.M) == [
+        f"pair_coeff      * * {deck.contact_args(scene.derive(cfg, '3a'), cfg.contact.friction)}"]
+
+
+def test_viscous_force_only_with_viscosity(raw):
+    wet = _render(config.parse(raw, "default"), "4d")
+    assert " viscosity 0.001 " in wet
+    raw["liquids"]["water"]["viscosity_Pa_s"] = 0.0
+    dry_liquid = _render(config.parse(raw, "default"), "4d")
+    assert "viscosity" not in dry_liquid and "viscous" not in dry_liquid.split("# limits considered")[1][:200]
+
+
+def test_guards_and_checkpoints_are_in_every_deck(cfg):
+    for sim in ("3a", "4d"):
+        s = scene.derive(cfg, sim)
+        text = _render(cfg, sim)
+        halts = _ids(text, "fix")
+        assert {"guard_nonfinite_state", "guard_kinetic_energy_blowup", "guard_overlap_type1",
+                "guard_overlap_type2"} <= set(halts)
+        assert re.search(rf"^restart +{s.checkpoint_every} checkpoint.a checkpoint.b$", text, re.M)
+        assert "thermo_modify   lost error" in text
+        assert re.search(r"^# timestep \S+ s, set by \w+: ", text, re.M)
+        assert "# limits considered: rayleigh" in text
+
+
+def test_resume_deck_continues_instead_of_restarting(cfg):
+    for sim in ("4b", "4d"):
+        s = scene.derive(cfg, sim)
+        text = _render(cfg, sim, resume=True)
+        assert "read_restart    ${checkpoint}" in text and "read_data" not in text
+        assert "divider" not in text                              # no second settling
+        assert f"run             {s.settle_steps + s.rotate_steps} upto" in text
+        assert "dump_modify     frames sort id append yes" in text
+        if s.capillary == "bridge":                               # the partner lists come back
+            lines = text.splitlines()
+            assert lines.index(next(l for l in lines if l.startswith("plugin"))) < \
+                lines.index(next(l for l in lines if l.startswith("read_restart"))) < \
+                lines.index(next(l for l in lines if l.startswith("fix             bridges")))
