@@ -14,6 +14,9 @@ rule all:
         "results/report.html",
 
 
+include: "rules/accuracy.smk"
+
+
 rule prepare:
     output:
         deck="results/sims/{sim}/in.lammps",

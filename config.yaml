@@ -97,3 +97,33 @@ profiles:
     cohesion_scale: 1.0
     capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
     seed: 1
+  ladder:                       # base of the accuracy study: default with a fixed drum of 36 d_large
+    drum_diameter_in_large_d: 36
+    min_particles: 0
+    slab_depth_in_large_d: 2.2
+    youngs_modulus_Pa: 1.0e6
+    timestep_fraction: 0.25
+    revolutions: 4.0
+    froude: 0.01
+    dumps_per_revolution: 20
+    settle_s: 0.25
+    packing_fraction: 0.55
+    size_spread: 0.05
+    cohesion_scale: 1.0
+    capillary: bridge
+    seed: 1
+
+# What accuracy costs (`snakemake -j2 accuracy`, results/accuracy/): each knob varied alone
+# around the base profile, on the paper's simulated M pair (7a/7b = 4c/4i) and an E pair.
+# Sized for about two hours on 2 cores; a bigger machine lengthens the lists.
+accuracy:
+  base: ladder
+  pairs: [[4c, 4i], [5a, 5b]]
+  ladder:
+    drum_diameter_in_large_d: [20, 45]
+    slab_depth_in_large_d: [3.3]
+    youngs_modulus_Pa: [3.0e5, 2.0e6]
+    timestep_fraction: [0.15]
+    revolutions: [6]
+    capillary: [table]
+    cohesion_rule: [drum]         # cohesion x D_sim / D_experiment: keeps Bo_g d / D

@@ -84,6 +84,7 @@ class Profile:
     packing_fraction: float
     size_spread: float
     cohesion_scale: float
+    cohesion_rule: str        # "none", or "drum": also x D_sim / D_experiment (keeps Bo_g d / D)
     capillary: str
     seed: int
 
@@ -108,6 +109,14 @@ class Guards:
 
 
 @dataclass(frozen=True)
+class Accuracy:
+    """The fidelity ladder (issue: what accuracy costs): knobs varied one at a time."""
+    base: str                              # profile the ladder is built around
+    pairs: tuple[tuple[str, str], ...]     # (dry case, wet case)
+    ladder: dict[str, tuple]               # profile key -> values tried
+
+
+@dataclass(frozen=True)
 class Experiment:
     drum_radius: float        # m
     omega: float              # rad/s
@@ -125,6 +134,7 @@ class Config:
     analysis: Analysis
     guards: Guards
     cases: dict[str, Case]
+    accuracy: Accuracy | None
     profiles: dict[str, Profile]
     sim_of: dict[str, str] = field(default_factory=dict)
 
@@ -186,9 +196,17 @@ CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2
              "liquid", "dry_partner", "capillary"}
 PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
                 "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
-                "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "capillary",
+                "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "capillary",
                 "seed"}
 CAPILLARY_MODELS = ("bridge", "table")
+COHESION_RULES = ("none", "drum")
+
+
+def _choice(d: dict, key: str, section: str, allowed: tuple, default: str) -> str:
+    v = d.get(key, default)
+    if v not in allowed:
+        raise ConfigError(f"{_where(section, key)} = {v!r}: must be one of {', '.join(allowed)}")
+    return v
 IS_MEASURES = ("IS_radial", "IS_sector", "IS_polar")
 
 
@@ -269,15 +287,45 @@ def _profile(name: str, d: dict) -> Profile:
         packing_fraction=_num(d, "packing_fraction", sec, lo=0.3, hi=0.64),
         size_spread=spread,
         cohesion_scale=_num(d, "cohesion_scale", sec, lo=0.0, hi=100.0, default=1.0),
+        cohesion_rule=_choice(d, "cohesion_rule", sec, COHESION_RULES, "none"),
         capillary=cap,
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
     )
 
 
+def _accuracy(d, cases: dict, profiles: dict) -> Accuracy | None:
+    if d is None:
+        return None
+    d = _mapping(d, "accuracy")
+    _no_unknown(d, {"base", "pairs", "ladder"}, "accuracy")
+    base = d.get("base")
+    if base not in profiles:
+        raise ConfigError(f"config.yaml: accuracy: base = {base!r}: no such profile")
+    pairs = []
+    for k, pr in enumerate(d.get("pairs") or []):
+        if not (isinstance(pr, list) and len(pr) == 2 and all(p in cases for p in pr)):
+            raise ConfigError(f"config.yaml: accuracy: pairs[{k}] = {pr!r}: must be [dry case, wet case]")
+        dry, wet = pr
+        if cases[dry].wet or not cases[wet].wet or cases[wet].dry_partner != dry:
+            raise ConfigError(f"config.yaml: accuracy: pairs[{k}] = {pr!r}: the wet case's dry_partner "
+                              "must be the dry case")
+        pairs.append((dry, wet))
+    if not pairs:
+        raise ConfigError("config.yaml: accuracy: pairs: give at least one [dry case, wet case]")
+    ladder = {}
+    for key, values in _mapping(d.get("ladder", {}), "accuracy: ladder").items():
+        if key not in PROFILE_KEYS or key in ("seed",):
+            raise ConfigError(f"config.yaml: accuracy: ladder: {key}: not a profile knob")
+        if not isinstance(values, list) or not values:
+            raise ConfigError(f"config.yaml: accuracy: ladder: {key} = {values!r}: must be a list of values")
+        ladder[key] = tuple(values)        # each value is validated when its profile is built
+    return Accuracy(base, tuple(pairs), ladder)
+
+
 def parse(raw: dict, fidelity: str | None = None) -> Config:
     raw = _mapping(raw, "top level")
     _no_unknown(raw, {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
-                      "profiles"}, "top level")
+                      "accuracy", "profiles"}, "top level")
     exp_d = _mapping(raw.get("experiment", {}), "experiment")
     _no_unknown(exp_d, {"drum_diameter_mm", "rpm"}, "experiment")
     experiment = Experiment(
@@ -343,7 +391,8 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     fid = fidelity if fidelity is not None else raw.get("fidelity", "default")
     if fid not in profiles:
         raise ConfigError(f"config.yaml: fidelity = {fid!r}: no such profile (have: {', '.join(profiles)})")
-    cfg = Config(str(fid), experiment, contact, analysis, guards, cases, profiles)
+    accuracy = _accuracy(raw.get("accuracy"), cases, profiles)
+    cfg = Config(str(fid), experiment, contact, analysis, guards, cases, accuracy, profiles)
     first: dict[tuple, str] = {}
     for n, c in cases.items():
         cfg.sim_of[n] = first.setdefault(c.physics_key(), n)
@@ -364,14 +413,17 @@ _Loader.add_implicit_resolver(
     list("-+0123456789."))
 
 
-def load(path: str | Path = "config.yaml", fidelity: str | None = None) -> Config:
+def load_raw(path: str | Path = "config.yaml") -> dict:
     try:
-        raw = yaml.load(Path(path).read_text(), Loader=_Loader)
+        return yaml.load(Path(path).read_text(), Loader=_Loader)
     except yaml.YAMLError as e:
         raise ConfigError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from None
     except OSError as e:
         raise ConfigError(f"{path}: cannot read: {e.strerror}") from None
-    return parse(raw, fidelity)
+
+
+def load(path: str | Path = "config.yaml", fidelity: str | None = None) -> Config:
+    return parse(load_raw(path), fidelity)
 
 
 def to_jsonable(obj) -> Any:

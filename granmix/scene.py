@@ -186,10 +186,15 @@ def derive(cfg: Config, sim: str) -> Scene:
     froude = omega ** 2 * drum_radius / G
     period = 2 * math.pi / omega
 
+    # a drum smaller than the experiment's: the drum rule weakens cohesion as D_sim / D_exp,
+    # keeping Bo_g x d / D (capillary stress over the bed's hydrostatic stress) at its value
+    cohesion = prof.cohesion_scale
+    if prof.cohesion_rule == "drum":
+        cohesion *= drum_radius / cfg.experiment.drum_radius
     bridges: list[PairBridge] = []
     gamma = None
     if case.wet:
-        gamma = case.liquid.surface_tension * prof.cohesion_scale
+        gamma = case.liquid.surface_tension * cohesion
         for i, j in ((1, 1), (1, 2), (2, 2)):
             pi_, pj = case.particles[i - 1], case.particles[j - 1]
             cos_min = min(math.cos(pi_.contact_angle), math.cos(pj.contact_angle))
@@ -235,7 +240,7 @@ def derive(cfg: Config, sim: str) -> Scene:
         settle_steps=settle, rotate_steps=rotate, dump_every=dump_every,
         thermo_every=thermo_every, skin=0.5 * r_small, seed=prof.seed,
         capillary=model, gamma=gamma,
-        cohesion_scale=prof.cohesion_scale, bridges=bridges,
+        cohesion_scale=cohesion if case.wet else 1.0, bridges=bridges,
         viscosity=viscosity, viscous_min_gap=viscous_min_gap,
         max_bridges=max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread) if bridge else 0,
         guard_every=max(1, round(steps_per_rev / gd.checks_per_revolution)),

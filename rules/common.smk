@@ -2,13 +2,14 @@
 import sys
 from pathlib import Path
 
-from granmix.config import ConfigError, load
+from granmix.config import ConfigError, load_raw, parse as parse_config
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive
 from granmix import pipeline
 
 try:
-    CFG = load(config.get("config_file", "config.yaml"), config.get("fidelity"))
+    RAW = load_raw(config.get("config_file", "config.yaml"))
+    CFG = parse_config(RAW, config.get("fidelity"))
     SCENES = {sim: derive(CFG, sim) for sim in CFG.sims()}
     for scene in SCENES.values():
         check_fits(scene)
@@ -37,3 +38,4 @@ def partner_is(w):
 wildcard_constraints:
     case="[^/]+",
     sim="[^/]+",
+    point="[^/]+",

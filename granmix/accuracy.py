@@ -1,0 +1,202 @@
+"""The fidelity ladder: what each scaling choice costs in time and what it changes.
+
+Every knob of `accuracy.ladder` is varied alone around the `accuracy.base`
+profile; each point runs the dry and wet case of every `accuracy.pairs` entry.
+A point's error is measured against the finest point of its own knob (largest
+drum, deepest slab, stiffest particles, smallest timestep, most revolutions,
+the bridge model); knobs without an order of fineness (cohesion) are measured
+against the base. Runs whose scene is identical to another point's (a dry case
+under a capillary knob) are simulated once.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import compare, config
+from .phase import classify
+from .config import Config
+from .scene import derive
+
+# which way is finer for each ordered knob: +1 larger is finer, -1 smaller is finer
+FINER = {"drum_diameter_in_large_d": +1, "min_particles": +1, "slab_depth_in_large_d": +1,
+         "youngs_modulus_Pa": +1, "timestep_fraction": -1, "steps_per_collision": +1,
+         "revolutions": +1, "dumps_per_revolution": +1, "capillary": {"bridge": 1, "table": 0}}
+BASE = "base"
+
+
+@dataclass
+class Point:
+    name: str
+    knob: str | None          # None for the base
+    value: object
+    cfg: Config
+
+
+def _label(v) -> str:
+    return format(v, "g") if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
+
+
+def points(raw: dict, cfg: Config) -> dict[str, Point]:
+    """Base and ladder points, each a Config whose profile is the base with one knob changed."""
+    acc = cfg.accuracy
+    base_d = raw["profiles"][acc.base]
+
+    def build(name, over):
+        r = copy.deepcopy(raw)
+        r["profiles"][name] = dict(base_d) | over
+        return config.parse(r, name)
+
+    out = {BASE: Point(BASE, None, None, build(f"accuracy-{BASE}", {}))}
+    for knob, values in acc.ladder.items():
+        for v in values:
+            name = f"{knob}-{_label(v)}"
+            out[name] = Point(name, knob, v, build(f"accuracy-{name}", {knob: v}))
+    return out
+
+
+def sims(cfg: Config) -> list[str]:
+    return [c for pair in cfg.accuracy.pairs for c in pair]
+
+
+def runs(pts: dict[str, Point]) -> dict[tuple[str, str], tuple[str, str]]:
+    """(point, sim) -> the (point, sim) that really runs it: identical scenes run once."""
+    first: dict[str, tuple[str, str]] = {}
+    out = {}
+    for name, p in pts.items():
+        for sim in sims(p.cfg):
+            s = derive(p.cfg, sim)
+            d = s.as_dict() | {"profile": None}           # the profile's name is not physics
+            key = json.dumps(d, sort_keys=True, default=str)
+            out[(name, sim)] = first.setdefault(key, (name, sim))
+    return out
+
+
+def sim_dir(root: Path, point: str, sim: str) -> Path:
+    return Path(root) / point / "sims" / sim
+
+
+def _finest(knob: str, candidates: list[Point], base: Point) -> Point:
+    order = FINER.get(knob)
+    if order is None:
+        return base
+    base_value = getattr(base.cfg.profile, _attr(knob))
+    pool = [(p.value, p) for p in candidates] + [(base_value, base)]
+    if isinstance(order, dict):
+        return max(pool, key=lambda vp: order.get(vp[0], -1))[1]
+    return max(pool, key=lambda vp: order * float(vp[0]))[1]
+
+
+def _attr(knob: str) -> str:
+    return {"youngs_modulus_Pa": "youngs_modulus"}.get(knob, knob)
+
+
+def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_md: Path,
+          out_png: Path) -> list[dict]:
+    """ladder.csv, ladder.md and the Pareto plot from finished runs."""
+    base = pts[BASE]
+    measure = base.cfg.analysis.verdict_measure
+    sigma = base.cfg.analysis.verdict_sigma
+
+    def result(point, sim):
+        rp, rs = run_map[(point, sim)]
+        d = sim_dir(root, rp, rs)
+        return json.loads((d / "is.json").read_text()), json.loads((d / "run.json").read_text())
+
+    rows = []
+    for name, p in pts.items():
+        for dry, wet in base.cfg.accuracy.pairs:
+            (di, dr), (wi, wr) = result(name, dry), result(name, wet)
+            c = p.cfg.cases[wet]
+            ph = classify(c.particles[0].radius, c.particles[1].radius, c.particles[0].density,
+                          c.particles[1].density, c.particles[0].contact_angle, c.particles[1].contact_angle,
+                          gamma=c.liquid.surface_tension)
+            v = compare.verdict(di[measure]["mean"], di[measure]["sem"], wi[measure]["mean"],
+                                wi[measure]["sem"], ph.phase, sigma)
+            rows.append({
+                "point": name, "knob": p.knob or "base", "value": _label(p.value) if p.knob else "",
+                "pair": f"{dry}/{wet}", "predicted_phase": ph.phase,
+                "n_dry": di["n_particles"], "n_wet": wi["n_particles"],
+                "steps_dry": dr["steps"], "steps_wet": wr["steps"],
+                "wall_s": dr["wall_s"] + wr["wall_s"],
+                "IS_dry": di[measure]["mean"], "IS_dry_sem": di[measure]["sem"],
+                "IS_wet": wi[measure]["mean"], "IS_wet_sem": wi[measure]["sem"],
+                "change_pct": v["change_pct"], "change_sem": v["change_sem"],
+                "observed": v["observed"], "verdict": v["verdict"],
+                "regime_dry": di["flow"]["regime"], "regime_wet": wi["flow"]["regime"],
+                "cohesion_factor": derive(p.cfg, wet).cohesion_scale,
+                "drum_diameter_mm": 2e3 * derive(p.cfg, wet).drum_radius,
+            })
+    # error against the finest point of each knob, pair by pair
+    by = {(r["point"], r["pair"]): r for r in rows}
+    for r in rows:
+        p = pts[r["point"]]
+        if p.knob is None:
+            ref = base
+        else:
+            ref = _finest(p.knob, [q for q in pts.values() if q.knob == p.knob], base)
+        ref_row = by[(ref.name, r["pair"])]
+        r["reference"] = ref.name
+        r["err_change_pct"] = abs(r["change_pct"] - ref_row["change_pct"])
+        r["err_IS_wet_rel"] = abs(r["IS_wet"] - ref_row["IS_wet"]) / ref_row["IS_wet"]
+        r["err_IS_dry_rel"] = abs(r["IS_dry"] - ref_row["IS_dry"]) / ref_row["IS_dry"]
+    _write_csv(rows, out_csv)
+    _write_md(rows, pts, out_md)
+    _plot(rows, out_png)
+    return rows
+
+
+def _write_csv(rows, path):
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
+def answer_right(point_rows) -> bool:
+    """The paper's claim at this point: the E pair more segregated, the M pair more mixed, both
+    beyond uncertainty."""
+    ok = [r["verdict"] == "agree" for r in point_rows if r["predicted_phase"] in ("M", "E")]
+    return bool(ok) and all(ok) and {r["predicted_phase"] for r in point_rows} >= {"M", "E"}
+
+
+def _write_md(rows, pts, path):
+    lines = ["| point | pair | phase | N wet | wall s | IS dry | IS wet | change % | verdict | regime dry/wet | err change % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['n_wet']} | {r['wall_s']:.0f} | "
+                     f"{r['IS_dry']:.3f} +- {r['IS_dry_sem']:.3f} | {r['IS_wet']:.3f} +- {r['IS_wet_sem']:.3f} | "
+                     f"{r['change_pct']:+.1f} +- {r['change_sem']:.1f} | {r['verdict']} | "
+                     f"{r['regime_dry']}/{r['regime_wet']} | {r['err_change_pct']:.1f} |")
+    right = [name for name in pts if answer_right([r for r in rows if r["point"] == name])]
+    lines += ["", "Points where the E pair comes out more segregated wet AND the M pair more mixed, "
+              f"both beyond {pts[BASE].cfg.analysis.verdict_sigma:g} combined sems: "
+              + (", ".join(right) if right else "none")]
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def _plot(rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    markers = "osD^v<>pP*X"
+    knobs = list(dict.fromkeys(r["knob"] for r in rows))
+    for k, knob in enumerate(knobs):
+        sel = [r for r in rows if r["knob"] == knob]
+        ax.scatter([r["wall_s"] for r in sel], [max(r["err_change_pct"], 0.1) for r in sel],
+                   marker=markers[k % len(markers)], label=knob, s=36)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time of the dry + wet pair (s, serial)")
+    ax.set_ylabel("|change % - change % at the finest point| (floor 0.1)")
+    ax.legend(fontsize=7, frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)

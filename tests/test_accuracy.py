@@ -1,0 +1,96 @@
+"""The fidelity ladder: points, shared runs, references, and a tiny real ladder end to end."""
+import csv
+import json
+
+import pytest
+
+from granmix import accuracy, config, pipeline
+
+
+def _raw(raw, ladder, base="smoke", pairs=(("4c", "4i"),)):
+    raw["accuracy"] = {"base": base, "pairs": [list(p) for p in pairs], "ladder": ladder}
+    return raw
+
+
+def test_points_change_one_knob_each(raw):
+    raw = _raw(raw, {"revolutions": [0.25, 1.0], "capillary": ["table"]})
+    cfg = config.parse(raw)
+    pts = accuracy.points(raw, cfg)
+    assert list(pts) == ["base", "revolutions-0.25", "revolutions-1", "capillary-table"]
+    smoke = cfg.profiles["smoke"]
+    assert pts["revolutions-1"].cfg.profile.revolutions == 1.0
+    assert pts["revolutions-1"].cfg.profile.youngs_modulus == smoke.youngs_modulus
+    assert pts["capillary-table"].cfg.profile.capillary == "table"
+    assert pts["base"].cfg.profile.revolutions == smoke.revolutions
+
+
+def test_identical_scenes_run_once(raw):
+    raw = _raw(raw, {"capillary": ["table"], "cohesion_rule": ["drum"], "revolutions": [0.25]})
+    pts = accuracy.points(raw, config.parse(raw))
+    runs = accuracy.runs(pts)
+    # the dry case does not see the capillary model or the cohesion rule: base's run serves
+    assert runs[("capillary-table", "4c")] == ("base", "4c")
+    assert runs[("cohesion_rule-drum", "4c")] == ("base", "4c")
+    assert runs[("capillary-table", "4i")] == ("capillary-table", "4i")
+    assert runs[("revolutions-0.25", "4c")] == ("revolutions-0.25", "4c")
+    assert len(set(runs.values())) == 6
+
+
+def test_drum_rule_weakens_cohesion_by_the_drum_ratio(raw):
+    from granmix.scene import derive
+    raw["profiles"]["default"]["cohesion_rule"] = "drum"
+    cfg = config.parse(raw, "default")
+    s = derive(cfg, "4i")
+    assert s.cohesion_scale == pytest.approx(s.drum_radius / 0.070)
+    assert s.gamma == pytest.approx(0.072 * s.drum_radius / 0.070)
+
+
+@pytest.mark.parametrize("ladder,message", [
+    ({"colour": [1]}, "accuracy: ladder: colour: not a profile knob"),
+    ({"revolutions": 3}, "accuracy: ladder: revolutions = 3: must be a list"),
+])
+def test_bad_ladder_gives_one_line(raw, ladder, message):
+    with pytest.raises(config.ConfigError, match=message):
+        config.parse(_raw(raw, ladder))
+
+
+def test_bad_ladder_value_is_caught_when_its_profile_is_built(raw):
+    raw = _raw(raw, {"timestep_fraction": [2.0]})
+    with pytest.raises(config.ConfigError, match="profile accuracy-timestep_fraction-2: timestep_fraction = 2.0"):
+        accuracy.points(raw, config.parse(raw))
+
+
+def test_answer_needs_both_phases_beyond_uncertainty():
+    m = {"predicted_phase": "M", "verdict": "agree"}
+    e = {"predicted_phase": "E", "verdict": "agree"}
+    assert accuracy.answer_right([m, e])
+    assert not accuracy.answer_right([m, e | {"verdict": "inconclusive"}])
+    assert not accuracy.answer_right([m])
+
+
+@pytest.mark.engine
+def test_tiny_ladder_end_to_end(tmp_path, raw):
+    raw = _raw(raw, {"revolutions": [0.25], "capillary": ["table"]})
+    cfg = config.parse(raw)
+    pts = accuracy.points(raw, cfg)
+    runs = accuracy.runs(pts)
+    for point, sim in sorted(set(runs.values())):
+        d = accuracy.sim_dir(tmp_path, point, sim)
+        pcfg = pts[point].cfg
+        pipeline.prepare(pcfg, sim, d)
+        pipeline.simulate(d, f"accuracy {point} {sim}")
+        pipeline.measure(pcfg, d, d / "is.json")
+    out = tmp_path / "ladder.csv"
+    rows = accuracy.build(pts, runs, tmp_path, out, tmp_path / "ladder.md", tmp_path / "pareto.png")
+    assert [r["point"] for r in rows] == ["base", "revolutions-0.25", "capillary-table"]
+    by = {r["point"]: r for r in rows}
+    # revolutions: the base (0.5 turns) is finer than 0.25; capillary: the bridge base is the reference
+    assert by["revolutions-0.25"]["reference"] == "base" and by["capillary-table"]["reference"] == "base"
+    assert by["base"]["err_change_pct"] == 0.0
+    assert by["revolutions-0.25"]["steps_wet"] < by["base"]["steps_wet"]
+    for r in rows:
+        assert r["wall_s"] > 0 and r["n_wet"] > 0 and r["verdict"] in ("agree", "disagree", "inconclusive")
+    with open(out) as fh:
+        assert len(list(csv.DictReader(fh))) == 3
+    assert (tmp_path / "pareto.png").stat().st_size > 5000
+    assert "| capillary-table | 4c/4i |" in (tmp_path / "ladder.md").read_text()

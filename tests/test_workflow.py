@@ -1,0 +1,53 @@
+"""The Snakemake DAG as planned (dry runs): every case for `all`, one chain for one target."""
+import re
+import subprocess
+import sys
+
+import pytest
+
+from granmix import config
+from conftest import ROOT
+
+
+def _plan(*targets: str) -> dict[str, int]:
+    """Job counts per rule of a forced dry run (independent of what results/ holds)."""
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--forceall", "--nolock", "--rerun-incomplete",
+                           "--config", "fidelity=smoke", "--", *targets],
+                          cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = proc.stdout + proc.stderr
+    stats = out.split("Job stats:")[1]
+    return {m[0]: int(m[1]) for m in re.findall(r"^(\w+)\s+(\d+)\s*$", stats, re.M) if m[0] != "total"}
+
+
+@pytest.fixture(scope="module")
+def cfg(raw_config):
+    return config.parse(raw_config, "smoke")
+
+
+def test_all_plans_every_case_and_each_simulation_once(cfg):
+    jobs = _plan("all")
+    sims, cases, wet = len(cfg.sims()), len(cfg.cases), len(cfg.wet_cases())
+    assert (sims, cases, wet) == (17, 20, 13)           # 7a/7b/7c reuse 4c/4i/5a
+    assert jobs["prepare"] == jobs["simulate"] == jobs["measure"] == sims
+    assert jobs["case_is"] == jobs["phase"] == cases
+    assert jobs["check"] == wet
+    assert jobs["summary"] == jobs["report"] == jobs["all"] == 1
+
+
+def test_one_target_runs_only_its_own_chain():
+    jobs = _plan("results/4h/is.json")
+    assert jobs == {"prepare": 1, "simulate": 1, "measure": 1, "case_is": 1}
+    jobs = _plan("results/4h/check.json")      # a verdict also needs the dry partner 4b
+    assert jobs["simulate"] == 2 and jobs["check"] == 1 and jobs["case_is"] == 2
+
+
+def test_accuracy_target_plans_each_distinct_run_once(cfg):
+    from granmix import accuracy
+    raw = config.load_raw(ROOT / "config.yaml")
+    runs = accuracy.runs(accuracy.points(raw, config.parse(raw)))
+    jobs = _plan("accuracy")
+    n = len(set(runs.values()))
+    assert n < len(runs)                                   # dry runs shared across capillary knobs
+    assert jobs == {"accuracy_prepare": n, "accuracy_simulate": n, "accuracy_measure": n, "accuracy": 1}
+    assert "accuracy_simulate" not in _plan("all")
