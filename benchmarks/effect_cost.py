@@ -36,11 +36,10 @@ def variants(cfg_bridge, cfg_table, steps: int) -> dict[str, scene.Scene]:
         s.rotate_steps, s.dump_every, s.guard_every, s.checkpoint_every = steps, steps, 0, 0
         return s
 
-    per_rev = dry.period / dry.timestep
     out = {"dry contacts only": plain(dry)}
     s = plain(dry); s.guard_every = dry.guard_every; out["+ guards"] = s
-    s = plain(dry); s.dump_every = max(1, round(per_rev / 20)); s.rotate_steps -= s.rotate_steps % s.dump_every
-    out["+ 20 dumps / rev"] = s
+    s = plain(dry); s.dump_every = max(1, steps // 3); s.rotate_steps = 3 * s.dump_every
+    out["+ dumps (3 per run)"] = s
     s = plain(dry); s.checkpoint_every = max(1, steps // 3); out["+ checkpoints (3 per run)"] = s
     s = plain(wet); s.viscosity, s.viscous_min_gap = 0.0, 0.0; out["+ capillary bridge"] = s
     out["+ bridge + viscous"] = plain(wet)
