@@ -1,6 +1,6 @@
 """What the capillary models cost per step: dry vs table vs bridge (with and without viscosity).
 
-Runs granmix's own decks of a 4i-like drum (0.75 / 1.0 mm glass, 20 deg) at two sizes,
+Runs granmix's own decks of a dry/wet pair (default 4c/4i: 0.75 / 1.0 mm glass, 20 deg) at two sizes,
 all variants interleaved in one session so that machine noise hits them alike, and
 writes docs/benchmarks/capillary_cost.{csv,md,png}. Run on an otherwise idle machine:
 
@@ -22,16 +22,17 @@ from granmix.engine import lammps
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "docs" / "benchmarks"
-VARIANTS = {                     # name: (sim, capillary, keep viscosity)
-    "dry": ("4c", "bridge", True),
-    "table": ("4i", "table", True),
-    "bridge": ("4i", "bridge", True),
-    "bridge, no viscosity": ("4i", "bridge", False),
+VARIANTS = {                     # name: (dry or wet sim of the pair, capillary, keep viscosity)
+    "dry": (0, "bridge", True),
+    "table": (1, "table", True),
+    "bridge": (1, "bridge", True),
+    "bridge, no viscosity": (1, "bridge", False),
 }
 
 
-def prepare(raw: dict, n: int, variant: str, steps: int, workdir: Path) -> dict:
-    sim, cap, visc = VARIANTS[variant]
+def prepare(raw: dict, n: int, variant: str, steps: int, workdir: Path, pair=("4c", "4i")) -> dict:
+    k, cap, visc = VARIANTS[variant]
+    sim = pair[k]
     r = json.loads(json.dumps(raw))
     prof = r["profiles"]["default"] | {"min_particles": n, "capillary": cap, "settle_s": 0.15}
     r["profiles"]["bench"] = prof
@@ -53,6 +54,9 @@ def loop_time(log: str) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 8000])
+    ap.add_argument("--pair", nargs=2, default=["4c", "4i"], metavar=("DRY", "WET"),
+                    help="dry and wet case (4a 4d: the 4:1 size ratio)")
+    ap.add_argument("--tag", default="", help="suffix of the output files")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--work", default=str(ROOT / "results" / "benchmarks" / "capillary"))
@@ -63,7 +67,7 @@ def main() -> None:
         prepared = {}
         for v in VARIANTS:
             d = Path(args.work) / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
-            prepared[v] = (d, prepare(raw, n, v, args.steps, d))
+            prepared[v] = (d, prepare(raw, n, v, args.steps, d, tuple(args.pair)))
         times = {v: [] for v in VARIANTS}
         for _ in range(args.repeats):                     # interleaved: noise hits all alike
             for v, (d, _) in prepared.items():
@@ -73,22 +77,22 @@ def main() -> None:
         for v, (d, info) in prepared.items():
             t = statistics.median(times[v])
             per = t / info["n_particles"]
-            rows.append({"N_target": n, "variant": v, "n_particles": info["n_particles"],
+            rows.append({"pair": "/".join(args.pair), "N_target": n, "variant": v, "n_particles": info["n_particles"],
                          "steps": args.steps, "loop_s_median": round(t, 4),
                          "loop_s_all": " ".join(f"{x:.3f}" for x in times[v]),
                          "us_per_atom_step": round(t / (info["n_particles"] * args.steps) * 1e6, 4),
                          "ratio_to_dry": round(per / dry, 3)})
             print(rows[-1])
     OUT.mkdir(parents=True, exist_ok=True)
-    with open(OUT / "capillary_cost.csv", "w", newline="") as fh:
+    with open(OUT / f"capillary_cost{args.tag}.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, list(rows[0]))
         w.writeheader()
         w.writerows(rows)
     lines = ["| N | variant | us / atom-step | x dry |", "|---|---|---|---|"]
     lines += [f"| {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | {r['ratio_to_dry']:.2f} |"
               for r in rows]
-    (OUT / "capillary_cost.md").write_text(
-        f"Serial cost per step of the rotating drum, median of {args.repeats} interleaved runs of "
+    (OUT / f"capillary_cost{args.tag}.md").write_text(
+        f"Serial cost per step of the rotating drum ({'/'.join(args.pair)}), median of {args.repeats} interleaved runs of "
         f"{args.steps} steps (LAMMPS loop time), measured by `benchmarks/capillary_cost.py`.\n\n"
         + "\n".join(lines) + "\n")
     import matplotlib
@@ -105,7 +109,7 @@ def main() -> None:
     ax.set_ylabel("cost per atom-step / dry")
     ax.legend(frameon=False)
     fig.tight_layout()
-    fig.savefig(OUT / "capillary_cost.png", dpi=120)
+    fig.savefig(OUT / f"capillary_cost{args.tag}.png", dpi=120)
 
 
 if __name__ == "__main__":

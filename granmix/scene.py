@@ -167,6 +167,15 @@ def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges) -> N
                               "stiffen the particles or lower cohesion_scale")
 
 
+def _skin(r_small: float, bridges, spread: float) -> float:
+    """Half the smallest radius; a bridge deck's size list must also reach every bridge until
+    it ruptures, so its skin covers the longest rupture distance (radii at their largest)."""
+    skin = 0.5 * r_small
+    for b in bridges:
+        skin = max(skin, 1.02 * b.law.rupture_distance * (1 + spread))
+    return skin
+
+
 def derive(cfg: Config, sim: str) -> Scene:
     case: Case = cfg.cases[sim]
     prof = cfg.profile
@@ -238,7 +247,7 @@ def derive(cfg: Config, sim: str) -> Scene:
         timestep_limits={lim.name: lim.dt for lim in lims}, rayleigh_time=t_r,
         omega=omega, froude=froude, revolutions=rotate * dt / period,
         settle_steps=settle, rotate_steps=rotate, dump_every=dump_every,
-        thermo_every=thermo_every, skin=0.5 * r_small, seed=prof.seed,
+        thermo_every=thermo_every, skin=_skin(r_small, bridges if bridge else [], prof.size_spread), seed=prof.seed,
         capillary=model, gamma=gamma,
         cohesion_scale=cohesion if case.wet else 1.0, bridges=bridges,
         viscosity=viscosity, viscous_min_gap=viscous_min_gap,

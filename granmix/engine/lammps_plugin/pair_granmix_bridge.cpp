@@ -140,7 +140,10 @@ void PairGranmixBridge::init_style()
   MPI_Allreduce(local, maxrad, n, MPI_DOUBLE, MPI_MAX, world);
   delete[] local;
 
-  neighbor->add_request(this);
+  // a size list, like the contact style's (LAMMPS can then share one build): it holds the
+  // pairs within r_i + r_j + skin, so every bridge is visited while it lasts only if the
+  // skin is at least the longest rupture distance (checked in init_one)
+  neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
 }
 
 double PairGranmixBridge::init_one(int i, int j)
@@ -153,7 +156,14 @@ double PairGranmixBridge::init_one(int i, int j)
   f0_coef[i][j] = f0_coef[j][i] = 2.0 * MY_PI * gamma * costh[i][j];
   v_coef[i][j] = v_coef[j][i] = vfrac[i][j] * 4.0 / 3.0 * MY_PI;
   k_coef[i][j] = k_coef[j][i] = 0.5 * std::sqrt(2.0 / v_coef[i][j]);
-  return maxrad[i] + maxrad[j] + srup_coef[i][j] * MAX(maxrad[i], maxrad[j]);
+  const double s_rup_max = srup_coef[i][j] * MAX(maxrad[i], maxrad[j]);
+  if (neighbor->skin < s_rup_max)
+    error->all(FLERR, "pair granmix/bridge: neighbor skin {:.6g} is shorter than the rupture distance "
+               "{:.6g} of types {} {}: bridges would be lost from the size neighbor list", neighbor->skin,
+               s_rup_max, i, j);
+  // the contact style's cutoff: the size list and the ghost shell then reach r_i + r_j + skin,
+  // which covers every bridge, and the two styles can share one neighbour list
+  return maxrad[i] + maxrad[j];
 }
 
 // Partner lists are compact: IDs fill slots from 0 and the first 0 ends the
