@@ -290,3 +290,13 @@ run {steps}
     assert np.max(np.abs(F[inside] - law.force(S[inside])) / law.force(S[inside])) < 0.01
     beyond = S > 1.001 * law.rupture_distance
     assert np.all(F[beyond] == 0.0) and ret[-1, 3] == 1      # broken once, at the rupture distance
+
+
+def test_a_skin_shorter_than_the_rupture_distance_is_refused(tmp_path, plugin_path):
+    """The style reads a size neighbour list: a bridge must stay in it until it ruptures."""
+    law = BridgeLaw(R[1], R[2], GAMMA, min(COS[1], COS[2]))
+    deck = _two_sphere_deck(plugin_path, 1, 2, 0.5 * law.rupture_distance, 10, 10, 1e-7)
+    deck = deck.replace("neighbor 0.0002 bin", f"neighbor {0.5 * law.rupture_distance:.6g} bin")
+    (tmp_path / "in.two").write_text(deck)
+    with pytest.raises(lammps.EngineError, match="neighbor skin .* is shorter than the rupture distance"):
+        lammps.run(tmp_path / "in.two", tmp_path, label="short skin")
