@@ -168,12 +168,12 @@ def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges) -> N
 
 
 def _skin(r_small: float, bridges, spread: float) -> float:
-    """Half the smallest radius; a bridge deck's size list must also reach every bridge until
-    it ruptures, so its skin covers the longest rupture distance (radii at their largest)."""
+    """Half the smallest radius. The bridge style shares the contact style's neighbour list
+    (one build, fewer pairs) when the skin covers the longest rupture distance: a bridge deck
+    stretches its skin up to 1.5x for that; beyond, the style keeps a list of its own."""
     skin = 0.5 * r_small
-    for b in bridges:
-        skin = max(skin, 1.02 * b.law.rupture_distance * (1 + spread))
-    return skin
+    need = max((1.02 * b.law.rupture_distance * (1 + spread) for b in bridges), default=0.0)
+    return need if skin < need <= 1.5 * skin else skin
 
 
 def derive(cfg: Config, sim: str) -> Scene:

@@ -292,11 +292,29 @@ run {steps}
     assert np.all(F[beyond] == 0.0) and ret[-1, 3] == 1      # broken once, at the rupture distance
 
 
-def test_a_skin_shorter_than_the_rupture_distance_is_refused(tmp_path, plugin_path):
-    """The style reads a size neighbour list: a bridge must stay in it until it ruptures."""
-    law = BridgeLaw(R[1], R[2], GAMMA, min(COS[1], COS[2]))
-    deck = _two_sphere_deck(plugin_path, 1, 2, 0.5 * law.rupture_distance, 10, 10, 1e-7)
-    deck = deck.replace("neighbor 0.0002 bin", f"neighbor {0.5 * law.rupture_distance:.6g} bin")
-    (tmp_path / "in.two").write_text(deck)
-    with pytest.raises(lammps.EngineError, match="neighbor skin .* is shorter than the rupture distance"):
-        lammps.run(tmp_path / "in.two", tmp_path, label="short skin")
+def test_short_skin_falls_back_to_a_list_of_its_own(tmp_path, plugin_path):
+    """With a skin shorter than the rupture distance the style cannot share the contact size
+    list (bridges would drop out of it): it reads a plain list reaching contact + rupture, and
+    the force curve is as exact as with the shared list."""
+    ti, tj = 1, 2
+    law = BridgeLaw(R[ti], R[tj], GAMMA, min(COS[ti], COS[tj]))
+    s0, dt = 0.5 * law.rupture_distance, 1e-7
+    steps_in = int(round((s0 + 1e-7) / (V_APPROACH * dt)))
+    steps_out = int(round(2 * law.rupture_distance / (V_APPROACH * dt)))
+    logs = {}
+    for name, skin in (("shared", 1.1 * law.rupture_distance), ("own", 0.3 * law.rupture_distance)):
+        d = tmp_path / name
+        d.mkdir()
+        deck = _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt)
+        (d / "in.two").write_text(deck.replace("neighbor 0.0002 bin", f"neighbor {skin:.6g} bin"))
+        lammps.run(d / "in.two", d, label=f"two spheres, {name} list")
+        ret = np.loadtxt(d / "retreat.txt")
+        S, F = ret[:, 0], ret[:, 1]
+        inside = (S > 0) & (S < 0.999 * law.rupture_distance)
+        assert inside.sum() > 50
+        assert np.max(np.abs(F[inside] - law.force(S[inside])) / law.force(S[inside])) < 0.01, name
+        assert np.all(F[S > 1.001 * law.rupture_distance] == 0.0)
+        logs[name] = (d / "log.lammps").read_text()
+    bridge_build = lambda log: log.split("pair granmix/bridge, perpetual")[1].split("pair build:")[1].split()[0]
+    assert bridge_build(logs["shared"]).startswith("half/size/")
+    assert not bridge_build(logs["own"]).startswith("half/size/")

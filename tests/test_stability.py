@@ -35,6 +35,7 @@ def _config(raw_config, name, spec):
     raw["cases"] = {"dry": {"R1_mm": r1, "R2_mm": r2, "rho1_g_cm3": rho1, "rho2_g_cm3": rho2},
                     name: {"R1_mm": r1, "R2_mm": r2, "rho1_g_cm3": rho1, "rho2_g_cm3": rho2,
                            "theta1_deg": th1, "theta2_deg": th2, "liquid": "water", "dry_partner": "dry"}}
+    raw.pop("accuracy", None)                      # its pairs name cases this config drops
     prof = raw["profiles"]["smoke"]
     prof.update({"revolutions": 0.1, "settle_s": 0.06, "dumps_per_revolution": 100} | over)
     return config.parse(raw, "smoke")
@@ -54,6 +55,13 @@ def test_hard_scene_runs_without_tripping_a_guard(tmp_path, raw_config, name):
     assert math.isfinite(ke) and 0 <= ke < s["ke_limit"]
     assert run["final_thermo"]["Atoms"] == s["n_particles"]
     assert run["timestep_limit"].split(":")[0] in run["timestep_limits"]
+    # the bridge style shares the contact list exactly when the skin covers every rupture
+    nominal = max(b["law"]["rupture_distance"] for b in s["bridges"])
+    shared = "pair granular, perpetual, copy from" in (tmp_path / "log.lammps").read_text()
+    if s["skin"] >= nominal * (1 + s["size_spread"]):
+        assert shared
+    elif s["skin"] < nominal:
+        assert not shared
 
 
 def test_too_large_timestep_trips_a_guard_with_a_clear_message(tmp_path, raw_config):

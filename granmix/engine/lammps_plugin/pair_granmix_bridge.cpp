@@ -40,6 +40,7 @@ PairGranmixBridge::PairGranmixBridge(LAMMPS *lmp) : Pair(lmp)
   gamma = mu = smin = 0.0;
   max_partners = 0;
   bridge_index = -1;
+  size_list = 0;
   n_formed = n_broken = e_ruptured = 0.0;
   nextra = 4;
   pvector = new double[nextra];
@@ -140,10 +141,21 @@ void PairGranmixBridge::init_style()
   MPI_Allreduce(local, maxrad, n, MPI_DOUBLE, MPI_MAX, world);
   delete[] local;
 
-  // a size list, like the contact style's (LAMMPS can then share one build): it holds the
-  // pairs within r_i + r_j + skin, so every bridge is visited while it lasts only if the
-  // skin is at least the longest rupture distance (checked in init_one)
-  neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
+  // Which neighbour list: a size list like the contact style's holds the pairs within
+  // r_i + r_j + skin and LAMMPS shares one build between the two styles; it reaches every
+  // bridge until rupture only if the skin covers the longest rupture distance. Otherwise
+  // (fines with a short skin) a plain list with the cutoff r_i + r_j + s_rup does.
+  double s_rup_max = 0.0;
+  for (int i = 1; i < n; i++)
+    for (int j = i; j < n; j++)
+      if (setflag[i][j])
+        s_rup_max = MAX(s_rup_max, (1.0 + 0.5 * std::acos(costh[i][j])) *
+                                       std::cbrt(vfrac[i][j] * 4.0 / 3.0 * MY_PI) * MAX(maxrad[i], maxrad[j]));
+  size_list = neighbor->skin >= s_rup_max;
+  if (size_list)
+    neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
+  else
+    neighbor->add_request(this);
 }
 
 double PairGranmixBridge::init_one(int i, int j)
@@ -156,14 +168,10 @@ double PairGranmixBridge::init_one(int i, int j)
   f0_coef[i][j] = f0_coef[j][i] = 2.0 * MY_PI * gamma * costh[i][j];
   v_coef[i][j] = v_coef[j][i] = vfrac[i][j] * 4.0 / 3.0 * MY_PI;
   k_coef[i][j] = k_coef[j][i] = 0.5 * std::sqrt(2.0 / v_coef[i][j]);
-  const double s_rup_max = srup_coef[i][j] * MAX(maxrad[i], maxrad[j]);
-  if (neighbor->skin < s_rup_max)
-    error->all(FLERR, "pair granmix/bridge: neighbor skin {:.6g} is shorter than the rupture distance "
-               "{:.6g} of types {} {}: bridges would be lost from the size neighbor list", neighbor->skin,
-               s_rup_max, i, j);
-  // the contact style's cutoff: the size list and the ghost shell then reach r_i + r_j + skin,
-  // which covers every bridge, and the two styles can share one neighbour list
-  return maxrad[i] + maxrad[j];
+  // size list: the contact style's cutoff (r_i + r_j + skin already covers every bridge);
+  // plain list: contact + the longest rupture distance of the pair
+  if (size_list) return maxrad[i] + maxrad[j];
+  return maxrad[i] + maxrad[j] + srup_coef[i][j] * MAX(maxrad[i], maxrad[j]);
 }
 
 // Partner lists are compact: IDs fill slots from 0 and the first 0 ends the

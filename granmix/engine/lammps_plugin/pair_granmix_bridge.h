@@ -36,6 +36,7 @@ class PairGranmixBridge : public Pair {
   double gamma, mu, smin;
   int max_partners;
   int bridge_index;
+  int size_list;         // 1: shares the contact style's size list (skin >= longest rupture)
   double **costh, **vfrac;
   double **srup_coef;    // s_rup = srup_coef * max(r_i, r_j): (1 + theta/2) (vfrac 4 pi / 3)^(1/3)
   double **f0_coef;      // F0 = f0_coef * Reff = 2 pi gamma cos(theta) Reff
