@@ -94,10 +94,12 @@ def _kill_after_checkpoints(d, count):
     return len(seen)
 
 
-def test_killed_run_resumes_from_its_checkpoint(tmp_path, raw_config):
+@pytest.mark.parametrize("capillary", ["bridge", "table"])
+def test_killed_run_resumes_from_its_checkpoint(tmp_path, raw_config, capillary):
     raw = json.loads(json.dumps(raw_config))
     raw["guards"]["checkpoints_per_revolution"] = 16
     raw["profiles"]["smoke"]["revolutions"] = 1.0
+    raw["profiles"]["smoke"]["capillary"] = capillary
     cfg = config.parse(raw, "smoke")
     whole, killed = tmp_path / "whole", tmp_path / "killed"
     for d in (whole, killed):
@@ -113,8 +115,9 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path, raw_config):
     a, b = (json.loads((d / "is.json").read_text()) for d in (whole, killed))
     assert a["n_particles"] == b["n_particles"]
     assert len(a["IS_radial"]["series"]) == len(b["IS_radial"]["series"])
-    na, nb = a["final_thermo"]["c_bridges[1]"], b["final_thermo"]["c_bridges[1]"]
-    assert abs(na - nb) < 0.05 * na                          # the bridges came back with the atoms
+    if capillary == "bridge":
+        na, nb = a["final_thermo"]["c_bridges[1]"], b["final_thermo"]["c_bridges[1]"]
+        assert abs(na - nb) < 0.05 * na                      # the bridges came back with the atoms
     for key in ("IS_radial", "IS_sector"):
         ma, sa, mb, sb = a[key]["mean"], a[key]["sem"], b[key]["mean"], b[key]["sem"]
         assert abs(ma - mb) < 3 * math.hypot(sa, sb) + 1e-3, (key, ma, sa, mb, sb)
