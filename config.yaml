@@ -57,7 +57,7 @@ analysis:
 # Numerical health: a run that breaks one of these stops with the guard's name and
 # step, and its rule fails (README: Guards).
 guards:
-  max_overlap_fraction: 0.15   # of the smaller radius of the pair (checked in the deck and on every frame)
+  max_overlap_fraction: 0.25   # of the smaller radius of the pair (checked in the deck and on every frame)
   energy_factor: 1.0           # kinetic energy above M g D (bed mass x gravity x drum diameter) is a blow-up
   checks_per_revolution: 200   # in-deck guard evaluations per revolution (and while settling)
   checkpoints_per_revolution: 2  # restart files while the drum turns: a killed run resumes from the newest

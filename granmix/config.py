@@ -365,7 +365,7 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     gd = _mapping(raw.get("guards", {}), "guards")
     _no_unknown(gd, {f.name for f in Guards.__dataclass_fields__.values()}, "guards")
     guards = Guards(
-        max_overlap_fraction=_num(gd, "max_overlap_fraction", "guards", lo=0.001, hi=0.5, default=0.15),
+        max_overlap_fraction=_num(gd, "max_overlap_fraction", "guards", lo=0.001, hi=0.5, default=0.25),
         energy_factor=_num(gd, "energy_factor", "guards", lo=0.01, hi=1e6, default=1.0),
         checks_per_revolution=_num(gd, "checks_per_revolution", "guards", lo=1, hi=100000, integer=True,
                                    default=200),

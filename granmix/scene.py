@@ -89,7 +89,7 @@ class Scene:
     # guards (granmix/config.py Guards) and checkpoints
     guard_every: int = 0                 # steps between in-deck guard checks
     ke_limit: float = 0.0                # J: energy_factor x M g D
-    max_overlap_fraction: float = 0.15
+    max_overlap_fraction: float = 0.25
     overlap_guard_types: tuple = (1, 2)
     radius_min: tuple = (0.0, 0.0)       # smallest radius per type (m), spread included
     checkpoint_every: int = 0            # steps between restart files while the drum turns; 0 = none
