@@ -85,6 +85,7 @@ class Profile:
     size_spread: float
     cohesion_scale: float
     cohesion_rule: str        # "none", or "drum": also x D_sim / D_experiment (keeps Bo_g d / D)
+    contact_style: str        # "granular" (Hertz-Mindlin, the default) or "hertz_history" (dry only)
     capillary: str
     seed: int
 
@@ -196,10 +197,12 @@ CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2
              "liquid", "dry_partner", "capillary"}
 PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
                 "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
-                "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "capillary",
+                "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "contact_style",
+                "capillary",
                 "seed"}
 CAPILLARY_MODELS = ("bridge", "table")
 COHESION_RULES = ("none", "drum")
+CONTACT_STYLES = ("granular", "hertz_history")
 
 
 def _choice(d: dict, key: str, section: str, allowed: tuple, default: str) -> str:
@@ -288,6 +291,7 @@ def _profile(name: str, d: dict) -> Profile:
         size_spread=spread,
         cohesion_scale=_num(d, "cohesion_scale", sec, lo=0.0, hi=100.0, default=1.0),
         cohesion_rule=_choice(d, "cohesion_rule", sec, COHESION_RULES, "none"),
+        contact_style=_choice(d, "contact_style", sec, CONTACT_STYLES, "granular"),
         capillary=cap,
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
     )

@@ -23,6 +23,25 @@ def contact_args(s: Scene, friction: float) -> str:
             f"tangential mindlin NULL 1.0 {friction:.6g} damping coeff_restitution")
 
 
+def _hertz_history_args(s: Scene, friction: float) -> str:
+    h = s.hertz_history
+    return (f"{h['kn']:.6g} {h['kt']:.6g} {h['gamma_n']:.6g} {h['gamma_t']:.6g} {friction:.6g} 1")
+
+
+def dry_pair_style(s: Scene) -> tuple[str, str]:
+    """(pair_style arguments, pair_coeff * * arguments) of a dry deck."""
+    if s.contact_style == "hertz_history":
+        return f"gran/hertz/history {_hertz_history_args(s, s.friction)}", ""
+    return "granular", contact_args(s, s.friction)
+
+
+def wall_args(s: Scene, friction: float) -> str:
+    """Arguments of fix wall/gran[/region] after the group: the contact law of the walls."""
+    if s.contact_style == "hertz_history":
+        return f"hertz/history {_hertz_history_args(s, friction)}"
+    return f"granular {contact_args(s, friction)}"
+
+
 def capillary_tables(s: Scene) -> tuple[str, dict]:
     texts, cutoffs = [], {}
     for b in s.bridges:
@@ -36,7 +55,8 @@ def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None =
                 resume: bool = False) -> str:
     """The deck of a fresh run, or (resume) the one that continues from `-var checkpoint FILE`."""
     return _env().get_template("drum.lammps.j2").render(
-        s=s, contact=lambda mu: contact_args(s, mu), cutoffs=cutoffs or {}, plugin=plugin_path,
+        s=s, contact=lambda mu: contact_args(s, mu), wall=lambda mu: wall_args(s, mu),
+        dry_pair=dry_pair_style(s), cutoffs=cutoffs or {}, plugin=plugin_path,
         resume=resume)
 
 

@@ -11,7 +11,7 @@ import json
 import math
 from dataclasses import dataclass, asdict, field
 
-from . import timestep
+from . import contact, timestep
 from .capillary import BridgeLaw
 from .config import Case, Config, ConfigError
 
@@ -93,6 +93,8 @@ class Scene:
     overlap_guard_types: tuple = (1, 2)
     radius_min: tuple = (0.0, 0.0)       # smallest radius per type (m), spread included
     checkpoint_every: int = 0            # steps between restart files while the drum turns; 0 = none
+    contact_style: str = "granular"      # or "hertz_history" (granmix/contact.py)
+    hertz_history: dict = field(default_factory=dict)   # its Kn, Kt, gamma_n, gamma_t
 
     @property
     def wet(self) -> bool:
@@ -210,6 +212,9 @@ def derive(cfg: Config, sim: str) -> Scene:
             bridges.append(PairBridge(i, j, BridgeLaw(pi_.radius, pj.radius, gamma, cos_min)))
 
     r_small = min(p1.radius, p2.radius) * (1 - prof.size_spread)
+    if prof.contact_style == "hertz_history" and case.wet:
+        raise ConfigError(f"config.yaml: case {sim}: profile {prof.name}: contact_style = 'hertz_history': "
+                          "only dry cases (the bridge plugin is paired with pair granular)")
     model = case.capillary_model(prof)
     bridge = model == "bridge"
     viscosity = case.liquid.viscosity if bridge else 0.0
@@ -222,6 +227,7 @@ def derive(cfg: Config, sim: str) -> Scene:
                            prof.steps_per_collision, speed,
                            [(b.i, b.j, b.law) for b in bridges], viscosity, viscous_min_gap)
     chosen = timestep.choose(lims)
+    smallest_pair = min(smallest, key=lambda t: t[1])
     dt = chosen.dt
     _check_overlaps(cfg, sim, smallest, speed, bridges)
 
@@ -256,6 +262,10 @@ def derive(cfg: Config, sim: str) -> Scene:
         ke_limit=gd.energy_factor * bed_mass * G * 2.0 * drum_radius,
         max_overlap_fraction=gd.max_overlap_fraction,
         radius_min=tuple(r for _, r, _ in smallest),
+        contact_style=prof.contact_style,
+        hertz_history=(contact.hertz_history_constants(
+            prof.youngs_modulus, con.poisson, con.restitution, smallest_pair[1], smallest_pair[2], speed)
+            if prof.contact_style == "hertz_history" else {}),
         checkpoint_every=(max(dump_every, round(steps_per_rev / gd.checkpoints_per_revolution / dump_every)
                               * dump_every) if gd.checkpoints_per_revolution > 0 else 0),
     )

@@ -97,3 +97,16 @@ def test_resume_deck_continues_instead_of_restarting(cfg):
             assert lines.index(next(l for l in lines if l.startswith("plugin"))) < \
                 lines.index(next(l for l in lines if l.startswith("read_restart"))) < \
                 lines.index(next(l for l in lines if l.startswith("fix             bridges")))
+
+
+def test_hertz_history_deck_uses_the_old_style_everywhere(raw):
+    raw["profiles"]["default"]["contact_style"] = "hertz_history"
+    raw["cases"] = {"3a": raw["cases"]["3a"], "3b": raw["cases"]["3b"]}
+    raw.pop("accuracy")
+    cfg = config.parse(raw, "default")
+    text = _render(cfg, "3a")
+    assert re.search(r"^pair_style +gran/hertz/history \S+ \S+ \S+ \S+ 0.4 1$", text, re.M)
+    assert re.search(r"^fix +wall all wall/gran/region hertz/history .* 0.6 1 region drum$", text, re.M)
+    assert "granular" not in text and "hertz/material" not in text
+    with pytest.raises(config.ConfigError, match="case 3b: .*contact_style = 'hertz_history': only dry cases"):
+        scene.derive(cfg, "3b")
