@@ -8,8 +8,6 @@ writes docs/benchmarks/capillary_cost.{csv,md,png}. Run on an otherwise idle mac
 """
 from __future__ import annotations
 
-import argparse
-import csv
 import json
 import re
 import statistics
@@ -17,11 +15,9 @@ from pathlib import Path
 
 import yaml
 
+from _common import OUT, ROOT, arguments, loop_time, write
 from granmix import config, deck, scene
 from granmix.engine import lammps
-
-ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "docs" / "benchmarks"
 VARIANTS = {                     # name: (dry or wet sim of the pair, capillary, keep viscosity)
     "dry": (0, "bridge", True),
     "table": (1, "table", True),
@@ -46,20 +42,12 @@ def prepare(raw: dict, n: int, variant: str, steps: int, workdir: Path, pair=("4
     return counts | {"steps": steps}
 
 
-def loop_time(log: str) -> float:
-    """Wall time of the last run (the rotating one), as LAMMPS reports it."""
-    return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser()
+    ap = arguments("capillary", settle=None)
     ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 8000])
     ap.add_argument("--pair", nargs=2, default=["4c", "4i"], metavar=("DRY", "WET"),
                     help="dry and wet case (4a 4d: the 4:1 size ratio)")
     ap.add_argument("--tag", default="", help="suffix of the output files")
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--steps", type=int, default=3000)
-    ap.add_argument("--work", default=str(ROOT / "results" / "benchmarks" / "capillary"))
     args = ap.parse_args()
     raw = yaml.load((ROOT / "config.yaml").read_text(), Loader=config._Loader)
     rows = []
@@ -83,18 +71,11 @@ def main() -> None:
                          "us_per_atom_step": round(t / (info["n_particles"] * args.steps) * 1e6, 4),
                          "ratio_to_dry": round(per / dry, 3)})
             print(rows[-1])
-    OUT.mkdir(parents=True, exist_ok=True)
-    with open(OUT / f"capillary_cost{args.tag}.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    lines = ["| N | variant | us / atom-step | x dry |", "|---|---|---|---|"]
-    lines += [f"| {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | {r['ratio_to_dry']:.2f} |"
-              for r in rows]
-    (OUT / f"capillary_cost{args.tag}.md").write_text(
-        f"Serial cost per step of the rotating drum ({'/'.join(args.pair)}), median of {args.repeats} interleaved runs of "
-        f"{args.steps} steps (LAMMPS loop time), measured by `benchmarks/capillary_cost.py`.\n\n"
-        + "\n".join(lines) + "\n")
+    write(rows, f"capillary_cost{args.tag}",
+          f"Serial cost per step of the rotating drum ({'/'.join(args.pair)}), median of {args.repeats} "
+          f"interleaved runs of {args.steps} steps (LAMMPS loop time), `benchmarks/capillary_cost.py`.",
+          ["N", "variant", "us / atom-step", "x dry"],
+          lambda r: f"| {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | {r['ratio_to_dry']:.2f} |")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -10,20 +10,16 @@ docs/benchmarks/effect_cost.{csv,md,png}. Run on an otherwise idle machine:
 """
 from __future__ import annotations
 
-import argparse
 import copy
-import csv
 import re
 import statistics
 from pathlib import Path
 
 import yaml
 
+from _common import OUT, ROOT, arguments, loop_time, write
 from granmix import config, deck, scene
 from granmix.engine import lammps
-
-ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "docs" / "benchmarks"
 
 
 def variants(cfg_bridge, cfg_table, steps: int) -> dict[str, scene.Scene]:
@@ -47,17 +43,8 @@ def variants(cfg_bridge, cfg_table, steps: int) -> dict[str, scene.Scene]:
     return out
 
 
-def loop_time(log: str) -> float:
-    return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--steps", type=int, default=3000)
-    ap.add_argument("--settle", type=float, default=0.15)
-    ap.add_argument("--work", default=str(ROOT / "results" / "benchmarks" / "effects"))
-    args = ap.parse_args()
+    args = arguments("effects").parse_args()
     raw = yaml.load((ROOT / "config.yaml").read_text(), Loader=config._Loader)
     raw["profiles"]["default"]["settle_s"] = args.settle
     cfg_bridge = config.parse(raw, "default")
@@ -82,16 +69,11 @@ def main() -> None:
                      "us_per_atom_step": round(t / (n * args.steps) * 1e6, 4),
                      "ratio_to_dry_contacts": round(t / n / base, 3)})
         print(rows[-1])
-    OUT.mkdir(parents=True, exist_ok=True)
-    with open(OUT / "effect_cost.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    lines = ["| variant | us / atom-step | x dry contacts |", "|---|---|---|"]
-    lines += [f"| {r['variant']} | {r['us_per_atom_step']:.3f} | {r['ratio_to_dry_contacts']:.2f} |" for r in rows]
-    (OUT / "effect_cost.md").write_text(
-        f"Cost per step of each optional effect, median of {args.repeats} interleaved runs of "
-        f"{args.steps} rotating steps, `benchmarks/effect_cost.py`.\n\n" + "\n".join(lines) + "\n")
+    write(rows, "effect_cost",
+          f"Cost per step of each optional effect, median of {args.repeats} interleaved runs of "
+          f"{args.steps} rotating steps, `benchmarks/effect_cost.py`.",
+          ["variant", "us / atom-step", "x dry contacts"],
+          lambda r: f"| {r['variant']} | {r['us_per_atom_step']:.3f} | {r['ratio_to_dry_contacts']:.2f} |")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -11,19 +11,15 @@ Run on an otherwise idle machine:
 """
 from __future__ import annotations
 
-import argparse
-import csv
 import re
 import statistics
 from pathlib import Path
 
 import yaml
 
+from _common import OUT, ROOT, arguments, loop_time, write
 from granmix import config, deck, scene
 from granmix.engine import lammps
-
-ROOT = Path(__file__).resolve().parent.parent
-OUT = ROOT / "docs" / "benchmarks"
 SCENES = {"dry": "4c", "wet": "4i"}
 
 MINIMAL = """units si
@@ -68,17 +64,8 @@ def minimal_deck(s: scene.Scene, plugin_path: str | None, steps: int, tiled: boo
         settle=s.settle_steps, steps=steps)
 
 
-def loop_time(log: str) -> float:
-    return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
-
-
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--steps", type=int, default=3000)
-    ap.add_argument("--settle", type=float, default=0.15, help="settling time before the timed run (s)")
-    ap.add_argument("--work", default=str(ROOT / "results" / "benchmarks" / "throughput"))
-    args = ap.parse_args()
+    args = arguments("throughput").parse_args()
     raw = yaml.load((ROOT / "config.yaml").read_text(), Loader=config._Loader)
     raw["profiles"]["default"]["settle_s"] = args.settle
     cfg = config.parse(raw, "default")
@@ -116,17 +103,12 @@ def main() -> None:
                      "atom_steps_per_s": round(n * args.steps / t),
                      "time_vs_minimal_serial": round(t / ref, 3)})
         print(rows[-1])
-    OUT.mkdir(parents=True, exist_ok=True)
-    with open(OUT / "engine_throughput.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    lines = ["| variant | N | atom-steps / s | time / minimal serial |", "|---|---|---|---|"]
-    lines += [f"| {r['variant']} | {r['n_particles']} | {r['atom_steps_per_s']:,} | {r['time_vs_minimal_serial']:.3f} |"
-              for r in rows]
-    (OUT / "engine_throughput.md").write_text(
-        f"Median of {args.repeats} interleaved runs of {args.steps} rotating steps (LAMMPS loop time), "
-        "`benchmarks/engine_throughput.py`.\n\n" + "\n".join(lines) + "\n")
+    write(rows, "engine_throughput",
+          f"Median of {args.repeats} interleaved runs of {args.steps} rotating steps (LAMMPS loop time), "
+          "`benchmarks/engine_throughput.py`.",
+          ["variant", "N", "atom-steps / s", "time / minimal serial"],
+          lambda r: f"| {r['variant']} | {r['n_particles']} | {r['atom_steps_per_s']:,} | "
+                    f"{r['time_vs_minimal_serial']:.3f} |")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

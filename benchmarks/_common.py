@@ -1,0 +1,38 @@
+"""What the benchmark scripts share: command line, LAMMPS loop time, csv + markdown output."""
+from __future__ import annotations
+
+import argparse
+import csv
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "docs" / "benchmarks"
+sys.path.insert(0, str(ROOT))          # the checkout's granmix, wherever the script is run from
+
+
+def arguments(work: str, steps: int = 3000, settle: float | None = 0.15) -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--steps", type=int, default=steps)
+    if settle is not None:
+        ap.add_argument("--settle", type=float, default=settle, help="settling time before the timed run (s)")
+    ap.add_argument("--work", default=str(ROOT / "results" / "benchmarks" / work))
+    return ap
+
+
+def loop_time(log: str) -> float:
+    """Wall time of the last run of a LAMMPS log (the timed, rotating one)."""
+    return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
+
+
+def write(rows: list[dict], stem: str, intro: str, header: list[str], line) -> None:
+    """docs/benchmarks/STEM.csv with every column, STEM.md with a table a user can read."""
+    OUT.mkdir(parents=True, exist_ok=True)
+    with open(OUT / f"{stem}.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    table = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)] + [line(r) for r in rows]
+    (OUT / f"{stem}.md").write_text(intro + "\n\n" + "\n".join(table) + "\n")
