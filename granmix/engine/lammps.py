@@ -44,6 +44,7 @@ GUARDS = {
     "overlap_type1": "a type-1 pair overlaps more than guards.max_overlap_fraction (value: overlap / r_min)",
     "overlap_type2": "a type-2 pair overlaps more than guards.max_overlap_fraction (value: overlap / r_min)",
 }
+_OVERFLOW = re.compile(r"atom (\d+) has more than (\d+) bridges at step (\d+)")
 _HALT = re.compile(r"Fix halt condition for fix-id guard_(\w+) met on step (\d+) with value (\S+)")
 
 
@@ -54,6 +55,12 @@ def explain(msg: str, log: str = "") -> str:
         name, step, value = m.groups()
         return (f"guard {name} tripped at step {step} (value {float(value):.4g}): {GUARDS.get(name, name)}; "
                 "the run is numerically unstable (lower timestep_fraction, stiffen, or check the scene)")
+    m = _OVERFLOW.search(msg)
+    if m:
+        atom, slots, step = m.groups()
+        return (f"guard bridge_overflow tripped at step {step}: atom {atom} holds more than {slots} bridges, "
+                "more than the geometry allows: spheres are being driven into each other (an unstable "
+                "timestep?) or max_partners is too small")
     if "Lost atoms" in msg:
         last = last_thermo(log).get("Step")
         after = f" after step {int(last)}" if last is not None else ""

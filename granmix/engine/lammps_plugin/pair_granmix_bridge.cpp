@@ -219,6 +219,15 @@ void PairGranmixBridge::rupture(int **partners, int i, int j, int slot, bool jlo
   e_ruptured += w * 2.0 * MY_PI * Reff * gamma * c * willett_work_factor(0.5 * std::sqrt(Reff / V), 0.0, s_rup);
 }
 
+// More partners than the geometry allows: spheres are being driven into each other (a run
+// going unstable) or max_partners is too small. Either way the run must stop, naming the step.
+void PairGranmixBridge::overflow(tagint atom_id) const
+{
+  error->one(FLERR, "pair granmix/bridge: atom {} has more than {} bridges at step {}: spheres are "
+             "driven into each other (unstable timestep?) or max_partners is too small", atom_id,
+             max_partners, update->ntimestep);
+}
+
 void PairGranmixBridge::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
@@ -267,14 +276,12 @@ void PairGranmixBridge::compute(int eflag, int vflag)
         if (rsq > radsum * radsum) continue;    // apart and unbridged: the common, cheap case
         slot = free_slot(pi);                   // surfaces touch: a bridge forms
         if (slot < 0)
-          error->one(FLERR, "pair granmix/bridge: atom {} has more than {} bridges; "
-                     "raise max_partners", tag[i], max_partners);
+          overflow(tag[i]);
         pi[slot] = tj;
         if (jlocal) {
           const int sj = free_slot(partners[j]);
           if (sj < 0)
-            error->one(FLERR, "pair granmix/bridge: atom {} has more than {} bridges; "
-                       "raise max_partners", tj, max_partners);
+            overflow(tj);
           partners[j][sj] = tag[i];
         }
         n_formed += jlocal ? 1.0 : 0.5;
