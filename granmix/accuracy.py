@@ -11,14 +11,13 @@ under a capillary knob) are simulated once.
 from __future__ import annotations
 
 import copy
-import csv
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 from . import compare, config
-from .phase import classify
+from .phase import classify_case
+from .pipeline import write_csv
 from .config import Config
 from .scene import derive
 
@@ -63,16 +62,19 @@ def sims(cfg: Config) -> list[str]:
     return [c for pair in cfg.accuracy.pairs for c in pair]
 
 
-def runs(pts: dict[str, Point]) -> dict[tuple[str, str], tuple[str, str]]:
+def scenes(pts: dict[str, Point]) -> dict[tuple[str, str], object]:
+    """(point, sim) -> its Scene, derived once for planning, packing checks and digests."""
+    return {(name, sim): derive(p.cfg, sim) for name, p in pts.items() for sim in sims(p.cfg)}
+
+
+def runs(pts: dict[str, Point], scns: dict | None = None) -> dict[tuple[str, str], tuple[str, str]]:
     """(point, sim) -> the (point, sim) that really runs it: identical scenes run once."""
     first: dict[str, tuple[str, str]] = {}
     out = {}
-    for name, p in pts.items():
-        for sim in sims(p.cfg):
-            s = derive(p.cfg, sim)
-            d = s.as_dict() | {"profile": None}           # the profile's name is not physics
-            key = json.dumps(d, sort_keys=True, default=str)
-            out[(name, sim)] = first.setdefault(key, (name, sim))
+    for key_ps, s in (scns or scenes(pts)).items():
+        d = s.as_dict() | {"profile": None}               # the profile's name is not physics
+        key = json.dumps(d, sort_keys=True, default=str)
+        out[key_ps] = first.setdefault(key, key_ps)
     return out
 
 
@@ -111,10 +113,8 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     for name, p in pts.items():
         for dry, wet in base.cfg.accuracy.pairs:
             (di, dr), (wi, wr) = result(name, dry), result(name, wet)
-            c = p.cfg.cases[wet]
-            ph = classify(c.particles[0].radius, c.particles[1].radius, c.particles[0].density,
-                          c.particles[1].density, c.particles[0].contact_angle, c.particles[1].contact_angle,
-                          gamma=c.liquid.surface_tension)
+            ph = classify_case(p.cfg.cases[wet])
+            wet_scene = derive(p.cfg, wet)
             v = compare.verdict(di[measure]["mean"], di[measure]["sem"], wi[measure]["mean"],
                                 wi[measure]["sem"], ph.phase, sigma)
             rows.append({
@@ -128,8 +128,8 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "change_pct": v["change_pct"], "change_sem": v["change_sem"],
                 "observed": v["observed"], "verdict": v["verdict"],
                 "regime_dry": di["flow"]["regime"], "regime_wet": wi["flow"]["regime"],
-                "cohesion_factor": derive(p.cfg, wet).cohesion_scale,
-                "drum_diameter_mm": 2e3 * derive(p.cfg, wet).drum_radius,
+                "cohesion_factor": wet_scene.cohesion_scale,
+                "drum_diameter_mm": 2e3 * wet_scene.drum_radius,
             })
     # error against the finest point of each knob, pair by pair
     by = {(r["point"], r["pair"]): r for r in rows}
@@ -144,19 +144,10 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
         r["err_change_pct"] = abs(r["change_pct"] - ref_row["change_pct"])
         r["err_IS_wet_rel"] = abs(r["IS_wet"] - ref_row["IS_wet"]) / ref_row["IS_wet"]
         r["err_IS_dry_rel"] = abs(r["IS_dry"] - ref_row["IS_dry"]) / ref_row["IS_dry"]
-    _write_csv(rows, out_csv)
+    write_csv(rows, out_csv)
     _write_md(rows, pts, out_md)
     _plot(rows, out_png)
     return rows
-
-
-def _write_csv(rows, path):
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, list(rows[0]))
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
 
 
 def answer_right(point_rows) -> bool:

@@ -25,9 +25,7 @@ def _classify(args) -> int:
         if not c.wet:
             print(json.dumps({"case": args.case, "phase": None, "reason": "dry case: no liquid"}))
             return 0
-        p1, p2 = c.particles
-        res = phase.classify(p1.radius, p2.radius, p1.density, p2.density, p1.contact_angle,
-                             p2.contact_angle, gamma=c.liquid.surface_tension)
+        res = phase.classify_case(c)
         out = {"case": args.case} | res.as_dict()
     else:
         need = ("R1", "R2", "rho1", "rho2", "theta1", "theta2")

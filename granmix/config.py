@@ -248,12 +248,11 @@ def _case(name: str, d: dict, liquids: dict[str, Liquid]) -> Case:
         raise ConfigError(f"{_where(sec, 'dry_partner')}: only wet cases have a dry partner")
     if partner is not None and not isinstance(partner, str):
         raise ConfigError(f"{_where(sec, 'dry_partner')} = {partner!r}: must be a case name")
-    cap = d.get("capillary")
-    if cap is not None:
+    cap = None
+    if "capillary" in d:
         if liquid is None:
             raise ConfigError(f"{_where(sec, 'capillary')}: only wet cases have a capillary model")
-        if cap not in CAPILLARY_MODELS:
-            raise ConfigError(f"{_where(sec, 'capillary')} = {cap!r}: must be one of {', '.join(CAPILLARY_MODELS)}")
+        cap = _choice(d, "capillary", sec, CAPILLARY_MODELS, None)
     return Case(name, (parts[0], parts[1]), liquid, partner, cap)
 
 
@@ -271,9 +270,7 @@ def _profile(name: str, d: dict) -> Profile:
         raise ConfigError(f"{_where(sec, 'slab_depth_in_large_d')} = {slab:g}: must be >= "
                           f"{2 * (1 + spread):.3g} (2 x (1 + size_spread)): a thinner periodic slab "
                           "wedges particles between a neighbour and its own periodic image")
-    cap = d.get("capillary", "bridge")
-    if cap not in CAPILLARY_MODELS:
-        raise ConfigError(f"{_where(sec, 'capillary')} = {cap!r}: must be one of {', '.join(CAPILLARY_MODELS)}")
+    cap = _choice(d, "capillary", sec, CAPILLARY_MODELS, "bridge")
     return Profile(
         name=name,
         drum_diameter_in_large_d=_num(d, "drum_diameter_in_large_d", sec, lo=6.0, hi=1000.0),
@@ -354,10 +351,7 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     )
     ad = _mapping(raw.get("analysis"), "analysis")
     _no_unknown(ad, {f.name for f in Analysis.__dataclass_fields__.values()}, "analysis")
-    measure = ad.get("verdict_measure", "IS_polar")
-    if measure not in IS_MEASURES:
-        raise ConfigError(f"{_where('analysis', 'verdict_measure')} = {measure!r}: must be one of "
-                          f"{', '.join(IS_MEASURES)}")
+    measure = _choice(ad, "verdict_measure", "analysis", IS_MEASURES, "IS_polar")
     analysis = Analysis(
         radial_bins=_num(ad, "radial_bins", "analysis", lo=2, hi=100, integer=True),
         sector_bins=_num(ad, "sector_bins", "analysis", lo=2, hi=360, integer=True),

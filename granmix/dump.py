@@ -20,14 +20,22 @@ class Frame:
         return len(next(iter(self.cols.values())))
 
 
-def parse_text(text: str) -> list[Frame]:
-    """Frames in step order. A resumed run appends frames from its checkpoint on, so a step
-    can occur twice: the later frame (from the resumed run) is the one kept."""
-    by_step: dict[int, Frame] = {}
+def blocks_by_step(text: str) -> dict[int, str]:
+    """Frame texts by step, in step order. A resumed run appends frames from its checkpoint
+    on, so a step can occur twice: the later frame (from the resumed run) is the one kept."""
+    by_step: dict[int, str] = {}
     for block in text.split("ITEM: TIMESTEP\n")[1:]:
-        f = _frame(block)
-        by_step[f.step] = f
-    return [by_step[k] for k in sorted(by_step)]
+        by_step[int(block.split("\n", 1)[0])] = block
+    return dict(sorted(by_step.items()))
+
+
+def join_blocks(blocks) -> str:
+    return "".join("ITEM: TIMESTEP\n" + b for b in blocks)
+
+
+def parse_text(text: str) -> list[Frame]:
+    """Frames in step order, one per step (see blocks_by_step)."""
+    return [_frame(b) for b in blocks_by_step(text).values()]
 
 
 def keep_complete_frames(path: str | Path) -> int:
@@ -46,7 +54,7 @@ def keep_complete_frames(path: str | Path) -> int:
             break
         kept.append(block)
     tmp = path.with_suffix(".tmp")
-    tmp.write_text("".join("ITEM: TIMESTEP\n" + b for b in kept))
+    tmp.write_text(join_blocks(kept))
     tmp.replace(path)
     return len(kept)
 

@@ -82,3 +82,10 @@ def classify(R1: float, R2: float, rho1: float, rho2: float, theta1: float, thet
     return Classification(R1, R2, rho1, rho2, theta1, theta2, relabelled,
                           rho1 / rho2, R1 / R2, math.cos(theta1) / math.cos(theta2),
                           bo11, bo22, bo12, re1, re2, ph, crit)
+
+
+def classify_case(case) -> Classification:
+    """The classifier for a wet case of the config (SI particles, its liquid's surface tension)."""
+    p1, p2 = case.particles
+    return classify(p1.radius, p2.radius, p1.density, p2.density, p1.contact_angle, p2.contact_angle,
+                    gamma=case.liquid.surface_tension)

@@ -23,6 +23,16 @@ def _write_json(path, obj) -> None:
     os.replace(tmp, path)
 
 
+def write_csv(rows: list[dict], path, columns: list[str] | None = None) -> None:
+    """Rows as CSV, floats to 6 significant digits, missing cells empty."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        wr = csv.DictWriter(fh, columns or list(rows[0]), restval="")
+        wr.writeheader()
+        for r in rows:
+            wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+
+
 def _read_json(path) -> dict:
     return json.loads(Path(path).read_text())
 
@@ -70,19 +80,15 @@ def simulate(sim_dir, label: str) -> None:
         for leftover in (*CHECKPOINTS, "frames.part"):
             (sim_dir / leftover).unlink(missing_ok=True)
         wall = lammps.run(sim_dir / "in.lammps", sim_dir, label=label)
-    frames = dump.read(sim_dir / "frames.part")
-    steps_seen = [f.step for f in frames]
+    blocks = dump.blocks_by_step((sim_dir / "frames.part").read_text())
     expected = list(range(scene["settle_steps"], scene["settle_steps"] + scene["rotate_steps"] + 1,
                           scene["dump_every"]))
-    if steps_seen != expected:
-        raise lammps.EngineError(f"{label}: dump has {len(steps_seen)} distinct frames, expected "
+    if list(blocks) != expected:
+        raise lammps.EngineError(f"{label}: dump has {len(blocks)} distinct frames, expected "
                                  f"{len(expected)} (steps {expected[0]}..{expected[-1]})")
-    # the frames, deduplicated, become dump.txt in one rename
-    text = (sim_dir / "frames.part").read_text()
-    if resumed and any("frames_kept" in r for r in resumed):
-        text = _dedupe_dump_text(text)
+    # the frames, one per step, become dump.txt in one rename
     tmp = sim_dir / "dump.txt.tmp"
-    tmp.write_text(text)
+    tmp.write_text(dump.join_blocks(blocks.values()))
     os.replace(tmp, sim_dir / "dump.txt")
     for leftover in (*CHECKPOINTS, "frames.part"):
         (sim_dir / leftover).unlink(missing_ok=True)
@@ -98,14 +104,6 @@ def simulate(sim_dir, label: str) -> None:
         "timestep_limits": scene["timestep_limits"],
         "revolutions": scene["revolutions"], "digest": scene["digest"],
         "resumed": resumed})
-
-
-def _dedupe_dump_text(text: str) -> str:
-    """Keep the last copy of every frame (a resumed run rewrites those after its checkpoint)."""
-    by_step: dict[int, str] = {}
-    for block in text.split("ITEM: TIMESTEP\n")[1:]:
-        by_step[int(block.split("\n", 1)[0])] = block
-    return "".join("ITEM: TIMESTEP\n" + by_step[k] for k in sorted(by_step))
 
 
 def measure(cfg: Config, sim_dir, out) -> None:
@@ -165,9 +163,7 @@ def phase_json(cfg: Config, case: str, out) -> None:
     if not c.wet:
         _write_json(out, {"case": case, "phase": None, "reason": "dry case: no liquid, no phase"})
         return
-    p1, p2 = c.particles
-    cl = phase.classify(p1.radius, p2.radius, p1.density, p2.density, p1.contact_angle,
-                        p2.contact_angle, gamma=c.liquid.surface_tension)
+    cl = phase.classify_case(c)
     _write_json(out, {"case": case, "liquid": c.liquid.name, "gamma": c.liquid.surface_tension}
                 | cl.as_dict())
 
@@ -214,9 +210,4 @@ def summary(cfg: Config, results: Path, out) -> None:
             row |= {"predicted_phase": ph["phase"], "IS_dry": dry[key]["mean"], "IS_dry_sem": dry[key]["sem"],
                     "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"]}
         rows.append(row)
-    Path(out).parent.mkdir(parents=True, exist_ok=True)
-    with open(out, "w", newline="") as fh:
-        wr = csv.DictWriter(fh, SUMMARY_COLUMNS, restval="")
-        wr.writeheader()
-        for r in rows:
-            wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    write_csv(rows, out, SUMMARY_COLUMNS)

@@ -18,9 +18,6 @@ from .config import Case, Config, ConfigError
 G = 9.81
 
 
-rayleigh_time = timestep.rayleigh_time
-
-
 def expected_count(drum_radius: float, case: Case, slab: float, packing: float, spread: float) -> float:
     """Particles in a half-filled drum, equal solid volumes of the two components."""
     per_component = 0.5 * packing * 0.5 * math.pi * drum_radius ** 2 * slab
@@ -227,7 +224,6 @@ def derive(cfg: Config, sim: str) -> Scene:
                            prof.steps_per_collision, speed,
                            [(b.i, b.j, b.law) for b in bridges], viscosity, viscous_min_gap)
     chosen = timestep.choose(lims)
-    smallest_pair = min(smallest, key=lambda t: t[1])
     dt = chosen.dt
     _check_overlaps(cfg, sim, smallest, speed, bridges)
 
@@ -240,8 +236,7 @@ def derive(cfg: Config, sim: str) -> Scene:
     settle = math.ceil(prof.settle_s / dt / dump_every) * dump_every
     rotate = math.ceil(prof.revolutions * steps_per_rev / dump_every) * dump_every
     thermo_every = max(1, round(steps_per_rev / 100))
-    t_r = timestep.rayleigh_time(min(r for _, r, _ in smallest),
-                                 min(smallest, key=lambda t: t[1])[2], prof.youngs_modulus, con.poisson)
+    t_r = next(lim.dt for lim in lims if lim.name == "rayleigh") / prof.timestep_fraction
 
     return Scene(
         sim=sim, profile=prof.name,
@@ -264,7 +259,7 @@ def derive(cfg: Config, sim: str) -> Scene:
         radius_min=tuple(r for _, r, _ in smallest),
         contact_style=prof.contact_style,
         hertz_history=(contact.hertz_history_constants(
-            prof.youngs_modulus, con.poisson, con.restitution, smallest_pair[1], smallest_pair[2], speed)
+            prof.youngs_modulus, con.poisson, con.restitution, *min(smallest, key=lambda t: t[1])[1:], speed)
             if prof.contact_style == "hertz_history" else {}),
         checkpoint_every=(max(dump_every, round(steps_per_rev / gd.checkpoints_per_revolution / dump_every)
                               * dump_every) if gd.checkpoints_per_revolution > 0 else 0),

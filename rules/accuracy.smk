@@ -5,15 +5,15 @@ ACC_ROOT = Path("results/accuracy")
 if CFG.accuracy is not None:
     try:
         ACC = accuracy.points(RAW, CFG)
-        for _p in ACC.values():
-            for _sim in accuracy.sims(_p.cfg):
-                check_fits(derive(_p.cfg, _sim))
-        ACC_RUNS = accuracy.runs(ACC)
+        ACC_SCENES = accuracy.scenes(ACC)
+        for _scene in ACC_SCENES.values():
+            check_fits(_scene)
+        ACC_RUNS = accuracy.runs(ACC, ACC_SCENES)
     except (ConfigError, PackingError, ValueError) as err:
         sys.stderr.write(f"{err}\n")
         sys.exit(1)
 else:
-    ACC, ACC_RUNS = {}, {}
+    ACC, ACC_SCENES, ACC_RUNS = {}, {}, {}
 ACC_TARGETS = sorted(set(ACC_RUNS.values()))
 
 
@@ -38,7 +38,7 @@ rule accuracy_prepare:
         data="results/accuracy/{point}/sims/{sim}/data.init",
         scene="results/accuracy/{point}/sims/{sim}/scene.json",
     params:
-        digest=lambda w: derive(ACC[w.point].cfg, w.sim).digest(),
+        digest=lambda w: ACC_SCENES[(w.point, w.sim)].digest(),
     run:
         pipeline.prepare(ACC[wildcards.point].cfg, wildcards.sim, acc_dir(wildcards))
 

@@ -7,6 +7,7 @@ import pytest
 from granmix import config, pipeline, scene
 from granmix.capillary import BridgeLaw
 from granmix.engine import lammps, plugin
+from conftest import two_body_box
 
 pytestmark = pytest.mark.engine
 
@@ -14,19 +15,6 @@ GAMMA = 0.072
 R = {1: 0.4e-3, 2: 0.75e-3}
 COS = {1: math.cos(math.radians(20)), 2: math.cos(math.radians(60))}
 V_APPROACH = 0.01        # m/s
-
-
-def _header(plugin_path, extra=""):
-    return f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
-region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
-create_box 2 box
-{extra}
-"""
 
 
 def _bridge_styles(plugin_path, viscosity=""):
@@ -44,7 +32,7 @@ def plugin_path():
 
 def _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt, viscosity=""):
     ri, rj = R[ti], R[tj]
-    return _header(plugin_path) + f"""create_atoms {ti} single 0 0 0
+    return two_body_box(2) + f"""create_atoms {ti} single 0 0 0
 create_atoms {tj} single {ri + rj + s0:.12g} 0 0
 set atom 1 diameter {2 * ri:.12g} density 2500
 set atom 2 diameter {2 * rj:.12g} density 2500
@@ -123,7 +111,7 @@ def test_rupture_removes_the_work_of_the_bridge(tmp_path, plugin_path):
     m1, m2 = (2500 * 4 / 3 * math.pi * r ** 3 for r in (ri, rj))
     v1 = 0.3
     v2 = -v1 * m1 / m2                                             # zero total momentum
-    deck = _header(plugin_path) + f"""create_atoms 1 single 0 0 0
+    deck = two_body_box(2) + f"""create_atoms 1 single 0 0 0
 create_atoms 2 single {ri + rj - 1e-9:.12g} 0 0
 set atom 1 diameter {2 * ri:.12g} density 2500
 set atom 2 diameter {2 * rj:.12g} density 2500

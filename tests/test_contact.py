@@ -6,6 +6,7 @@ import pytest
 
 from granmix import contact
 from granmix.engine import lammps
+from conftest import two_body_box
 
 
 def test_undamped_collision_is_elastic_and_damping_lowers_restitution():
@@ -24,15 +25,7 @@ def test_constants_are_hertz_mindlin_equivalents():
 
 
 def _collide(tmp_path, pair_lines, r, rho, v):
-    deck = f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
-region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
-create_box 1 box
-create_atoms 1 single {-r - 1e-6:.10g} 0 0
+    deck = two_body_box(1) + f"""create_atoms 1 single {-r - 1e-6:.10g} 0 0
 create_atoms 1 single {r + 1e-6:.10g} 0 0
 set type 1 diameter {2 * r:.10g} density {rho}
 {pair_lines}

@@ -5,7 +5,7 @@ import re
 import numpy as np
 import pytest
 
-from granmix import config, deck, packing, scene
+from granmix import config, deck, packing, scene, timestep
 
 
 @pytest.fixture
@@ -16,14 +16,14 @@ def cfg(raw):
 def test_rayleigh_time_by_hand():
     # r = 0.38 mm, rho = 2500, E = 1e6, nu = 0.25: G = 4e5, sqrt(rho/G) = 0.0790569
     # T_R = pi * 0.38e-3 * 0.0790569 / (0.1631 * 0.25 + 0.8766) = 1.02879e-4 s
-    assert scene.rayleigh_time(0.38e-3, 2500, 1e6, 0.25) == pytest.approx(1.02879e-4, rel=1e-5)
+    assert timestep.rayleigh_time(0.38e-3, 2500, 1e6, 0.25) == pytest.approx(1.02879e-4, rel=1e-5)
 
 
 def test_timestep_from_smallest_particle_and_rotation_from_froude(cfg):
     s = scene.derive(cfg, "4h")
     prof = cfg.profile
     r_min = 0.4e-3 * (1 - prof.size_spread)
-    assert s.timestep == pytest.approx(prof.timestep_fraction * scene.rayleigh_time(r_min, 2500, 1e6, 0.25))
+    assert s.timestep == pytest.approx(prof.timestep_fraction * timestep.rayleigh_time(r_min, 2500, 1e6, 0.25))
     assert "type 1" in s.timestep_limit and "Rayleigh" in s.timestep_limit
     assert s.froude == pytest.approx(prof.froude)
     assert s.omega == pytest.approx(math.sqrt(prof.froude * 9.81 / s.drum_radius))

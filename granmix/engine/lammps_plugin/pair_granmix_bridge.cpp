@@ -29,6 +29,12 @@ static double willett_work_factor(double k, double S, double s_rup)
   return 2.0 / q * (std::atan((2.0 * a * s_rup + b) / q) - std::atan((2.0 * a * S + b) / q));
 }
 
+// Lian: s_rup = (1 + theta/2) V^(1/3) with V = vfrac 4 pi / 3 rmax^3, i.e. this times rmax
+static double rupture_coefficient(double cos_theta, double vfrac)
+{
+  return (1.0 + 0.5 * std::acos(cos_theta)) * std::cbrt(vfrac * 4.0 / 3.0 * MY_PI);
+}
+
 PairGranmixBridge::PairGranmixBridge(LAMMPS *lmp) : Pair(lmp)
 {
   single_enable = 0;
@@ -149,8 +155,7 @@ void PairGranmixBridge::init_style()
   for (int i = 1; i < n; i++)
     for (int j = i; j < n; j++)
       if (setflag[i][j])
-        s_rup_max = MAX(s_rup_max, (1.0 + 0.5 * std::acos(costh[i][j])) *
-                                       std::cbrt(vfrac[i][j] * 4.0 / 3.0 * MY_PI) * MAX(maxrad[i], maxrad[j]));
+        s_rup_max = MAX(s_rup_max, rupture_coefficient(costh[i][j], vfrac[i][j]) * MAX(maxrad[i], maxrad[j]));
   size_list = neighbor->skin >= s_rup_max;
   if (size_list)
     neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
@@ -163,8 +168,7 @@ double PairGranmixBridge::init_one(int i, int j)
   if (setflag[i][j] == 0) error->all(FLERR, "All pair granmix/bridge coeffs are not set");
   costh[j][i] = costh[i][j];
   vfrac[j][i] = vfrac[i][j];
-  srup_coef[i][j] = srup_coef[j][i] =
-      (1.0 + 0.5 * std::acos(costh[i][j])) * std::cbrt(vfrac[i][j] * 4.0 / 3.0 * MY_PI);
+  srup_coef[i][j] = srup_coef[j][i] = rupture_coefficient(costh[i][j], vfrac[i][j]);
   f0_coef[i][j] = f0_coef[j][i] = 2.0 * MY_PI * gamma * costh[i][j];
   v_coef[i][j] = v_coef[j][i] = vfrac[i][j] * 4.0 / 3.0 * MY_PI;
   k_coef[i][j] = k_coef[j][i] = 0.5 * std::sqrt(2.0 / v_coef[i][j]);
@@ -202,7 +206,7 @@ void PairGranmixBridge::remove_partner(int *list, int slot) const
 
 // Bridge i-j ruptures: drop it from the owned partner lists, book the work it did.
 void PairGranmixBridge::rupture(int **partners, int i, int j, int slot, bool jlocal, double ri,
-                                double rj, double c, double vf)
+                                double rj)
 {
   tagint *tag = atom->tag;
   remove_partner(partners[i], slot);
@@ -210,13 +214,14 @@ void PairGranmixBridge::rupture(int **partners, int i, int j, int slot, bool jlo
     const int sj = find_partner(partners[j], tag[i]);
     if (sj >= 0) remove_partner(partners[j], sj);
   }
+  const int ti = atom->type[i], tj = atom->type[j];
   const double rmax = MAX(ri, rj);
-  const double V = vf * 4.0 / 3.0 * MY_PI * rmax * rmax * rmax;
-  const double s_rup = srup_coef[atom->type[i]][atom->type[j]] * rmax;
+  const double V = v_coef[ti][tj] * rmax * rmax * rmax;
+  const double s_rup = srup_coef[ti][tj] * rmax;
   const double Reff = 2.0 * ri * rj / (ri + rj);
   const double w = jlocal ? 1.0 : 0.5;
   n_broken += w;
-  e_ruptured += w * 2.0 * MY_PI * Reff * gamma * c * willett_work_factor(0.5 * std::sqrt(Reff / V), 0.0, s_rup);
+  e_ruptured += w * f0_coef[ti][tj] * Reff * willett_work_factor(0.5 * std::sqrt(Reff / V), 0.0, s_rup);
 }
 
 // More partners than the geometry allows: spheres are being driven into each other (a run
@@ -293,7 +298,7 @@ void PairGranmixBridge::compute(int eflag, int vflag)
       const double s_rup = srup_coef[itype][jtype] * rmax;    // (1 + theta/2) V^(1/3)
       const double rup = radsum + s_rup;
       if (rsq > rup * rup) {          // stretched past rupture: the bridge is gone
-        rupture(partners, i, j, slot, jlocal, ri, rj, costh[itype][jtype], vfrac[itype][jtype]);
+        rupture(partners, i, j, slot, jlocal, ri, rj);
         continue;
       }
       n_active += jlocal ? 1.0 : 0.5;

@@ -52,8 +52,7 @@ class PairGranmixBridge : public Pair {
   int free_slot(int *list) const;
   void remove_partner(int *list, int slot) const;
   void overflow(tagint atom_id) const;
-  void rupture(int **partners, int i, int j, int slot, bool jlocal, double ri, double rj, double c,
-               double vf);
+  void rupture(int **partners, int i, int j, int slot, bool jlocal, double ri, double rj);
 };
 
 }    // namespace LAMMPS_NS
