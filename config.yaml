@@ -127,3 +127,6 @@ accuracy:
     revolutions: [6]
     capillary: [table]
     cohesion_rule: [drum]         # cohesion x D_sim / D_experiment: keeps Bo_g d / D
+  combos:                         # drum size and cohesion rule together: the study's question
+    - {drum_diameter_in_large_d: 20, cohesion_rule: drum}
+    - {drum_diameter_in_large_d: 45, cohesion_rule: drum}

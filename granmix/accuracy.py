@@ -5,7 +5,9 @@ profile; each point runs the dry and wet case of every `accuracy.pairs` entry.
 A point's error is measured against the finest point of its own knob (largest
 drum, deepest slab, stiffest particles, smallest timestep, most revolutions,
 the bridge model); knobs without an order of fineness (cohesion) are measured
-against the base. Runs whose scene is identical to another point's (a dry case
+against the base. `accuracy.combos` adds points that change several knobs at once
+(drum size together with the cohesion rule answers the study's question); they
+are measured against the base too. Runs whose scene is identical to another point's (a dry case
 under a capillary knob) are simulated once.
 """
 from __future__ import annotations
@@ -26,6 +28,7 @@ FINER = {"drum_diameter_in_large_d": +1, "min_particles": +1, "slab_depth_in_lar
          "youngs_modulus_Pa": +1, "timestep_fraction": -1, "steps_per_collision": +1,
          "revolutions": +1, "dumps_per_revolution": +1, "capillary": {"bridge": 1, "table": 0}}
 BASE = "base"
+COMBO = "combo"
 
 
 @dataclass
@@ -55,6 +58,10 @@ def points(raw: dict, cfg: Config) -> dict[str, Point]:
         for v in values:
             name = f"{knob}-{_label(v)}"
             out[name] = Point(name, knob, v, build(f"accuracy-{name}", {knob: v}))
+    for combo in acc.combos:
+        name = "+".join(f"{k}-{_label(v)}" for k, v in combo.items())
+        value = " ".join(f"{k}={_label(v)}" for k, v in combo.items())
+        out[name] = Point(name, COMBO, value, build(f"accuracy-{name}", combo))
     return out
 
 
@@ -118,7 +125,7 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
             v = compare.verdict(di[measure]["mean"], di[measure]["sem"], wi[measure]["mean"],
                                 wi[measure]["sem"], ph.phase, sigma)
             rows.append({
-                "point": name, "knob": p.knob or "base", "value": _label(p.value) if p.knob else "",
+                "point": name, "knob": p.knob or BASE, "value": _label(p.value) if p.knob else "",
                 "pair": f"{dry}/{wet}", "predicted_phase": ph.phase,
                 "n_dry": di["n_particles"], "n_wet": wi["n_particles"],
                 "steps_dry": dr["steps"], "steps_wet": wr["steps"],
@@ -135,7 +142,7 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     by = {(r["point"], r["pair"]): r for r in rows}
     for r in rows:
         p = pts[r["point"]]
-        if p.knob is None:
+        if p.knob in (None, COMBO):
             ref = base
         else:
             ref = _finest(p.knob, [q for q in pts.values() if q.knob == p.knob], base)

@@ -115,6 +115,7 @@ class Accuracy:
     base: str                              # profile the ladder is built around
     pairs: tuple[tuple[str, str], ...]     # (dry case, wet case)
     ladder: dict[str, tuple]               # profile key -> values tried
+    combos: tuple[dict, ...] = ()          # knobs changed together (e.g. drum size with cohesion rule)
 
 
 @dataclass(frozen=True)
@@ -298,7 +299,7 @@ def _accuracy(d, cases: dict, profiles: dict) -> Accuracy | None:
     if d is None:
         return None
     d = _mapping(d, "accuracy")
-    _no_unknown(d, {"base", "pairs", "ladder"}, "accuracy")
+    _no_unknown(d, {"base", "pairs", "ladder", "combos"}, "accuracy")
     base = d.get("base")
     if base not in profiles:
         raise ConfigError(f"config.yaml: accuracy: base = {base!r}: no such profile")
@@ -320,7 +321,16 @@ def _accuracy(d, cases: dict, profiles: dict) -> Accuracy | None:
         if not isinstance(values, list) or not values:
             raise ConfigError(f"config.yaml: accuracy: ladder: {key} = {values!r}: must be a list of values")
         ladder[key] = tuple(values)        # each value is validated when its profile is built
-    return Accuracy(base, tuple(pairs), ladder)
+    combos = []
+    for k, combo in enumerate(d.get("combos") or []):
+        if not isinstance(combo, dict) or len(combo) < 2:
+            raise ConfigError(f"config.yaml: accuracy: combos[{k}] = {combo!r}: must map two or more "
+                              "profile knobs to values")
+        for key in combo:
+            if key not in PROFILE_KEYS or key in ("seed",):
+                raise ConfigError(f"config.yaml: accuracy: combos[{k}]: {key}: not a profile knob")
+        combos.append(dict(combo))
+    return Accuracy(base, tuple(pairs), ladder, tuple(combos))
 
 
 def parse(raw: dict, fidelity: str | None = None) -> Config:

@@ -24,6 +24,32 @@ def test_points_change_one_knob_each(raw):
     assert pts["base"].cfg.profile.revolutions == smoke.revolutions
 
 
+def test_combo_changes_its_knobs_together_and_shares_the_dry_run(raw):
+    raw = _raw(raw, {"capillary": ["table"]})
+    raw["accuracy"]["combos"] = [{"revolutions": 1.0, "cohesion_rule": "drum"}]
+    cfg = config.parse(raw)
+    pts = accuracy.points(raw, cfg)
+    name = "revolutions-1+cohesion_rule-drum"
+    assert list(pts)[-1] == name and pts[name].knob == accuracy.COMBO
+    prof = pts[name].cfg.profile
+    assert (prof.revolutions, prof.cohesion_rule) == (1.0, "drum")
+    assert prof.youngs_modulus == cfg.profiles["smoke"].youngs_modulus
+    runs = accuracy.runs(pts)
+    assert runs[(name, "4i")] == (name, "4i")       # wet: cohesion changes the scene
+    assert runs[(name, "4c")] == (name, "4c")       # dry: revolutions change it too
+
+
+@pytest.mark.parametrize("combos,message", [
+    ([{"revolutions": 1.0}], r"accuracy: combos\[0\] = .*: must map two or more"),
+    ([{"revolutions": 1.0, "colour": 2}], r"accuracy: combos\[0\]: colour: not a profile knob"),
+])
+def test_bad_combo_gives_one_line(raw, combos, message):
+    raw = _raw(raw, {})
+    raw["accuracy"]["combos"] = combos
+    with pytest.raises(config.ConfigError, match=message):
+        config.parse(raw)
+
+
 def test_identical_scenes_run_once(raw):
     raw = _raw(raw, {"capillary": ["table"], "cohesion_rule": ["drum"], "revolutions": [0.25]})
     pts = accuracy.points(raw, config.parse(raw))
