@@ -37,7 +37,7 @@ rule simulate:
         rules.prepare.output,
     log:
         "results/sims/{sim}/log.lammps",
-    threads: 1
+    threads: lambda w: SCENES[w.sim].mpi_ranks  # serial unless the profile asks for MPI ranks
     run:
         pipeline.simulate(f"results/sims/{wildcards.sim}", label=f"simulation {wildcards.sim}")
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -149,12 +150,39 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
         ref_row = by[(ref.name, r["pair"])]
         r["reference"] = ref.name
         r["err_change_pct"] = abs(r["change_pct"] - ref_row["change_pct"])
+        # the error is itself a difference of two noisy estimates: its sem says whether it is resolved
+        r["err_change_sem"] = 0.0 if ref.name == r["point"] else math.hypot(r["change_sem"], ref_row["change_sem"])
         r["err_IS_wet_rel"] = abs(r["IS_wet"] - ref_row["IS_wet"]) / ref_row["IS_wet"]
         r["err_IS_dry_rel"] = abs(r["IS_dry"] - ref_row["IS_dry"]) / ref_row["IS_dry"]
     write_csv(rows, out_csv)
-    _write_md(rows, pts, out_md)
+    _write_md(rows, pts, out_md, base_error_budget(rows, pts))
     _plot(rows, out_png)
     return rows
+
+
+def base_error_budget(rows, pts) -> list[dict]:
+    """What the base profile carries, knob by knob: its change % against each knob's finest
+    point, and the quadrature sum over knobs (the knobs are varied alone, so this assumes
+    their errors add independently)."""
+    base = pts[BASE]
+    by = {(r["point"], r["pair"]): r for r in rows}
+    out = []
+    for pair in dict.fromkeys(r["pair"] for r in rows):
+        b = by[(BASE, pair)]
+        parts = []
+        for knob in dict.fromkeys(p.knob for p in pts.values() if p.knob not in (None, COMBO)):
+            ref = _finest(knob, [q for q in pts.values() if q.knob == knob], base)
+            if ref.name == BASE:
+                continue
+            f = by[(ref.name, pair)]
+            parts.append({"pair": pair, "knob": knob, "finest": ref.name,
+                          "change_base": b["change_pct"], "change_finest": f["change_pct"],
+                          "err": abs(b["change_pct"] - f["change_pct"]),
+                          "err_sem": math.hypot(b["change_sem"], f["change_sem"])})
+        total = math.sqrt(sum(p["err"] ** 2 for p in parts))
+        out += parts + [{"pair": pair, "knob": "all (quadrature)", "finest": "", "change_base": b["change_pct"],
+                         "change_finest": math.nan, "err": total, "err_sem": math.nan}]
+    return out
 
 
 def answer_right(point_rows) -> bool:
@@ -164,18 +192,25 @@ def answer_right(point_rows) -> bool:
     return bool(ok) and all(ok) and {r["predicted_phase"] for r in point_rows} >= {"M", "E"}
 
 
-def _write_md(rows, pts, path):
+def _write_md(rows, pts, path, budget):
     lines = ["| point | pair | phase | N wet | wall s | IS dry | IS wet | change % | verdict | regime dry/wet | err change % |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['n_wet']} | {r['wall_s']:.0f} | "
                      f"{r['IS_dry']:.3f} +- {r['IS_dry_sem']:.3f} | {r['IS_wet']:.3f} +- {r['IS_wet_sem']:.3f} | "
                      f"{r['change_pct']:+.1f} +- {r['change_sem']:.1f} | {r['verdict']} | "
-                     f"{r['regime_dry']}/{r['regime_wet']} | {r['err_change_pct']:.1f} |")
+                     f"{r['regime_dry']}/{r['regime_wet']} | {r['err_change_pct']:.1f} +- {r['err_change_sem']:.1f} |")
     right = [name for name in pts if answer_right([r for r in rows if r["point"] == name])]
     lines += ["", "Points where the E pair comes out more segregated wet AND the M pair more mixed, "
               f"both beyond {pts[BASE].cfg.analysis.verdict_sigma:g} combined sems: "
               + (", ".join(right) if right else "none")]
+    lines += ["", "Error the base profile carries, knob by knob (change % at the base against the knob's "
+              "finest point; the error's own sem says whether it is resolved):", "",
+              "| pair | knob | finest point | change % base | change % finest | error % |", "|---|---|---|---|---|---|"]
+    for b in budget:
+        fin = "" if math.isnan(b["change_finest"]) else f"{b['change_finest']:+.1f}"
+        err = f"{b['err']:.1f}" + ("" if math.isnan(b["err_sem"]) else f" +- {b['err_sem']:.1f}")
+        lines.append(f"| {b['pair']} | {b['knob']} | {b['finest']} | {b['change_base']:+.1f} | {fin} | {err} |")
     Path(path).write_text("\n".join(lines) + "\n")
 
 
@@ -183,18 +218,23 @@ def _plot(rows, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    fig, ax = plt.subplots(figsize=(7.0, 4.5))
     markers = "osD^v<>pP*X"
     knobs = list(dict.fromkeys(r["knob"] for r in rows))
+    pairs = list(dict.fromkeys(r["pair"] for r in rows))
     for k, knob in enumerate(knobs):
-        sel = [r for r in rows if r["knob"] == knob]
-        ax.scatter([r["wall_s"] for r in sel], [max(r["err_change_pct"], 0.1) for r in sel],
-                   marker=markers[k % len(markers)], label=knob, s=36)
+        colour = f"C{k % 10}"
+        for j, pair in enumerate(pairs):
+            sel = [r for r in rows if r["knob"] == knob and r["pair"] == pair]
+            ax.errorbar([r["wall_s"] for r in sel], [r["err_change_pct"] for r in sel],
+                        yerr=[r["err_change_sem"] for r in sel], fmt=markers[k % len(markers)],
+                        color=colour, mfc=colour if j == 0 else "white", ms=6, capsize=2, lw=0.8,
+                        label=f"{knob} ({pair})")
     ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("wall time of the dry + wet pair (s, serial)")
-    ax.set_ylabel("|change % - change % at the finest point| (floor 0.1)")
-    ax.legend(fontsize=7, frameon=False)
+    ax.set_xlabel("wall time of the dry + wet pair (s, one core each)")
+    ax.set_ylabel("|change % - change % at the knob's finest point|")
+    ax.set_title("error against cost, one marker per knob (filled: first pair, open: second)", fontsize=9)
+    ax.legend(fontsize=6, frameon=False, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -88,6 +88,7 @@ class Profile:
     contact_style: str        # "granular" (Hertz-Mindlin, the default) or "hertz_history" (dry only)
     capillary: str
     seed: int
+    mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
 
 
 @dataclass(frozen=True)
@@ -199,7 +200,7 @@ CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2
 PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
                 "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "contact_style",
-                "capillary",
+                "capillary", "mpi_ranks",
                 "seed"}
 CAPILLARY_MODELS = ("bridge", "table")
 COHESION_RULES = ("none", "drum")
@@ -292,6 +293,7 @@ def _profile(name: str, d: dict) -> Profile:
         contact_style=_choice(d, "contact_style", sec, CONTACT_STYLES, "granular"),
         capillary=cap,
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
+        mpi_ranks=_num(d, "mpi_ranks", sec, lo=1, hi=4096, integer=True, default=1),
     )
 
 

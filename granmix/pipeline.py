@@ -63,13 +63,14 @@ def simulate(sim_dir, label: str) -> None:
     for stale in ("dump.txt", "run.json"):
         (sim_dir / stale).unlink(missing_ok=True)
     wall, resumed = None, []
+    ranks = scene.get("mpi_ranks", 1)
     points = _checkpoints_newest_first(sim_dir) if (sim_dir / "frames.part").exists() else []
     kept = dump.keep_complete_frames(sim_dir / "frames.part") if points else 0
     for ck in points if kept else []:
         log_name = f"log.resume{len(resumed) + 1}.lammps"
         try:
             wall = lammps.run(sim_dir / "resume.lammps", sim_dir, log_name=log_name, label=label,
-                              variables={"checkpoint": ck.name})
+                              ranks=ranks, variables={"checkpoint": ck.name})
             resumed.append({"checkpoint": ck.name, "frames_kept": kept, "log": log_name})
             break
         except lammps.EngineError as err:
@@ -79,7 +80,7 @@ def simulate(sim_dir, label: str) -> None:
     if wall is None:                                   # nothing to resume from: start over
         for leftover in (*CHECKPOINTS, "frames.part"):
             (sim_dir / leftover).unlink(missing_ok=True)
-        wall = lammps.run(sim_dir / "in.lammps", sim_dir, label=label)
+        wall = lammps.run(sim_dir / "in.lammps", sim_dir, label=label, ranks=ranks)
     blocks = dump.blocks_by_step((sim_dir / "frames.part").read_text())
     expected = list(range(scene["settle_steps"], scene["settle_steps"] + scene["rotate_steps"] + 1,
                           scene["dump_every"]))
@@ -98,7 +99,7 @@ def simulate(sim_dir, label: str) -> None:
     _write_json(sim_dir / "run.json", {
         "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
-        "wall_s": wall, "steps": steps, "n_particles": scene["n_particles"],
+        "wall_s": wall, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
         "timestep_limits": scene["timestep_limits"],

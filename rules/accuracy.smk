@@ -49,7 +49,7 @@ rule accuracy_simulate:
         run="results/accuracy/{point}/sims/{sim}/run.json",
     input:
         rules.accuracy_prepare.output,
-    threads: 1
+    threads: lambda w: ACC_SCENES[(w.point, w.sim)].mpi_ranks
     run:
         pipeline.simulate(acc_dir(wildcards), label=f"accuracy {wildcards.point} {wildcards.sim}")
 

@@ -86,6 +86,27 @@ def test_bad_ladder_value_is_caught_when_its_profile_is_built(raw):
         accuracy.points(raw, config.parse(raw))
 
 
+def _row(point, knob, change, sem, pair="4c/4i"):
+    return {"point": point, "knob": knob, "pair": pair, "change_pct": change, "change_sem": sem}
+
+
+def test_base_error_budget_adds_knobs_in_quadrature(raw):
+    raw = _raw(raw, {"revolutions": [0.25, 1.0], "capillary": ["table"]})
+    raw["accuracy"]["combos"] = [{"revolutions": 1.0, "cohesion_rule": "drum"}]
+    pts = accuracy.points(raw, config.parse(raw))
+    rows = [_row("base", "base", -10.0, 3.0), _row("revolutions-0.25", "revolutions", 5.0, 4.0),
+            _row("revolutions-1", "revolutions", -13.0, 4.0), _row("capillary-table", "capillary", 20.0, 1.0),
+            _row("revolutions-1+cohesion_rule-drum", "combo", 50.0, 1.0)]
+    budget = accuracy.base_error_budget(rows, pts)
+    # revolutions: finest is 1 turn (error 3 +- 5); capillary: the bridge base is finest (no
+    # entry); combos are no knob of their own
+    assert [b["knob"] for b in budget] == ["revolutions", "all (quadrature)"]
+    rev, total = budget
+    assert rev["finest"] == "revolutions-1" and rev["err"] == pytest.approx(3.0)
+    assert rev["err_sem"] == pytest.approx(5.0)
+    assert total["err"] == pytest.approx(3.0)
+
+
 def test_answer_needs_both_phases_beyond_uncertainty():
     m = {"predicted_phase": "M", "verdict": "agree"}
     e = {"predicted_phase": "E", "verdict": "agree"}
@@ -119,4 +140,8 @@ def test_tiny_ladder_end_to_end(tmp_path, raw):
     with open(out) as fh:
         assert len(list(csv.DictReader(fh))) == 3
     assert (tmp_path / "pareto.png").stat().st_size > 5000
-    assert "| capillary-table | 4c/4i |" in (tmp_path / "ladder.md").read_text()
+    md = (tmp_path / "ladder.md").read_text()
+    assert "| capillary-table | 4c/4i |" in md
+    # the base is its own revolutions reference here (0.5 > 0.25 turns), so only the
+    # quadrature line is left in its budget, and it is zero
+    assert "| 4c/4i | all (quadrature) |  |" in md and by["base"]["err_change_sem"] == 0.0

@@ -170,8 +170,7 @@ print "AFTER $(c_bridges[1]) $(ke:%.10g) $(xcm(all,y):%.10g)"
 """
     out = {}
     for ranks in (1, 2):
-        (d / f"in.r{ranks}").write_text(_settled_wet_deck(d, tail)
-                                        + ("" if ranks == 1 else "") )
+        (d / f"in.r{ranks}").write_text(_settled_wet_deck(d, tail))
         lammps.run(d / f"in.r{ranks}", d, log_name=f"log.r{ranks}", ranks=ranks, label=f"{ranks} ranks")
         log = (d / f"log.r{ranks}").read_text()
         assert f"{ranks} by" in log

@@ -80,6 +80,8 @@ BAD = [
     (("guards", "max_overlap_fraction"), 0.9, "guards: max_overlap_fraction = 0.9: must be <= 0.5"),
     (("guards", "checks_per_revolution"), 2.5, "guards: checks_per_revolution = 2.5: must be a whole number"),
     (("profiles", "default", "steps_per_collision"), 0, "profile default: steps_per_collision = 0: must be >= 1.0"),
+    (("profiles", "default", "mpi_ranks"), 0, "profile default: mpi_ranks = 0: must be >= 1"),
+    (("profiles", "default", "mpi_ranks"), 1.5, "profile default: mpi_ranks = 1.5: must be a whole number"),
     (("profiles", "default", "contact_style"), "hooke", "profile default: contact_style = 'hooke': must be one of"),
     (("contact", "restitution"), 1.5, "contact: restitution = 1.5: must be <= 1.0"),
     (("analysis", "verdict_measure"), "IS_foo", "analysis: verdict_measure = 'IS_foo'"),

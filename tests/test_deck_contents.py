@@ -110,3 +110,21 @@ def test_hertz_history_deck_uses_the_old_style_everywhere(raw):
     assert "granular" not in text and "hertz/material" not in text
     with pytest.raises(config.ConfigError, match="case 3b: .*contact_style = 'hertz_history': only dry cases"):
         scene.derive(cfg, "3b")
+
+
+def test_multi_rank_deck_tiles_by_rcb_serial_deck_does_not(raw, cfg):
+    for resume in (False, True):
+        text = _render(cfg, "4i", resume)
+        assert "comm_style" not in _commands(text) and "balance" not in _commands(text)
+    raw["profiles"]["default"]["mpi_ranks"] = 2
+    cfg2 = config.parse(raw, "default")
+    s = scene.derive(cfg2, "4i")
+    assert s.mpi_ranks == 2 and s.balance_every == s.dump_every
+    for resume in (False, True):
+        text = _render(cfg2, "4i", resume)
+        cmds = _commands(text)
+        # tiled before the box exists, one RCB split once the atoms are in, then every dump
+        assert cmds.index("comm_style") < cmds.index("read_restart" if resume else "read_data") < cmds.index("balance")
+        assert re.search(r"^comm_style +tiled\b", text, re.M)
+        assert re.search(r"^balance +1.1 rcb$", text, re.M)
+        assert re.search(rf"^fix +balance_rcb all balance {s.dump_every} 1.1 rcb$", text, re.M)

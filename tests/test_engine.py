@@ -1,5 +1,6 @@
 """Short real LAMMPS runs (select with `-m engine`, skip with `-m "not engine"`)."""
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -61,6 +62,37 @@ def test_dry_drum_segregates_radially(flowing_drum):
     assert res["IS_sector"]["mean"] < sector[0]
     assert run["n_particles"] >= 600 and res["n_particles"] == run["n_particles"]
     assert all(v is None or 0 <= v <= 1 for v in radial)
+
+
+def test_two_rank_wet_drum_is_tiled_balanced_and_resumable(tmp_path, raw_config):
+    """mpi_ranks 2: RCB evens the load, the resume deck reads a checkpoint on 2 ranks, and the
+    bed comes out like the serial one (same particles, bridges within 10 %)."""
+    raw = json.loads(json.dumps(raw_config))
+    raw["guards"]["checkpoints_per_revolution"] = 8
+    out = {}
+    for ranks in (1, 2):
+        raw["profiles"]["smoke"]["mpi_ranks"] = ranks
+        cfg = config.parse(raw, "smoke")
+        d = tmp_path / f"r{ranks}"
+        pipeline.prepare(cfg, "4i", d)
+        if ranks == 2:      # a run whose results were never collected: simulate resumes it on 2 ranks
+            lammps.run(d / "in.lammps", d, ranks=2, label="2 ranks, uncollected")
+        pipeline.simulate(d, f"smoke 4i {ranks} ranks")
+        pipeline.measure(cfg, d, d / "is.json")
+        out[ranks] = (json.loads((d / "is.json").read_text()), json.loads((d / "run.json").read_text()),
+                      (d / "log.lammps").read_text())   # the fresh deck's log
+    (one, run1, _), (two, run2, log2) = out[1], out[2]
+    assert (run1["mpi_ranks"], run2["mpi_ranks"]) == (1, 2)
+    assert run2["resumed"] and "log" in run2["resumed"][-1]
+    assert "1 by 2 by 1" in log2 or "2 by 1 by 1" in log2
+    # the one-off `balance` reports the imbalance before and after the RCB cut
+    before, after = (float(x) for x in re.search(
+        r"initial/final maximum load imbalance factor = (\S+) (\S+)", log2).groups())
+    assert after <= 1.1 + 1e-6 and after <= before
+    assert one["n_particles"] == two["n_particles"]
+    nb1, nb2 = one["final_thermo"]["c_bridges[1]"], two["final_thermo"]["c_bridges[1]"]
+    assert abs(nb1 - nb2) < 0.1 * nb1
+    assert len(one["IS_radial"]["series"]) == len(two["IS_radial"]["series"])
 
 
 def test_engine_error_reaches_the_user(tmp_path):
