@@ -97,6 +97,22 @@ profiles:
     cohesion_scale: 1.0
     capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
     seed: 1
+  cluster:                      # high fidelity, for a cluster: the experiment's 14 cm drum for 2 mm beads
+    drum_diameter_in_large_d: 70  # (4c/4i); the experiment's 7.5 rpm (no froude key); 16 ranks per run
+    min_particles: 0
+    slab_depth_in_large_d: 4.4
+    youngs_modulus_Pa: 5.0e6
+    timestep_fraction: 0.15
+    revolutions: 20.0
+    dumps_per_revolution: 20
+    settle_s: 0.5
+    packing_fraction: 0.55
+    size_spread: 0.05
+    cohesion_scale: 1.0
+    cohesion_rule: drum           # x D_sim / D_experiment: 1 at full scale, less in smaller drums
+    capillary: bridge
+    mpi_ranks: 16
+    seed: 1
   ladder:                       # base of the accuracy study: default with a fixed drum of 36 d_large
     drum_diameter_in_large_d: 36
     min_particles: 0
@@ -127,6 +143,7 @@ accuracy:
     revolutions: [6]
     capillary: [table]
     cohesion_rule: [drum]         # cohesion x D_sim / D_experiment: keeps Bo_g d / D
+    seed: [2]                     # another random packing, nothing else: the noise floor
   combos:                         # drum size and cohesion rule together: the study's question
     - {drum_diameter_in_large_d: 20, cohesion_rule: drum}
     - {drum_diameter_in_large_d: 45, cohesion_rule: drum}

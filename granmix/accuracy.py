@@ -4,8 +4,9 @@ Every knob of `accuracy.ladder` is varied alone around the `accuracy.base`
 profile; each point runs the dry and wet case of every `accuracy.pairs` entry.
 A point's error is measured against the finest point of its own knob (largest
 drum, deepest slab, stiffest particles, smallest timestep, most revolutions,
-the bridge model); knobs without an order of fineness (cohesion) are measured
-against the base. `accuracy.combos` adds points that change several knobs at once
+the bridge model); knobs without an order of fineness (cohesion, seed) are measured
+against the base. Another seed changes nothing but the random packing: its
+difference from the base is the noise floor any other error must beat. `accuracy.combos` adds points that change several knobs at once
 (drum size together with the cohesion rule answers the study's question); they
 are measured against the base too. Runs whose scene is identical to another point's (a dry case
 under a capillary knob) are simulated once.
@@ -204,6 +205,12 @@ def _write_md(rows, pts, path, budget):
     lines += ["", "Points where the E pair comes out more segregated wet AND the M pair more mixed, "
               f"both beyond {pts[BASE].cfg.analysis.verdict_sigma:g} combined sems: "
               + (", ".join(right) if right else "none")]
+    floor = [r for r in rows if r["knob"] == "seed"]
+    if floor:
+        lines += ["", "Noise floor (the base with another seed, nothing else changed): "
+                  + "; ".join(f"{r['point']} {r['pair']} differs by {r['err_change_pct']:.1f} "
+                              f"+- {r['err_change_sem']:.1f} points of change %" for r in floor)
+                  + ". Errors below this are not resolved by the study."]
     lines += ["", "Error the base profile carries, knob by knob (change % at the base against the knob's "
               "finest point; the error's own sem says whether it is resolved):", "",
               "| pair | knob | finest point | change % base | change % finest | error % |", "|---|---|---|---|---|---|"]

@@ -318,7 +318,7 @@ def _accuracy(d, cases: dict, profiles: dict) -> Accuracy | None:
         raise ConfigError("config.yaml: accuracy: pairs: give at least one [dry case, wet case]")
     ladder = {}
     for key, values in _mapping(d.get("ladder", {}), "accuracy: ladder").items():
-        if key not in PROFILE_KEYS or key in ("seed",):
+        if key not in PROFILE_KEYS:                 # seed too: another seed measures the noise floor
             raise ConfigError(f"config.yaml: accuracy: ladder: {key}: not a profile knob")
         if not isinstance(values, list) or not values:
             raise ConfigError(f"config.yaml: accuracy: ladder: {key} = {values!r}: must be a list of values")

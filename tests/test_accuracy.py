@@ -50,6 +50,22 @@ def test_bad_combo_gives_one_line(raw, combos, message):
         config.parse(raw)
 
 
+def test_another_seed_is_measured_against_the_base_and_shown_as_the_noise_floor(raw, tmp_path):
+    raw = _raw(raw, {"seed": [2]})
+    pts = accuracy.points(raw, config.parse(raw))
+    assert pts["seed-2"].cfg.profile.seed == 2
+    rows = [_row("base", "base", -10.0, 3.0) | {"err_change_pct": 0.0, "err_change_sem": 0.0},
+            _row("seed-2", "seed", -4.0, 4.0) | {"err_change_pct": 6.0, "err_change_sem": 5.0}]
+    for r in rows:
+        r |= {"predicted_phase": "M", "n_wet": 1, "wall_s": 1.0, "IS_dry": 0.1, "IS_dry_sem": 0.01,
+              "IS_wet": 0.1, "IS_wet_sem": 0.01, "verdict": "inconclusive", "regime_dry": "rolling",
+              "regime_wet": "rolling"}
+    accuracy._write_md(rows, pts, tmp_path / "l.md", accuracy.base_error_budget(rows, pts))
+    text = (tmp_path / "l.md").read_text()
+    assert "Noise floor" in text and "seed-2 4c/4i differs by 6.0 +- 5.0 points" in text
+    assert accuracy.base_error_budget(rows, pts)[0]["knob"] == "all (quadrature)"   # seed is no error
+
+
 def test_identical_scenes_run_once(raw):
     raw = _raw(raw, {"capillary": ["table"], "cohesion_rule": ["drum"], "revolutions": [0.25]})
     pts = accuracy.points(raw, config.parse(raw))

@@ -95,6 +95,23 @@ def test_two_rank_wet_drum_is_tiled_balanced_and_resumable(tmp_path, raw_config)
     assert len(one["IS_radial"]["series"]) == len(two["IS_radial"]["series"])
 
 
+def test_multi_rank_profile_books_its_cores(tmp_path, raw_config):
+    """mpi_ranks 2 through Snakemake: the simulate job asks for 2 cores and runs on 2 ranks."""
+    import yaml
+    for part in ("Snakefile", "rules", "templates"):
+        src = ROOT / part
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / part)
+    raw = json.loads(json.dumps(raw_config))
+    raw["profiles"]["smoke"]["mpi_ranks"] = 2
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(raw))
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-j2", "--config", "fidelity=smoke", "--",
+                           "results/sims/4c/run.json"], cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    job = (proc.stdout + proc.stderr).split("rule simulate:")[1].split("\n\n")[0]
+    assert re.search(r"^\s+threads: 2$", job, re.M), job
+    assert json.loads((tmp_path / "results/sims/4c/run.json").read_text())["mpi_ranks"] == 2
+
+
 def test_engine_error_reaches_the_user(tmp_path):
     (tmp_path / "in.lammps").write_text("units si\natom_style sphere\nfrobnicate all\n")
     with pytest.raises(lammps.EngineError, match=r"LAMMPS failed for broken deck .*ERROR.*frobnicate"):
