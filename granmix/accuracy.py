@@ -16,13 +16,15 @@ from __future__ import annotations
 import copy
 import json
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import compare, config
+from . import compare, config, pipeline
+from .config import Config
+from .engine.lammps import EngineError
 from .phase import classify_case
 from .pipeline import write_csv
-from .config import Config
 from .scene import derive
 
 # which way is finer for each ordered knob: +1 larger is finer, -1 smaller is finer
@@ -106,6 +108,46 @@ def _attr(knob: str) -> str:
     return {"youngs_modulus_Pa": "youngs_modulus"}.get(knob, knob)
 
 
+def _guard_tripped(err: Exception) -> bool:
+    return isinstance(err, EngineError) and re.search(r"guard \w+ tripped at step \d+", str(err)) is not None
+
+
+def _write(path: Path, d: dict) -> None:
+    Path(path).write_text(json.dumps(d, indent=1) + "\n")
+
+
+def simulate_or_record(sim_dir, label: str) -> None:
+    """A ladder point whose scene trips a guard is a finding (that scaling is not admissible),
+    not a crash of the study: the guard's message is recorded in run.json instead of a result,
+    and dump.txt is left empty. Any other engine error still fails the rule."""
+    sim_dir = Path(sim_dir)
+    try:
+        pipeline.simulate(sim_dir, label)
+    except EngineError as err:
+        if not _guard_tripped(err):
+            raise
+        scene = json.loads((sim_dir / "scene.json").read_text())
+        (sim_dir / "dump.txt").write_text("")
+        _write(sim_dir / "run.json", {"failed": str(err), "n_particles": scene["n_particles"],
+                                      "steps": scene["settle_steps"] + scene["rotate_steps"],
+                                      "wall_s": None})        # the engine stopped early
+
+
+def measure_or_record(cfg: Config, sim_dir, out) -> None:
+    """is.json of a ladder point: the measurement, or the guard that refused the run."""
+    sim_dir = Path(sim_dir)
+    run = json.loads((sim_dir / "run.json").read_text())
+    if "failed" in run:
+        _write(out, {"failed": run["failed"], "n_particles": run["n_particles"]})
+        return
+    try:
+        pipeline.measure(cfg, sim_dir, out)
+    except EngineError as err:
+        if not _guard_tripped(err):
+            raise
+        _write(out, {"failed": str(err), "n_particles": run["n_particles"]})
+
+
 def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_md: Path,
           out_png: Path) -> list[dict]:
     """ladder.csv, ladder.md and the Pareto plot from finished runs."""
@@ -119,37 +161,46 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
         return json.loads((d / "is.json").read_text()), json.loads((d / "run.json").read_text())
 
     rows = []
+    nan = math.nan
     for name, p in pts.items():
         for dry, wet in base.cfg.accuracy.pairs:
             (di, dr), (wi, wr) = result(name, dry), result(name, wet)
             ph = classify_case(p.cfg.cases[wet])
             wet_scene = derive(p.cfg, wet)
-            v = compare.verdict(di[measure]["mean"], di[measure]["sem"], wi[measure]["mean"],
-                                wi[measure]["sem"], ph.phase, sigma)
-            rows.append({
+            row = {
                 "point": name, "knob": p.knob or BASE, "value": _label(p.value) if p.knob else "",
                 "pair": f"{dry}/{wet}", "predicted_phase": ph.phase,
                 "n_dry": di["n_particles"], "n_wet": wi["n_particles"],
                 "steps_dry": dr["steps"], "steps_wet": wr["steps"],
-                "wall_s": dr["wall_s"] + wr["wall_s"],
+                "wall_s": math.nan if None in (dr["wall_s"], wr["wall_s"]) else dr["wall_s"] + wr["wall_s"],
+                "cohesion_factor": wet_scene.cohesion_scale,
+                "drum_diameter_mm": 2e3 * wet_scene.drum_radius, "failed": "",
+            }
+            failed = [f"{sim}: {d['failed']}" for sim, d in ((dry, di), (wet, wi)) if "failed" in d]
+            if failed:
+                rows.append(row | dict.fromkeys(("IS_dry", "IS_dry_sem", "IS_wet", "IS_wet_sem", "change_pct",
+                                                 "change_sem"), nan)
+                            | {"observed": "", "verdict": "failed", "regime_dry": "", "regime_wet": "",
+                               "failed": "; ".join(failed)})
+                continue
+            v = compare.verdict(di[measure]["mean"], di[measure]["sem"], wi[measure]["mean"],
+                                wi[measure]["sem"], ph.phase, sigma)
+            rows.append(row | {
                 "IS_dry": di[measure]["mean"], "IS_dry_sem": di[measure]["sem"],
                 "IS_wet": wi[measure]["mean"], "IS_wet_sem": wi[measure]["sem"],
                 "change_pct": v["change_pct"], "change_sem": v["change_sem"],
                 "observed": v["observed"], "verdict": v["verdict"],
                 "regime_dry": di["flow"]["regime"], "regime_wet": wi["flow"]["regime"],
-                "cohesion_factor": wet_scene.cohesion_scale,
-                "drum_diameter_mm": 2e3 * wet_scene.drum_radius,
             })
-    # error against the finest point of each knob, pair by pair
+    # error against the finest point of each knob that ran, pair by pair
     by = {(r["point"], r["pair"]): r for r in rows}
     for r in rows:
-        p = pts[r["point"]]
-        if p.knob in (None, COMBO):
-            ref = base
-        else:
-            ref = _finest(p.knob, [q for q in pts.values() if q.knob == p.knob], base)
+        ref = _reference(pts, pts[r["point"]], by, r["pair"])
         ref_row = by[(ref.name, r["pair"])]
         r["reference"] = ref.name
+        if "failed" in (r["verdict"], ref_row["verdict"]):
+            r |= dict.fromkeys(("err_change_pct", "err_change_sem", "err_IS_wet_rel", "err_IS_dry_rel"), math.nan)
+            continue
         r["err_change_pct"] = abs(r["change_pct"] - ref_row["change_pct"])
         # the error is itself a difference of two noisy estimates: its sem says whether it is resolved
         r["err_change_sem"] = 0.0 if ref.name == r["point"] else math.hypot(r["change_sem"], ref_row["change_sem"])
@@ -159,6 +210,15 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     _write_md(rows, pts, out_md, base_error_budget(rows, pts))
     _plot(rows, out_png)
     return rows
+
+
+def _reference(pts: dict[str, Point], p: Point, by: dict, pair: str) -> Point:
+    """The finest point of p's knob whose pair ran (a failed point cannot be a reference)."""
+    base = pts[BASE]
+    if p.knob in (None, COMBO):
+        return base
+    ran = [q for q in pts.values() if q.knob == p.knob and by[(q.name, pair)]["verdict"] != "failed"]
+    return _finest(p.knob, ran, base)
 
 
 def base_error_budget(rows, pts) -> list[dict]:
@@ -171,8 +231,16 @@ def base_error_budget(rows, pts) -> list[dict]:
     for pair in dict.fromkeys(r["pair"] for r in rows):
         b = by[(BASE, pair)]
         parts = []
-        for knob in dict.fromkeys(p.knob for p in pts.values() if p.knob not in (None, COMBO)):
-            ref = _finest(knob, [q for q in pts.values() if q.knob == knob], base)
+        if b["verdict"] == "failed":
+            out.append({"pair": pair, "knob": "all (quadrature)", "finest": "", "change_base": math.nan,
+                        "change_finest": math.nan, "err": math.nan, "err_sem": math.nan})
+            continue
+        knobs: dict[str, Point] = {}
+        for p in pts.values():
+            if p.knob not in (None, COMBO):
+                knobs.setdefault(p.knob, p)
+        for knob, first in knobs.items():
+            ref = _reference(pts, first, by, pair)
             if ref.name == BASE:
                 continue
             f = by[(ref.name, pair)]
@@ -197,6 +265,10 @@ def _write_md(rows, pts, path, budget):
     lines = ["| point | pair | phase | N wet | wall s | IS dry | IS wet | change % | verdict | regime dry/wet | err change % |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        if r["verdict"] == "failed":
+            lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['n_wet']} | "
+                         f"{r['wall_s']:.0f} | | | | **failed**: {r['failed']} | | |")
+            continue
         lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['n_wet']} | {r['wall_s']:.0f} | "
                      f"{r['IS_dry']:.3f} +- {r['IS_dry_sem']:.3f} | {r['IS_wet']:.3f} +- {r['IS_wet_sem']:.3f} | "
                      f"{r['change_pct']:+.1f} +- {r['change_sem']:.1f} | {r['verdict']} | "

@@ -51,7 +51,7 @@ rule accuracy_simulate:
         rules.accuracy_prepare.output,
     threads: lambda w: ACC_SCENES[(w.point, w.sim)].mpi_ranks
     run:
-        pipeline.simulate(acc_dir(wildcards), label=f"accuracy {wildcards.point} {wildcards.sim}")
+        accuracy.simulate_or_record(acc_dir(wildcards), label=f"accuracy {wildcards.point} {wildcards.sim}")
 
 
 rule accuracy_measure:
@@ -61,4 +61,4 @@ rule accuracy_measure:
     input:
         rules.accuracy_simulate.output,
     run:
-        pipeline.measure(ACC[wildcards.point].cfg, acc_dir(wildcards), output[0])
+        accuracy.measure_or_record(ACC[wildcards.point].cfg, acc_dir(wildcards), output[0])

@@ -66,6 +66,50 @@ def test_another_seed_is_measured_against_the_base_and_shown_as_the_noise_floor(
     assert accuracy.base_error_budget(rows, pts)[0]["knob"] == "all (quadrature)"   # seed is no error
 
 
+def _fake_result(d, IS, sem, n=100, steps=1000, wall=10.0):
+    d.mkdir(parents=True, exist_ok=True)
+    (d / "is.json").write_text(json.dumps({"n_particles": n, "IS_radial": {"mean": IS, "sem": sem},
+                                           "flow": {"regime": "rolling"}}))
+    (d / "run.json").write_text(json.dumps({"n_particles": n, "steps": steps, "wall_s": wall}))
+
+
+def test_a_guard_trip_is_recorded_as_a_failed_point_not_a_crash(raw, tmp_path, monkeypatch):
+    raw = _raw(raw, {"youngs_modulus_Pa": [3.0e5, 2.0e6]})
+    raw["analysis"]["verdict_measure"] = "IS_radial"
+    pts = accuracy.points(raw, config.parse(raw))
+    runs = accuracy.runs(pts)
+    for point, sim in set(runs.values()):
+        _fake_result(accuracy.sim_dir(tmp_path, point, sim), 0.20 if sim == "4c" else 0.10, 0.01)
+    # the softest point's wet run trips a guard in the engine: simulate records it ...
+    soft = accuracy.sim_dir(tmp_path, "youngs_modulus_Pa-300000", "4i")
+    (soft / "scene.json").write_text(json.dumps({"n_particles": 100, "settle_steps": 10, "rotate_steps": 90}))
+    trip = "simulation 4i: guard max_overlap tripped at step 55798: a pair overlaps 25.0% ..."
+    def tripping(sim_dir, label):
+        raise accuracy.EngineError(trip)
+    monkeypatch.setattr(accuracy.pipeline, "simulate", tripping)
+    accuracy.simulate_or_record(soft, "soft")
+    assert json.loads((soft / "run.json").read_text())["failed"] == trip
+    assert (soft / "dump.txt").read_text() == ""
+    # ... and measure passes the record on instead of a measurement
+    accuracy.measure_or_record(pts["youngs_modulus_Pa-300000"].cfg, soft, soft / "is.json")
+    assert json.loads((soft / "is.json").read_text()) == {"failed": trip, "n_particles": 100}
+    # any other engine error still fails the rule
+    def crashing(sim_dir, label):
+        raise accuracy.EngineError("LAMMPS failed (exit 1): ERROR: Unknown pair style")
+    monkeypatch.setattr(accuracy.pipeline, "simulate", crashing)
+    with pytest.raises(accuracy.EngineError, match="Unknown pair style"):
+        accuracy.simulate_or_record(soft, "soft")
+    (soft / "run.json").write_text(json.dumps({"failed": trip, "n_particles": 100, "steps": 100, "wall_s": None}))
+    (soft / "is.json").write_text(json.dumps({"failed": trip, "n_particles": 100}))
+    rows = accuracy.build(pts, runs, tmp_path, tmp_path / "l.csv", tmp_path / "l.md", tmp_path / "l.png")
+    by = {r["point"]: r for r in rows}
+    assert by["youngs_modulus_Pa-300000"]["verdict"] == "failed" and "guard max_overlap" in by[
+        "youngs_modulus_Pa-300000"]["failed"]
+    assert by["youngs_modulus_Pa-2e+06"]["reference"] == "youngs_modulus_Pa-2e+06"
+    assert by["base"]["err_change_pct"] == 0.0                      # 2e6 and base give the same change
+    assert "**failed**: 4i: simulation 4i: guard max_overlap tripped at step 55798" in (tmp_path / "l.md").read_text()
+
+
 def test_identical_scenes_run_once(raw):
     raw = _raw(raw, {"capillary": ["table"], "cohesion_rule": ["drum"], "revolutions": [0.25]})
     pts = accuracy.points(raw, config.parse(raw))
@@ -103,7 +147,7 @@ def test_bad_ladder_value_is_caught_when_its_profile_is_built(raw):
 
 
 def _row(point, knob, change, sem, pair="4c/4i"):
-    return {"point": point, "knob": knob, "pair": pair, "change_pct": change, "change_sem": sem}
+    return {"point": point, "knob": knob, "pair": pair, "change_pct": change, "change_sem": sem, "verdict": "agree"}
 
 
 def test_base_error_budget_adds_knobs_in_quadrature(raw):
