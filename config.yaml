@@ -82,9 +82,10 @@ profiles:
     cohesion_scale: 1.0
     capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
     seed: 1
-  default:                      # the main job: about two hours for `all` on 2 cores
-    drum_diameter_in_large_d: 12
-    min_particles: 2000
+  default:                      # the main job: about 2.2 hours for `all` on 2 cores. Sits where the
+    drum_diameter_in_large_d: 12  # accuracy study gets the paper's answer (docs/results/accuracy/):
+    min_particles: 3100           # 4c/4i in a 45 d_large drum with cohesion scaled to the drum
+    cohesion_rule: drum
     slab_depth_in_large_d: 2.2
     youngs_modulus_Pa: 1.0e6
     timestep_fraction: 0.25

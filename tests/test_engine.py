@@ -87,7 +87,7 @@ def test_two_rank_wet_drum_is_tiled_balanced_and_resumable(tmp_path, raw_config)
     assert "1 by 2 by 1" in log2 or "2 by 1 by 1" in log2
     # the one-off `balance` reports the imbalance before and after the RCB cut
     before, after = (float(x) for x in re.search(
-        r"initial/final maximum load imbalance factor = (\S+) (\S+)", log2).groups())
+        r"initial/final imbalance factor += (\S+) (\S+)", log2).groups())
     assert after <= 1.1 + 1e-6 and after <= before
     assert one["n_particles"] == two["n_particles"]
     nb1, nb2 = one["final_thermo"]["c_bridges[1]"], two["final_thermo"]["c_bridges[1]"]

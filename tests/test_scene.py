@@ -10,6 +10,7 @@ from granmix import config, deck, packing, scene, timestep
 
 @pytest.fixture
 def cfg(raw):
+    raw["profiles"]["default"]["cohesion_rule"] = "none"    # full cohesion: the values derived below
     return config.parse(raw, "default")
 
 
@@ -28,7 +29,8 @@ def test_timestep_from_smallest_particle_and_rotation_from_froude(cfg):
     assert s.froude == pytest.approx(prof.froude)
     assert s.omega == pytest.approx(math.sqrt(prof.froude * 9.81 / s.drum_radius))
     assert s.rotate_steps % s.dump_every == 0 and s.settle_steps % s.dump_every == 0
-    assert s.revolutions == pytest.approx(prof.revolutions, rel=0.01)
+    # the turning is a whole number of dump intervals: off by at most one of them
+    assert s.revolutions == pytest.approx(prof.revolutions, abs=1.0 / prof.dumps_per_revolution)
 
 
 def test_lighter_particle_sets_the_timestep_when_sizes_are_close(cfg):
@@ -111,6 +113,7 @@ def test_wet_deck_uses_the_bridge_plugin(cfg, tmp_path):
 
 
 def test_no_viscous_force_without_viscosity(raw):
+    raw["profiles"]["default"]["cohesion_rule"] = "none"    # full cohesion: the values below
     raw["liquids"]["water"]["viscosity_Pa_s"] = 0.0
     s = scene.derive(config.parse(raw, "default"), "4f")
     text = deck.render_deck(s, plugin_path="/p.so")
@@ -146,6 +149,7 @@ def test_wet_deck_has_three_tabulated_bridges(raw, tmp_path):
 
 
 def test_cohesion_scale_multiplies_surface_tension(raw):
+    raw["profiles"]["default"]["cohesion_rule"] = "none"    # full cohesion: the values below
     raw["profiles"]["default"]["cohesion_scale"] = 0.3
     s = scene.derive(config.parse(raw, "default"), "4i")
     assert s.gamma == pytest.approx(0.3 * 0.072)

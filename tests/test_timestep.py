@@ -53,6 +53,7 @@ def test_every_limit_is_named_and_the_smallest_wins(raw):
 
 def test_a_stiff_capillary_scene_gets_its_timestep_from_the_bridge(raw):
     # 0.25 mm particles with 4x the surface tension: the bridge, not Rayleigh, sets dt
+    raw["profiles"]["default"]["cohesion_rule"] = "none"    # full cohesion: the values below
     raw["profiles"]["default"]["cohesion_scale"] = 4.0
     s = scene.derive(config.parse(raw, "default"), "4g")
     assert s.timestep_limit.startswith("capillary")
@@ -69,6 +70,7 @@ def test_too_soft_for_its_collisions_is_refused_before_running(raw):
 
 
 def test_a_bridge_that_squeezes_its_pair_is_refused(raw):
+    raw["profiles"]["default"]["cohesion_rule"] = "none"    # full cohesion: the values below
     raw["profiles"]["default"]["cohesion_scale"] = 30.0
     with pytest.raises(config.ConfigError) as err:
         scene.derive(config.parse(raw, "default"), "4g")
