@@ -6,25 +6,25 @@ A point's error is measured against the finest point of its own knob (largest
 drum, deepest slab, stiffest particles, smallest timestep, most revolutions,
 the bridge model); knobs without an order of fineness (cohesion, seed) are measured
 against the base. Another seed changes nothing but the random packing: its
-difference from the base is the noise floor any other error must beat. `accuracy.combos` adds points that change several knobs at once
-(drum size together with the cohesion rule answers the study's question); they
-are measured against the base too. Runs whose scene is identical to another point's (a dry case
-under a capillary knob) are simulated once.
+difference from the base is the noise floor any other error must beat.
+`accuracy.combos` adds points that change several knobs at once (drum size
+together with the cohesion rule answers the study's question); they are
+measured against the base too. Runs whose scene is identical to another
+point's (a dry case under a capillary knob) are simulated once.
 """
 from __future__ import annotations
 
 import copy
 import json
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 from . import compare, config, pipeline
 from .config import Config
-from .engine.lammps import EngineError
+from .engine.lammps import GuardTripped
 from .phase import classify_case
-from .pipeline import write_csv
+from .pipeline import read_json, write_csv, write_json
 from .scene import derive
 
 # which way is finer for each ordered knob: +1 larger is finer, -1 smaller is finer
@@ -108,14 +108,6 @@ def _attr(knob: str) -> str:
     return {"youngs_modulus_Pa": "youngs_modulus"}.get(knob, knob)
 
 
-def _guard_tripped(err: Exception) -> bool:
-    return isinstance(err, EngineError) and re.search(r"guard \w+ tripped at step \d+", str(err)) is not None
-
-
-def _write(path: Path, d: dict) -> None:
-    Path(path).write_text(json.dumps(d, indent=1) + "\n")
-
-
 def simulate_or_record(sim_dir, label: str) -> None:
     """A ladder point whose scene trips a guard is a finding (that scaling is not admissible),
     not a crash of the study: the guard's message is recorded in run.json instead of a result,
@@ -123,12 +115,10 @@ def simulate_or_record(sim_dir, label: str) -> None:
     sim_dir = Path(sim_dir)
     try:
         pipeline.simulate(sim_dir, label)
-    except EngineError as err:
-        if not _guard_tripped(err):
-            raise
-        scene = json.loads((sim_dir / "scene.json").read_text())
+    except GuardTripped as err:
+        scene = read_json(sim_dir / "scene.json")
         (sim_dir / "dump.txt").write_text("")
-        _write(sim_dir / "run.json", {"failed": str(err), "n_particles": scene["n_particles"],
+        write_json(sim_dir / "run.json", {"failed": str(err), "n_particles": scene["n_particles"],
                                       "steps": scene["settle_steps"] + scene["rotate_steps"],
                                       "wall_s": None})        # the engine stopped early
 
@@ -136,21 +126,21 @@ def simulate_or_record(sim_dir, label: str) -> None:
 def measure_or_record(cfg: Config, sim_dir, out) -> None:
     """is.json of a ladder point: the measurement, or the guard that refused the run."""
     sim_dir = Path(sim_dir)
-    run = json.loads((sim_dir / "run.json").read_text())
+    run = read_json(sim_dir / "run.json")
     if "failed" in run:
-        _write(out, {"failed": run["failed"], "n_particles": run["n_particles"]})
+        write_json(out, {"failed": run["failed"], "n_particles": run["n_particles"]})
         return
     try:
         pipeline.measure(cfg, sim_dir, out)
-    except EngineError as err:
-        if not _guard_tripped(err):
-            raise
-        _write(out, {"failed": str(err), "n_particles": run["n_particles"]})
+    except GuardTripped as err:
+        write_json(out, {"failed": str(err), "n_particles": run["n_particles"]})
 
 
 def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_md: Path,
-          out_png: Path) -> list[dict]:
-    """ladder.csv, ladder.md and the Pareto plot from finished runs."""
+          out_png: Path, scns: dict | None = None) -> list[dict]:
+    """ladder.csv, ladder.md and the Pareto plot from finished runs (scns: the scenes the
+    workflow already derived, to avoid deriving them again)."""
+    scns = scns or scenes(pts)
     base = pts[BASE]
     measure = base.cfg.analysis.verdict_measure
     sigma = base.cfg.analysis.verdict_sigma
@@ -158,15 +148,14 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     def result(point, sim):
         rp, rs = run_map[(point, sim)]
         d = sim_dir(root, rp, rs)
-        return json.loads((d / "is.json").read_text()), json.loads((d / "run.json").read_text())
+        return read_json(d / "is.json"), read_json(d / "run.json")
 
     rows = []
-    nan = math.nan
     for name, p in pts.items():
         for dry, wet in base.cfg.accuracy.pairs:
             (di, dr), (wi, wr) = result(name, dry), result(name, wet)
             ph = classify_case(p.cfg.cases[wet])
-            wet_scene = derive(p.cfg, wet)
+            wet_scene = scns[(name, wet)]
             row = {
                 "point": name, "knob": p.knob or BASE, "value": _label(p.value) if p.knob else "",
                 "pair": f"{dry}/{wet}", "predicted_phase": ph.phase,
@@ -179,7 +168,7 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
             failed = [f"{sim}: {d['failed']}" for sim, d in ((dry, di), (wet, wi)) if "failed" in d]
             if failed:
                 rows.append(row | dict.fromkeys(("IS_dry", "IS_dry_sem", "IS_wet", "IS_wet_sem", "change_pct",
-                                                 "change_sem"), nan)
+                                                 "change_sem"), math.nan)
                             | {"observed": "", "verdict": "failed", "regime_dry": "", "regime_wet": "",
                                "failed": "; ".join(failed)})
                 continue
@@ -195,7 +184,7 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     # error against the finest point of each knob that ran, pair by pair
     by = {(r["point"], r["pair"]): r for r in rows}
     for r in rows:
-        ref = _reference(pts, pts[r["point"]], by, r["pair"])
+        ref = _reference(pts, pts[r["point"]].knob, by, r["pair"])
         ref_row = by[(ref.name, r["pair"])]
         r["reference"] = ref.name
         if "failed" in (r["verdict"], ref_row["verdict"]):
@@ -212,13 +201,13 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     return rows
 
 
-def _reference(pts: dict[str, Point], p: Point, by: dict, pair: str) -> Point:
-    """The finest point of p's knob whose pair ran (a failed point cannot be a reference)."""
+def _reference(pts: dict[str, Point], knob: str | None, by: dict, pair: str) -> Point:
+    """The finest point of the knob whose pair ran (a failed point cannot be a reference)."""
     base = pts[BASE]
-    if p.knob in (None, COMBO):
+    if knob in (None, COMBO):
         return base
-    ran = [q for q in pts.values() if q.knob == p.knob and by[(q.name, pair)]["verdict"] != "failed"]
-    return _finest(p.knob, ran, base)
+    ran = [q for q in pts.values() if q.knob == knob and by[(q.name, pair)]["verdict"] != "failed"]
+    return _finest(knob, ran, base)
 
 
 def base_error_budget(rows, pts) -> list[dict]:
@@ -235,12 +224,8 @@ def base_error_budget(rows, pts) -> list[dict]:
             out.append({"pair": pair, "knob": "all (quadrature)", "finest": "", "change_base": math.nan,
                         "change_finest": math.nan, "err": math.nan, "err_sem": math.nan})
             continue
-        knobs: dict[str, Point] = {}
-        for p in pts.values():
-            if p.knob not in (None, COMBO):
-                knobs.setdefault(p.knob, p)
-        for knob, first in knobs.items():
-            ref = _reference(pts, first, by, pair)
+        for knob in dict.fromkeys(p.knob for p in pts.values() if p.knob not in (None, COMBO)):
+            ref = _reference(pts, knob, by, pair)
             if ref.name == BASE:
                 continue
             f = by[(ref.name, pair)]

@@ -15,7 +15,7 @@ from .engine import lammps
 from .scene import derive
 
 
-def _write_json(path, obj) -> None:
+def write_json(path, obj) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + ".tmp")
@@ -33,7 +33,7 @@ def write_csv(rows: list[dict], path, columns: list[str] | None = None) -> None:
             wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
 
 
-def _read_json(path) -> dict:
+def read_json(path) -> dict:
     return json.loads(Path(path).read_text())
 
 
@@ -41,7 +41,7 @@ def prepare(cfg: Config, sim: str, outdir) -> None:
     """Deck, initial data, tables and scene.json for one simulation."""
     s = derive(cfg, sim)
     counts = deck.write(s, outdir)
-    _write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"digest": s.digest()})
+    write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"digest": s.digest()})
 
 
 CHECKPOINTS = ("checkpoint.a", "checkpoint.b")
@@ -59,7 +59,7 @@ def simulate(sim_dir, label: str) -> None:
     next call resumes from the newest readable checkpoint instead of starting over.
     """
     sim_dir = Path(sim_dir)
-    scene = _read_json(sim_dir / "scene.json")
+    scene = read_json(sim_dir / "scene.json")
     for stale in ("dump.txt", "run.json"):
         (sim_dir / stale).unlink(missing_ok=True)
     wall, resumed = None, []
@@ -96,7 +96,7 @@ def simulate(sim_dir, label: str) -> None:
     steps = scene["settle_steps"] + scene["rotate_steps"]
     log_file = sim_dir / (resumed[-1]["log"] if resumed and "log" in resumed[-1] else "log.lammps")
     thermo = lammps.last_thermo(log_file.read_text())
-    _write_json(sim_dir / "run.json", {
+    write_json(sim_dir / "run.json", {
         "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
         "wall_s": wall, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
@@ -110,8 +110,8 @@ def simulate(sim_dir, label: str) -> None:
 def measure(cfg: Config, sim_dir, out) -> None:
     """Per-frame IS, surface angle and wall drag; asymptotic IS with its sem."""
     sim_dir = Path(sim_dir)
-    scene = _read_json(sim_dir / "scene.json")
-    run = _read_json(sim_dir / "run.json")
+    scene = read_json(sim_dir / "scene.json")
+    run = read_json(sim_dir / "run.json")
     frames = dump.read(sim_dir / "dump.txt")
     a = cfg.analysis
     R, omega = scene["drum_radius"], scene["omega"]
@@ -125,7 +125,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
         pos = np.column_stack([f["x"], f["y"], f["z"]])
         ovl.append(contacts.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R))
         if ovl[-1].size and ovl[-1].max() > bound:
-            raise lammps.EngineError(
+            raise lammps.GuardTripped(
                 f"simulation {scene['sim']}: guard max_overlap tripped at step {f.step}: a pair overlaps "
                 f"{ovl[-1].max():.1%} of its smaller radius > guards.max_overlap_fraction {bound:g} "
                 "(stiffen the particles, lower timestep_fraction, or raise the bound knowingly)")
@@ -152,26 +152,26 @@ def measure(cfg: Config, sim_dir, out) -> None:
                  "min_cell_particles": a.min_cell_particles,
                  "average_last_fraction": a.average_last_fraction},
     }
-    _write_json(out, out_d)
+    write_json(out, out_d)
 
 
 def case_is(cfg: Config, case: str, sim_is, out) -> None:
-    _write_json(out, _read_json(sim_is) | {"case": case, "shares_simulation_of": cfg.sim_of[case]})
+    write_json(out, read_json(sim_is) | {"case": case, "shares_simulation_of": cfg.sim_of[case]})
 
 
 def phase_json(cfg: Config, case: str, out) -> None:
     c = cfg.cases[case]
     if not c.wet:
-        _write_json(out, {"case": case, "phase": None, "reason": "dry case: no liquid, no phase"})
+        write_json(out, {"case": case, "phase": None, "reason": "dry case: no liquid, no phase"})
         return
     cl = phase.classify_case(c)
-    _write_json(out, {"case": case, "liquid": c.liquid.name, "gamma": c.liquid.surface_tension}
+    write_json(out, {"case": case, "liquid": c.liquid.name, "gamma": c.liquid.surface_tension}
                 | cl.as_dict())
 
 
 def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
     key = cfg.analysis.verdict_measure
-    w, d, ph = _read_json(wet_is), _read_json(dry_is), _read_json(phase_file)
+    w, d, ph = read_json(wet_is), read_json(dry_is), read_json(phase_file)
     res = {"case": case, "dry_partner": cfg.cases[case].dry_partner, "measure": key}
     if w[key]["mean"] is None or d[key]["mean"] is None or d[key]["mean"] == 0:
         res |= {"change_pct": None, "change_sem": None, "predicted_phase": ph["phase"],
@@ -185,7 +185,7 @@ def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
         for k in ("IS_radial", "IS_sector", "IS_polar")
         if d[k]["mean"] and w[k]["mean"] is not None}
     res["regime"] = {"dry": d["flow"]["regime"], "wet": w["flow"]["regime"]}
-    _write_json(out, res)
+    write_json(out, res)
 
 
 SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
@@ -198,15 +198,15 @@ def summary(cfg: Config, results: Path, out) -> None:
     key = cfg.analysis.verdict_measure
     rows = []
     for case, c in cfg.cases.items():
-        isj = _read_json(results / case / "is.json")
-        ph = _read_json(results / case / "phase.json")
+        isj = read_json(results / case / "is.json")
+        ph = read_json(results / case / "phase.json")
         row = {"case": case, "sim": cfg.sim_of[case], "wet": c.wet, "dry_partner": c.dry_partner or "",
                "IS_mean": isj[key]["mean"], "IS_sem": isj[key]["sem"], "regime": isj["flow"]["regime"],
                "surface_angle_deg": isj["flow"]["angle_mean_deg"], "n_particles": isj["n_particles"],
                "revolutions": isj["revolutions"], "wall_s": isj["wall_s"], "profile": isj["profile"]}
         if c.wet:
-            ck = _read_json(results / case / "check.json")
-            dry = _read_json(results / c.dry_partner / "is.json")
+            ck = read_json(results / case / "check.json")
+            dry = read_json(results / c.dry_partner / "is.json")
             row |= {k: ph[k] for k in ("alpha", "beta", "lambda", "Re1", "Re2")}
             row |= {"predicted_phase": ph["phase"], "IS_dry": dry[key]["mean"], "IS_dry_sem": dry[key]["sem"],
                     "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"]}

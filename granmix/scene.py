@@ -91,8 +91,7 @@ class Scene:
     radius_min: tuple = (0.0, 0.0)       # smallest radius per type (m), spread included
     checkpoint_every: int = 0            # steps between restart files while the drum turns; 0 = none
     contact_style: str = "granular"      # or "hertz_history" (granmix/contact.py)
-    mpi_ranks: int = 1                   # >1: comm_style tiled, RCB rebalanced every balance_every steps
-    balance_every: int = 0
+    mpi_ranks: int = 1                   # >1: comm_style tiled, RCB rebalanced at every dump
     hertz_history: dict = field(default_factory=dict)   # its Kn, Kt, gamma_n, gamma_t
 
     @property
@@ -261,7 +260,6 @@ def derive(cfg: Config, sim: str) -> Scene:
         radius_min=tuple(r for _, r, _ in smallest),
         contact_style=prof.contact_style,
         mpi_ranks=prof.mpi_ranks,
-        balance_every=dump_every if prof.mpi_ranks > 1 else 0,
         hertz_history=(contact.hertz_history_constants(
             prof.youngs_modulus, con.poisson, con.restitution, *min(smallest, key=lambda t: t[1])[1:], speed)
             if prof.contact_style == "hertz_history" else {}),

@@ -29,7 +29,8 @@ rule accuracy:
         md="results/accuracy/ladder.md",
         png="results/accuracy/pareto.png",
     run:
-        accuracy.build(ACC, ACC_RUNS, ACC_ROOT, Path(output.csv), Path(output.md), Path(output.png))
+        accuracy.build(ACC, ACC_RUNS, ACC_ROOT, Path(output.csv), Path(output.md), Path(output.png),
+                       ACC_SCENES)
 
 
 rule accuracy_prepare:

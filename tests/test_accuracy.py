@@ -5,6 +5,7 @@ import json
 import pytest
 
 from granmix import accuracy, config, pipeline
+from granmix.engine import lammps
 
 
 def _raw(raw, ladder, base="smoke", pairs=(("4c", "4i"),)):
@@ -85,7 +86,7 @@ def test_a_guard_trip_is_recorded_as_a_failed_point_not_a_crash(raw, tmp_path, m
     (soft / "scene.json").write_text(json.dumps({"n_particles": 100, "settle_steps": 10, "rotate_steps": 90}))
     trip = "simulation 4i: guard max_overlap tripped at step 55798: a pair overlaps 25.0% ..."
     def tripping(sim_dir, label):
-        raise accuracy.EngineError(trip)
+        raise lammps.GuardTripped(trip)
     monkeypatch.setattr(accuracy.pipeline, "simulate", tripping)
     accuracy.simulate_or_record(soft, "soft")
     assert json.loads((soft / "run.json").read_text())["failed"] == trip
@@ -95,9 +96,9 @@ def test_a_guard_trip_is_recorded_as_a_failed_point_not_a_crash(raw, tmp_path, m
     assert json.loads((soft / "is.json").read_text()) == {"failed": trip, "n_particles": 100}
     # any other engine error still fails the rule
     def crashing(sim_dir, label):
-        raise accuracy.EngineError("LAMMPS failed (exit 1): ERROR: Unknown pair style")
+        raise lammps.EngineError("LAMMPS failed (exit 1): ERROR: Unknown pair style")
     monkeypatch.setattr(accuracy.pipeline, "simulate", crashing)
-    with pytest.raises(accuracy.EngineError, match="Unknown pair style"):
+    with pytest.raises(lammps.EngineError, match="Unknown pair style"):
         accuracy.simulate_or_record(soft, "soft")
     (soft / "run.json").write_text(json.dumps({"failed": trip, "n_particles": 100, "steps": 100, "wall_s": None}))
     (soft / "is.json").write_text(json.dumps({"failed": trip, "n_particles": 100}))

@@ -119,7 +119,7 @@ def test_multi_rank_deck_tiles_by_rcb_serial_deck_does_not(raw, cfg):
     raw["profiles"]["default"]["mpi_ranks"] = 2
     cfg2 = config.parse(raw, "default")
     s = scene.derive(cfg2, "4i")
-    assert s.mpi_ranks == 2 and s.balance_every == s.dump_every
+    assert s.mpi_ranks == 2
     for resume in (False, True):
         text = _render(cfg2, "4i", resume)
         cmds = _commands(text)

@@ -95,12 +95,17 @@ def test_two_rank_wet_drum_is_tiled_balanced_and_resumable(tmp_path, raw_config)
     assert len(one["IS_radial"]["series"]) == len(two["IS_radial"]["series"])
 
 
+def _workflow_copy(dst, *extra):
+    """Snakefile and rules (plus `extra`) in a scratch directory; granmix itself stays installed."""
+    for item in ("Snakefile", "rules", *extra):
+        src = ROOT / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, dst / item)
+
+
 def test_multi_rank_profile_books_its_cores(tmp_path, raw_config):
     """mpi_ranks 2 through Snakemake: the simulate job asks for 2 cores and runs on 2 ranks."""
     import yaml
-    for part in ("Snakefile", "rules", "templates"):
-        src = ROOT / part
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / part)
+    _workflow_copy(tmp_path)
     raw = json.loads(json.dumps(raw_config))
     raw["profiles"]["smoke"]["mpi_ranks"] = 2
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(raw))
@@ -114,8 +119,9 @@ def test_multi_rank_profile_books_its_cores(tmp_path, raw_config):
 
 def test_engine_error_reaches_the_user(tmp_path):
     (tmp_path / "in.lammps").write_text("units si\natom_style sphere\nfrobnicate all\n")
-    with pytest.raises(lammps.EngineError, match=r"LAMMPS failed for broken deck .*ERROR.*frobnicate"):
+    with pytest.raises(lammps.EngineError, match=r"LAMMPS failed for broken deck .*ERROR.*frobnicate") as err:
         lammps.run(tmp_path / "in.lammps", tmp_path, label="broken deck")
+    assert not isinstance(err.value, lammps.GuardTripped)      # a broken deck is no guard finding
 
 
 def test_incomplete_dump_is_never_taken(tmp_path, raw_config):
@@ -134,9 +140,7 @@ def test_incomplete_dump_is_never_taken(tmp_path, raw_config):
 
 def test_smoke_all_target(tmp_path):
     """The whole `all` target under the smoke profile, real engine runs, every output."""
-    for item in ("Snakefile", "rules", "config.yaml"):
-        src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, tmp_path / item)
+    _workflow_copy(tmp_path, "config.yaml")
     proc = subprocess.run([sys.executable, "-m", "snakemake", "-j2", "all", "--config", "fidelity=smoke",
                            "--quiet", "rules"], cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]

@@ -70,7 +70,7 @@ def test_too_large_timestep_trips_a_guard_with_a_clear_message(tmp_path, raw_con
     s.timestep *= 3.0                                    # deliberately past every limit
     deck.write(s, tmp_path)
     (tmp_path / "scene.json").write_text(json.dumps(s.as_dict() | {"n_particles": 0, "digest": "x"}))
-    with pytest.raises(lammps.EngineError) as err:
+    with pytest.raises(lammps.GuardTripped) as err:       # a guard, not an engine failure
         pipeline.simulate(tmp_path, "simulation 4i")
     msg = str(err.value)
     assert "simulation 4i" in msg and re.search(r"guard \w+ tripped (at|after) step \d+", msg), msg

@@ -51,4 +51,3 @@ def test_accuracy_target_plans_each_distinct_run_once(cfg):
     assert n < len(runs)                                   # dry runs shared across capillary knobs
     assert jobs == {"accuracy_prepare": n, "accuracy_simulate": n, "accuracy_measure": n, "accuracy": 1}
     assert "accuracy_simulate" not in _plan("all")
-

@@ -13,6 +13,10 @@ class EngineError(RuntimeError):
     pass
 
 
+class GuardTripped(EngineError):
+    """A guard stopped the run: the scene is numerically inadmissible, the engine itself is fine."""
+
+
 def paths() -> tuple[Path, Path]:
     """(real lmp binary, directory holding libmpi.so.12) of the installed wheel."""
     import lammps  # the wheel's package; imported lazily so analysis needs no engine
@@ -92,8 +96,9 @@ def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
         log = (workdir / log_name).read_text(errors="replace") if (workdir / log_name).exists() else ""
         msg = error_from_log(log) or error_from_log(proc.stdout + proc.stderr) \
             or (proc.stderr.strip().splitlines() or ["(no message)"])[-1]
-        msg = explain(msg, log)
-        raise EngineError(f"LAMMPS failed{' for ' + label if label else ''} (exit {proc.returncode}): {msg}")
+        explained = explain(msg, log)
+        error = GuardTripped if explained != msg else EngineError     # explain names guards only
+        raise error(f"LAMMPS failed{' for ' + label if label else ''} (exit {proc.returncode}): {explained}")
     return wall
 
 
