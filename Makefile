@@ -9,6 +9,7 @@ JOBS   ?= 2
 .PHONY: all install test
 
 all: install
+	$(BIN)/python -m granmix unlock
 	$(BIN)/snakemake -j$(JOBS) all
 
 install: $(VENV)/.installed

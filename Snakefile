@@ -19,37 +19,41 @@ include: "rules/accuracy.smk"
 
 rule prepare:
     output:
-        deck="results/sims/{sim}/in.lammps",
-        data="results/sims/{sim}/data.init",
-        scene="results/sims/{sim}/scene.json",
+        deck=sim_path("in.lammps"),
+        data=sim_path("data.init"),
+        scene=sim_path("scene.json"),
     params:
         # reruns when anything that reaches the deck changes (not on every config edit)
         digest=lambda w: DIGEST[w.sim],
     run:
-        pipeline.prepare(CFG, wildcards.sim, f"results/sims/{wildcards.sim}")
+        pipeline.prepare(CFG, wildcards.sim, SIMS / wildcards.sim)
 
 
 rule simulate:
     output:
-        dump="results/sims/{sim}/dump.txt",
-        run="results/sims/{sim}/run.json",
+        dump=sim_path("dump.txt"),
+        run=sim_path("run.json"),
     input:
         rules.prepare.output,
     log:
-        "results/sims/{sim}/log.lammps",
+        sim_path("log.lammps"),
     threads: lambda w: SCENES[w.sim].mpi_ranks  # serial unless the profile asks for MPI ranks
     run:
-        pipeline.simulate(f"results/sims/{wildcards.sim}", label=f"simulation {wildcards.sim}")
+        # as many MPI ranks as cores Snakemake granted (-j1 caps a 2-rank profile at 1)
+        pipeline.simulate(SIMS / wildcards.sim, label=f"simulation {wildcards.sim} (profile {PROFILE})",
+                          ranks=threads)
 
 
 rule measure:
     priority: 50  # seconds of work: run before the next engine starts
     output:
-        "results/sims/{sim}/is.json",
+        sim_path("is.json"),
     input:
         rules.simulate.output,
+    params:
+        settings=ANALYSIS,
     run:
-        pipeline.measure(CFG, f"results/sims/{wildcards.sim}", output[0])
+        pipeline.measure(CFG, SIMS / wildcards.sim, output[0])
 
 
 rule case_is:
@@ -58,6 +62,9 @@ rule case_is:
         "results/{case}/is.json",
     input:
         sim_is,
+    params:
+        settings=ANALYSIS,
+        sim=sim_of,
     run:
         pipeline.case_is(CFG, wildcards.case, input[0], output[0])
 
@@ -80,6 +87,9 @@ rule check:
         wet="results/{case}/is.json",
         dry=partner_is,
         phase="results/{case}/phase.json",
+    params:
+        settings=ANALYSIS,
+        case=lambda w: repr(CFG.cases[w.case]),
     run:
         pipeline.check(CFG, wildcards.case, input.wet, input.dry, input.phase, output[0])
 
@@ -91,6 +101,9 @@ rule summary:
         expand("results/{case}/is.json", case=CASES),
         expand("results/{case}/phase.json", case=CASES),
         expand("results/{case}/check.json", case=WET),
+    params:
+        settings=ANALYSIS,
+        cases=repr(CFG.cases),
     run:
         pipeline.summary(CFG, RESULTS, output[0])
 
@@ -101,7 +114,9 @@ rule report:
     input:
         rules.summary.output,
         rules.summary.input,
-        expand("results/sims/{sim}/dump.txt", sim=CFG.sims()),
+        expand(sim_path("dump.txt"), sim=CFG.sims()),
+    params:
+        settings=ANALYSIS,
     run:
         from granmix import report
 

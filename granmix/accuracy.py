@@ -50,7 +50,7 @@ def _label(v) -> str:
 def points(raw: dict, cfg: Config) -> dict[str, Point]:
     """Base and ladder points, each a Config whose profile is the base with one knob changed."""
     acc = cfg.accuracy
-    base_d = raw["profiles"][acc.base]
+    base_d = {str(k): v for k, v in raw["profiles"].items()}[acc.base]     # parse names keys as strings
 
     def build(name, over):
         r = copy.deepcopy(raw)
@@ -108,17 +108,18 @@ def _attr(knob: str) -> str:
     return {"youngs_modulus_Pa": "youngs_modulus"}.get(knob, knob)
 
 
-def simulate_or_record(sim_dir, label: str) -> None:
+def simulate_or_record(sim_dir, label: str, ranks: int | None = None) -> None:
     """A ladder point whose scene trips a guard is a finding (that scaling is not admissible),
     not a crash of the study: the guard's message is recorded in run.json instead of a result,
     and dump.txt is left empty. Any other engine error still fails the rule."""
     sim_dir = Path(sim_dir)
     try:
-        pipeline.simulate(sim_dir, label)
+        pipeline.simulate(sim_dir, label, ranks)
     except GuardTripped as err:
         scene = read_json(sim_dir / "scene.json")
-        (sim_dir / "dump.txt").write_text("")
+        pipeline.write_text(sim_dir / "dump.txt", "")
         write_json(sim_dir / "run.json", {"failed": str(err), "n_particles": scene["n_particles"],
+                                      "digest": scene.get("digest"),
                                       "steps": scene["settle_steps"] + scene["rotate_steps"],
                                       "wall_s": None})        # the engine stopped early
 

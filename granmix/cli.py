@@ -7,7 +7,14 @@ import math
 import sys
 
 from . import phase
-from .config import ConfigError, load, DEG, G_CM3, MM
+from .config import ConfigError, load, pair
+
+# classify's pair options and the config case keys they stand for: the pair is validated
+# by config.pair, the rules (ranges) of every config case
+PAIR_OPTIONS = {"R1": "R1_mm", "R2": "R2_mm", "rho1": "rho1_g_cm3", "rho2": "rho2_g_cm3",
+                "theta1": "theta1_deg", "theta2": "theta2_deg"}
+OPTION_OF = {v: k for k, v in PAIR_OPTIONS.items()} | {"surface_tension_N_m": "gamma"}
+GAMMA = 0.072       # N/m, water: --gamma when not given
 
 # serial cost of the generated decks on this 2-core machine class: default-profile
 # runs of 4a/4c dry (0.38 / 0.45 us per atom-step) and bridge-model wet runs
@@ -15,11 +22,20 @@ from .config import ConfigError, load, DEG, G_CM3, MM
 US_PER_ATOM_STEP = {"dry": 0.42, "wet": 0.65}
 
 
+def _option(section: str, key: str) -> str:
+    return f"{section}: --{OPTION_OF[key]}"
+
+
 def _classify(args) -> int:
-    if args.case:
+    given = [k for k in (*PAIR_OPTIONS, "gamma") if getattr(args, k) is not None]
+    if args.case is not None and given:
+        print(f"classify: give either a CASE or the pair options --{' --'.join(PAIR_OPTIONS)} [--gamma], "
+              f"not both (got case {args.case!r} and --{given[0]})", file=sys.stderr)
+        return 2
+    if args.case is not None:
         cfg = load(args.config)
         if args.case not in cfg.cases:
-            print(f"no case {args.case!r} in {args.config}", file=sys.stderr)
+            print(f"classify: no case {args.case!r} in {args.config}", file=sys.stderr)
             return 2
         c = cfg.cases[args.case]
         if not c.wet:
@@ -28,16 +44,16 @@ def _classify(args) -> int:
         res = phase.classify_case(c)
         out = {"case": args.case} | res.as_dict()
     else:
-        need = ("R1", "R2", "rho1", "rho2", "theta1", "theta2")
-        missing = [k for k in need if getattr(args, k) is None]
+        missing = [k for k in PAIR_OPTIONS if getattr(args, k) is None]
         if missing:
-            print(f"classify: give a CASE or all of --{' --'.join(need)} (missing --{missing[0]})",
+            print(f"classify: give a CASE or all of --{' --'.join(PAIR_OPTIONS)} (missing --{missing[0]})",
                   file=sys.stderr)
             return 2
+        case = pair({key: getattr(args, opt) for opt, key in PAIR_OPTIONS.items()},
+                    GAMMA if args.gamma is None else args.gamma, "classify", where=_option)
         try:
-            res = phase.classify(args.R1 * MM, args.R2 * MM, args.rho1 * G_CM3, args.rho2 * G_CM3,
-                                 args.theta1 * DEG, args.theta2 * DEG, gamma=args.gamma)
-        except ValueError as e:
+            res = phase.classify_case(case)
+        except (ValueError, ArithmeticError) as e:      # cannot happen inside the validated ranges
             print(f"classify: {e}", file=sys.stderr)
             return 2
         out = res.as_dict()
@@ -68,12 +84,27 @@ def _estimate(args) -> int:
 def _status(args) -> int:
     from pathlib import Path
     from . import status
-    print(status.render(status.table(load(args.config, args.fidelity), Path(args.results))))
+    cfg = load(args.config, args.fidelity)
+    print(status.render(status.table(cfg, Path(args.results)), profile=cfg.fidelity))
+    return 0
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage mistakes in one line (exit 2), like a bad config value."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: {' '.join(str(message).split())} (see --help)\n")
+
+
+def _unlock(args) -> int:
+    from pathlib import Path
+    from .locks import unlock_if_stale
+    print(unlock_if_stale(Path(".")))
     return 0
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m granmix")
+    ap = _Parser(prog="python -m granmix")
     sub = ap.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("classify", help="Li & McCarthy phase of a case or of any pair")
     c.add_argument("case", nargs="?")
@@ -81,7 +112,8 @@ def main(argv=None) -> int:
     for k, unit in (("R1", "mm"), ("R2", "mm"), ("rho1", "g/cm^3"), ("rho2", "g/cm^3"),
                     ("theta1", "deg"), ("theta2", "deg")):
         c.add_argument(f"--{k}", type=float, help=unit)
-    c.add_argument("--gamma", type=float, default=0.072, help="surface tension, N/m (Bond numbers only)")
+    c.add_argument("--gamma", type=float, default=None,
+                   help=f"surface tension, N/m (Bond numbers only; default {GAMMA})")
     e = sub.add_parser("estimate", help="particle counts and serial cost of a profile")
     e.add_argument("--config", default="config.yaml")
     e.add_argument("--fidelity", default=None)
@@ -89,9 +121,11 @@ def main(argv=None) -> int:
     st.add_argument("--config", default="config.yaml")
     st.add_argument("--fidelity", default=None)
     st.add_argument("--results", default="results")
+    sub.add_parser("unlock", help="remove the snakemake lock a killed run left (only if none is alive here)")
     args = ap.parse_args(argv)
     try:
-        return {"classify": _classify, "estimate": _estimate, "status": _status}[args.cmd](args)
+        return {"classify": _classify, "estimate": _estimate, "status": _status,
+                "unlock": _unlock}[args.cmd](args)
     except ConfigError as err:
         print(err, file=sys.stderr)
         return 2

@@ -3,11 +3,18 @@
 This is the only place where paper units (mm, g/cm^3, degrees) become SI:
 everything downstream of `load()` is SI. A bad value raises ConfigError with
 one line that names the case (or section) and the key, before any simulation.
+
+Routes in: `parse(dict)` (anything already in Python), `load(path)` / `load_raw(path)`
+(one YAML file, strict: duplicate keys refused) and `load_workflow(configfiles,
+overrides)` (Snakemake's merge of config.yaml, --configfile files and --config values).
+Every route ends in `parse`, and `parse` raises nothing but ConfigError.
 """
 from __future__ import annotations
 
+import copy
 import math
 import re
+import reprlib
 from dataclasses import dataclass, field, asdict
 from pathlib import Path
 from typing import Any
@@ -19,8 +26,35 @@ G_CM3 = 1e3
 DEG = math.pi / 180.0
 
 
+# characters str.splitlines() breaks on: none may reach a message raw
+_LINE_BREAKS = "\n\r\v\f\x1c\x1d\x1e\x85\u2028\u2029"
+_ESCAPE_BREAKS = str.maketrans({c: repr(c)[1:-1] for c in _LINE_BREAKS})
+
+
 class ConfigError(ValueError):
-    """One-line, user-facing description of a bad config value."""
+    """One-line, user-facing description of a bad config value.
+
+    Any line break that slips into the text (a YAML error quoting the file, say) is
+    written as its escape, so the message is always exactly one line.
+    """
+
+    def __init__(self, message: str = ""):
+        super().__init__(str(message).translate(_ESCAPE_BREAKS))
+
+
+# names of cases, liquids and profiles: they become paths, Snakemake wildcards and deck
+# comments, so nothing a shell, Snakemake or LAMMPS would read as syntax. Profile names
+# may also hold '+', which the accuracy ladder writes into its point profiles
+# ("accuracy-youngs_modulus_Pa-2e+06", "accuracy-a-1+b-2"). Names made of dots only
+# ("." and "..") are refused: as a folder they would leave results/.
+NAME_RE = re.compile(r"[A-Za-z0-9_.-]+")
+PROFILE_NAME_RE = re.compile(r"[A-Za-z0-9_.+-]+")
+NAME_CHARS = "letters, digits, '_', '.' and '-' only"
+PROFILE_NAME_CHARS = "letters, digits, '_', '.', '-' and '+' only"
+
+MAX_PARTICLES = 2_000_000       # profile key max_particles: default
+MAX_RADII_RATIO = 20.0          # R_large / R_small of a case
+PARTNER_SLOTS_PER_PARTICLE = 200  # bridge partner budget: max_particles x this many slots
 
 
 @dataclass(frozen=True)
@@ -89,6 +123,7 @@ class Profile:
     capillary: str
     seed: int
     mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
+    max_particles: int = MAX_PARTICLES  # refuse a scene estimated to hold more (check_particle_budget)
 
 
 @dataclass(frozen=True)
@@ -157,30 +192,90 @@ class Config:
 # validation helpers: each raises one line naming where and what
 
 
+_SHOW = reprlib.Repr()
+_SHOW.maxstring = 60
+_SHOW.maxother = 60
+_SHOW.maxlong = 40
+_SHOW.maxlevel = 3
+_SHOW.maxlist = _SHOW.maxtuple = _SHOW.maxset = 6
+_SHOW.maxdict = 4
+
+
+def _show(v: Any) -> str:
+    """A value as a message shows it: repr (so every line break is escaped), bounded length."""
+    try:
+        return _SHOW.repr(v)
+    except Exception:                    # an int of more than 4300 digits has no repr
+        if isinstance(v, int):
+            return f"<a number of about {int(v.bit_length() * math.log10(2)) + 1} digits>"
+        return f"<{type(v).__name__}>"
+
+
+def _key(k: Any) -> str:
+    """A mapping key as a message shows it: plain when it is a plain name, else repr."""
+    return k if isinstance(k, str) and PROFILE_NAME_RE.fullmatch(k) and k.strip(".") else _show(k)
+
+
 def _where(section: str, key: str) -> str:
     return f"config.yaml: {section}: {key}"
 
 
+def _name(v: Any, where: str, what: str, regex=NAME_RE, chars: str = NAME_CHARS) -> str:
+    """A case, liquid or profile name (or a reference to one): ints become strings."""
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) < 10 ** 18:
+        v = str(v)                       # `3:` in YAML is a case named "3"
+    if not isinstance(v, str):
+        raise ConfigError(f"{where}: a {what} must be a string, got {type(v).__name__}"
+                          + (" (quote it)" if isinstance(v, (int, float)) and not isinstance(v, bool) else ""))
+    if not regex.fullmatch(v) or not v.strip("."):
+        raise ConfigError(f"{where}: not a valid {what} ({chars})")
+    return v
+
+
+def _named(d: dict, section: str, what: str, regex=NAME_RE, chars: str = NAME_CHARS) -> dict[str, Any]:
+    """The mapping `d` (cases, liquids, profiles) with its keys checked as names."""
+    out: dict[str, Any] = {}
+    given: dict[str, Any] = {}
+    for k, v in d.items():
+        n = _name(k, f"config.yaml: {section}: {_key(k)}", what, regex, chars)
+        if n in out:
+            raise ConfigError(f"config.yaml: {section}: {n}: given twice (as {_show(given[n])} and {_show(k)})")
+        out[n], given[n] = v, k
+    return out
+
+
+def _ref(d: dict, key: str, section: str, what: str, regex=NAME_RE, chars: str = NAME_CHARS) -> str | None:
+    """A reference by name (liquid, dry_partner): None when absent or null."""
+    v = d.get(key)
+    if v is None:
+        return None
+    return _name(v, f"{_where(section, key)} = {_show(v)}", what, regex, chars)
+
+
 def _num(d: dict, key: str, section: str, *, lo=None, hi=None, lo_open=False,
-         integer=False, default: Any = ..., allow_none=False):
+         integer=False, default: Any = ..., allow_none=False, where=None):
+    at = (where or _where)(section, key)
     if key not in d:
         if default is ...:
-            raise ConfigError(f"{_where(section, key)} is missing")
+            raise ConfigError(f"{at} is missing")
         return default
     v = d[key]
     if v is None and allow_none:
         return None
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise ConfigError(f"{_where(section, key)} = {v!r}: must be a number")
-    if integer and int(v) != v:
-        raise ConfigError(f"{_where(section, key)} = {v!r}: must be a whole number")
-    if not math.isfinite(v):
-        raise ConfigError(f"{_where(section, key)} = {v!r}: must be finite")
+        raise ConfigError(f"{at} = {_show(v)}: must be a number")
+    if isinstance(v, float) and not math.isfinite(v):
+        raise ConfigError(f"{at} = {_show(v)}: must be finite")
+    if integer and isinstance(v, float) and not v.is_integer():
+        raise ConfigError(f"{at} = {_show(v)}: must be a whole number")
     if lo is not None and (v <= lo if lo_open else v < lo):
-        raise ConfigError(f"{_where(section, key)} = {v!r}: must be {'>' if lo_open else '>='} {lo}")
+        raise ConfigError(f"{at} = {_show(v)}: must be {'>' if lo_open else '>='} {lo}")
     if hi is not None and v > hi:
-        raise ConfigError(f"{_where(section, key)} = {v!r}: must be <= {hi}")
-    return int(v) if integer else float(v)
+        raise ConfigError(f"{at} = {_show(v)}: must be <= {hi}")
+    try:
+        return int(v) if integer else float(v)
+    except OverflowError:                # an int beyond any float, with no upper bound
+        raise ConfigError(f"{at} = {_show(v)}: must be finite") from None
 
 
 def _mapping(d: Any, section: str) -> dict:
@@ -189,10 +284,20 @@ def _mapping(d: Any, section: str) -> dict:
     return d
 
 
-def _no_unknown(d: dict, allowed: set[str], section: str) -> None:
-    extra = sorted(set(d) - allowed)
+def _no_unknown(d: dict, allowed: set[str], section: str, hint: str = "") -> None:
+    extra = sorted((k for k in d if k not in allowed), key=lambda k: (not isinstance(k, str), _show(k)))
     if extra:
-        raise ConfigError(f"{_where(section, extra[0])}: unknown key (allowed: {', '.join(sorted(allowed))})")
+        k = _key(extra[0])
+        raise ConfigError(f"{_where(section, k)}: unknown key ({hint.format(key=k)}"
+                          f"allowed: {', '.join(sorted(allowed))})")
+
+
+def _list(v: Any, where: str, what: str) -> list:
+    if v is None:
+        return []
+    if not isinstance(v, list):
+        raise ConfigError(f"{where} = {_show(v)}: must be a list of {what}")
+    return v
 
 
 CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2_deg",
@@ -200,36 +305,78 @@ CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2
 PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
                 "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "contact_style",
-                "capillary", "mpi_ranks",
+                "capillary", "mpi_ranks", "max_particles",
                 "seed"}
+TOP_KEYS = {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
+            "accuracy", "profiles"}
 CAPILLARY_MODELS = ("bridge", "table")
 COHESION_RULES = ("none", "drum")
 CONTACT_STYLES = ("granular", "hertz_history")
+FROUDE_RANGE = (1e-5, 0.5)
 
 
 def _choice(d: dict, key: str, section: str, allowed: tuple, default: str) -> str:
     v = d.get(key, default)
-    if v not in allowed:
-        raise ConfigError(f"{_where(section, key)} = {v!r}: must be one of {', '.join(allowed)}")
+    if not (isinstance(v, str) and v in allowed):
+        raise ConfigError(f"{_where(section, key)} = {_show(v)}: must be one of {', '.join(allowed)}")
     return v
 IS_MEASURES = ("IS_radial", "IS_sector", "IS_polar")
+
+
+def _particles(d: dict, sec: str, where=None) -> tuple[Particle, Particle]:
+    """Radii, densities and wetting angles (paper units in `d`), the ranges of every case."""
+    at = where or _where
+    parts = []
+    for i in (1, 2):
+        r = _num(d, f"R{i}_mm", sec, lo=0.01, hi=50.0, where=where)
+        rho = _num(d, f"rho{i}_g_cm3", sec, lo=0.1, hi=25.0, where=where)
+        th = _num(d, f"theta{i}_deg", sec, lo=0.0, hi=90.0, default=None, allow_none=True, where=where)
+        if th is not None and th >= 90.0:
+            raise ConfigError(f"{at(sec, f'theta{i}_deg')} = {th}: must be < 90 (a non-wetting "
+                              "surface forms no pendular bridge; leave the case dry)")
+        parts.append(Particle(r * MM, rho * G_CM3, None if th is None else th * DEG))
+    return parts[0], parts[1]
+
+
+def _surface_tension(d: dict, sec: str, where=None) -> float:
+    """N/m: from liquid helium (about 1e-4) to molten metals (about 1)."""
+    return _num(d, "surface_tension_N_m", sec, lo=1e-4, hi=1.0, where=where)
+
+
+def _check_ratio(parts: tuple[Particle, Particle], sec: str) -> None:
+    """R_large / R_small <= 20: every particle's bridge partner slots grow as the ratio squared
+    (max_bridges_per_particle: about 2400 at 20) and the count of small particles as its cube."""
+    big, small = (2, 1) if parts[1].radius >= parts[0].radius else (1, 2)
+    ratio = parts[big - 1].radius / parts[small - 1].radius
+    if ratio > MAX_RADII_RATIO:
+        raise ConfigError(f"{_where(sec, f'R{big}_mm')} = {parts[big - 1].radius / MM:g}: "
+                          f"R{big}_mm / R{small}_mm = {ratio:.3g}: must be <= {MAX_RADII_RATIO:g} (bridge "
+                          "partner slots per particle grow as the ratio squared, the small particles' "
+                          "count as its cube)")
+
+
+def pair(values: dict, gamma: Any, section: str = "classify", where=None) -> Case:
+    """A wet pair given outside config.yaml (`python -m granmix classify --R1 ...`), validated
+    by the very rules of a config case: `values` holds R1_mm, R2_mm, rho1_g_cm3, rho2_g_cm3,
+    theta1_deg, theta2_deg (paper units), `gamma` the surface tension in N/m;
+    `where(section, key)` says how a message names a key (default: as config.yaml would)."""
+    at = where or _where
+    parts = _particles(values, section, where)
+    for i, p in enumerate(parts, 1):
+        if p.contact_angle is None:
+            raise ConfigError(f"{at(section, f'theta{i}_deg')} is missing: a wet pair needs both wetting angles")
+    st = _surface_tension({"surface_tension_N_m": gamma}, section, where)
+    return Case(section, parts, Liquid("given", st, 0.0), None)
 
 
 def _case(name: str, d: dict, liquids: dict[str, Liquid]) -> Case:
     sec = f"case {name}"
     d = _mapping(d, sec)
     _no_unknown(d, CASE_KEYS, sec)
-    parts = []
-    for i in (1, 2):
-        r = _num(d, f"R{i}_mm", sec, lo=0.01, hi=50.0)
-        rho = _num(d, f"rho{i}_g_cm3", sec, lo=0.1, hi=25.0)
-        th = _num(d, f"theta{i}_deg", sec, lo=0.0, hi=90.0, default=None, allow_none=True)
-        if th is not None and th >= 90.0:
-            raise ConfigError(f"{_where(sec, f'theta{i}_deg')} = {th}: must be < 90 (a non-wetting "
-                              "surface forms no pendular bridge; leave the case dry)")
-        parts.append(Particle(r * MM, rho * G_CM3, None if th is None else th * DEG))
+    parts = _particles(d, sec)
+    _check_ratio(parts, sec)
     has_th = [p.contact_angle is not None for p in parts]
-    liq_name = d.get("liquid")
+    liq_name = _ref(d, "liquid", sec, "liquid name")
     if any(has_th) and not all(has_th):
         missing = "theta2_deg" if has_th[0] else "theta1_deg"
         raise ConfigError(f"{_where(sec, missing)} is missing: a wet case needs both wetting angles")
@@ -243,13 +390,11 @@ def _case(name: str, d: dict, liquids: dict[str, Liquid]) -> Case:
             raise ConfigError(f"{_where(sec, 'liquid')} = {liq_name!r}: not defined under liquids "
                               f"(have: {', '.join(liquids) or 'none'})")
         liquid = liquids[liq_name]
-    partner = d.get("dry_partner")
+    partner = _ref(d, "dry_partner", sec, "case name")
     if liquid is not None and partner is None:
         raise ConfigError(f"{_where(sec, 'dry_partner')} is missing: a wet case is judged against a dry one")
     if liquid is None and partner is not None:
         raise ConfigError(f"{_where(sec, 'dry_partner')}: only wet cases have a dry partner")
-    if partner is not None and not isinstance(partner, str):
-        raise ConfigError(f"{_where(sec, 'dry_partner')} = {partner!r}: must be a case name")
     cap = None
     if "capillary" in d:
         if liquid is None:
@@ -262,7 +407,7 @@ def _profile(name: str, d: dict) -> Profile:
     sec = f"profile {name}"
     d = _mapping(d, sec)
     _no_unknown(d, PROFILE_KEYS, sec)
-    froude = _num(d, "froude", sec, lo=1e-5, hi=0.5, default=None, allow_none=True)
+    froude = _num(d, "froude", sec, lo=FROUDE_RANGE[0], hi=FROUDE_RANGE[1], default=None, allow_none=True)
     rpm = _num(d, "rpm", sec, lo=0.01, hi=600.0, default=None, allow_none=True)
     if froude is not None and rpm is not None:
         raise ConfigError(f"{_where(sec, 'rpm')}: give either froude or rpm, not both")
@@ -294,7 +439,25 @@ def _profile(name: str, d: dict) -> Profile:
         capillary=cap,
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
         mpi_ranks=_num(d, "mpi_ranks", sec, lo=1, hi=4096, integer=True, default=1),
+        max_particles=_num(d, "max_particles", sec, lo=1, hi=100_000_000, integer=True, default=MAX_PARTICLES),
     )
+
+
+def _case_ref(v: Any) -> Any:
+    return str(v) if isinstance(v, int) and not isinstance(v, bool) and abs(v) < 10 ** 18 else v
+
+
+def _knob_value(v: Any, where: str) -> Any:
+    """A value the ladder tries: a number, null or a name (it becomes part of a profile name)."""
+    if v is None or isinstance(v, bool) or (isinstance(v, float)):
+        return v
+    if isinstance(v, int):
+        if abs(v) > 10 ** 300:
+            raise ConfigError(f"{where} = {_show(v)}: must be finite")
+        return v
+    if isinstance(v, str) and PROFILE_NAME_RE.fullmatch(v):
+        return v
+    raise ConfigError(f"{where} = {_show(v)}: each value must be a number or a name ({PROFILE_NAME_CHARS})")
 
 
 def _accuracy(d, cases: dict, profiles: dict) -> Accuracy | None:
@@ -302,16 +465,17 @@ def _accuracy(d, cases: dict, profiles: dict) -> Accuracy | None:
         return None
     d = _mapping(d, "accuracy")
     _no_unknown(d, {"base", "pairs", "ladder", "combos"}, "accuracy")
-    base = d.get("base")
-    if base not in profiles:
-        raise ConfigError(f"config.yaml: accuracy: base = {base!r}: no such profile")
+    base = _case_ref(d.get("base"))
+    if not isinstance(base, str) or base not in profiles:
+        raise ConfigError(f"config.yaml: accuracy: base = {_show(base)}: no such profile")
     pairs = []
-    for k, pr in enumerate(d.get("pairs") or []):
-        if not (isinstance(pr, list) and len(pr) == 2 and all(p in cases for p in pr)):
-            raise ConfigError(f"config.yaml: accuracy: pairs[{k}] = {pr!r}: must be [dry case, wet case]")
-        dry, wet = pr
+    for k, pr in enumerate(_list(d.get("pairs"), "config.yaml: accuracy: pairs", "[dry case, wet case]")):
+        names = [_case_ref(p) for p in pr] if isinstance(pr, list) else None
+        if not (names and len(names) == 2 and all(isinstance(p, str) and p in cases for p in names)):
+            raise ConfigError(f"config.yaml: accuracy: pairs[{k}] = {_show(pr)}: must be [dry case, wet case]")
+        dry, wet = names
         if cases[dry].wet or not cases[wet].wet or cases[wet].dry_partner != dry:
-            raise ConfigError(f"config.yaml: accuracy: pairs[{k}] = {pr!r}: the wet case's dry_partner "
+            raise ConfigError(f"config.yaml: accuracy: pairs[{k}] = {_show(pr)}: the wet case's dry_partner "
                               "must be the dry case")
         pairs.append((dry, wet))
     if not pairs:
@@ -319,39 +483,39 @@ def _accuracy(d, cases: dict, profiles: dict) -> Accuracy | None:
     ladder = {}
     for key, values in _mapping(d.get("ladder", {}), "accuracy: ladder").items():
         if key not in PROFILE_KEYS:                 # seed too: another seed measures the noise floor
-            raise ConfigError(f"config.yaml: accuracy: ladder: {key}: not a profile knob")
+            raise ConfigError(f"config.yaml: accuracy: ladder: {_key(key)}: not a profile knob")
         if not isinstance(values, list) or not values:
-            raise ConfigError(f"config.yaml: accuracy: ladder: {key} = {values!r}: must be a list of values")
-        ladder[key] = tuple(values)        # each value is validated when its profile is built
+            raise ConfigError(f"config.yaml: accuracy: ladder: {key} = {_show(values)}: must be a list of values")
+        # each value is validated when its profile is built (accuracy.points)
+        ladder[key] = tuple(_knob_value(v, f"config.yaml: accuracy: ladder: {key}") for v in values)
     combos = []
-    for k, combo in enumerate(d.get("combos") or []):
+    for k, combo in enumerate(_list(d.get("combos"), "config.yaml: accuracy: combos", "mappings")):
         if not isinstance(combo, dict) or len(combo) < 2:
-            raise ConfigError(f"config.yaml: accuracy: combos[{k}] = {combo!r}: must map two or more "
+            raise ConfigError(f"config.yaml: accuracy: combos[{k}] = {_show(combo)}: must map two or more "
                               "profile knobs to values")
-        for key in combo:
+        for key, v in combo.items():
             if key not in PROFILE_KEYS or key in ("seed",):
-                raise ConfigError(f"config.yaml: accuracy: combos[{k}]: {key}: not a profile knob")
+                raise ConfigError(f"config.yaml: accuracy: combos[{k}]: {_key(key)}: not a profile knob")
+            _knob_value(v, f"config.yaml: accuracy: combos[{k}]: {key}")
         combos.append(dict(combo))
     return Accuracy(base, tuple(pairs), ladder, tuple(combos))
 
 
 def parse(raw: dict, fidelity: str | None = None) -> Config:
     raw = _mapping(raw, "top level")
-    _no_unknown(raw, {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
-                      "accuracy", "profiles"}, "top level")
+    _no_unknown(raw, TOP_KEYS, "top level", hint="a key of a config file or of --config {key}=...; ")
     exp_d = _mapping(raw.get("experiment", {}), "experiment")
     _no_unknown(exp_d, {"drum_diameter_mm", "rpm"}, "experiment")
     experiment = Experiment(
-        drum_radius=_num(exp_d, "drum_diameter_mm", "experiment", lo=1.0, lo_open=True) * MM / 2,
-        omega=_num(exp_d, "rpm", "experiment", lo=0.0, lo_open=True) * 2 * math.pi / 60,
+        drum_radius=_num(exp_d, "drum_diameter_mm", "experiment", lo=1.0, lo_open=True, hi=10_000.0) * MM / 2,
+        omega=_num(exp_d, "rpm", "experiment", lo=0.0, lo_open=True, hi=600.0) * 2 * math.pi / 60,
     )
     liquids = {}
-    for lname, ld in _mapping(raw.get("liquids", {}), "liquids").items():
+    for lname, ld in _named(_mapping(raw.get("liquids", {}), "liquids"), "liquids", "liquid name").items():
         sec = f"liquid {lname}"
         ld = _mapping(ld, sec)
         _no_unknown(ld, {"surface_tension_N_m", "viscosity_Pa_s"}, sec)
-        liquids[lname] = Liquid(str(lname),
-                                _num(ld, "surface_tension_N_m", sec, lo=0.0, hi=1.0, lo_open=True),
+        liquids[lname] = Liquid(lname, _surface_tension(ld, sec),
                                 _num(ld, "viscosity_Pa_s", sec, lo=0.0, hi=1e3))
     cd = _mapping(raw.get("contact"), "contact")
     _no_unknown(cd, {"poisson", "restitution", "friction", "wall_friction"}, "contact")
@@ -382,10 +546,10 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
         checkpoints_per_revolution=_num(gd, "checkpoints_per_revolution", "guards", lo=0.0, hi=1000.0,
                                         default=2.0),
     )
-    cases_raw = _mapping(raw.get("cases"), "cases")
+    cases_raw = _named(_mapping(raw.get("cases"), "cases"), "cases", "case name")
     if not cases_raw:
         raise ConfigError("config.yaml: cases: no cases defined")
-    cases = {str(n): _case(str(n), d, liquids) for n, d in cases_raw.items()}
+    cases = {n: _case(n, d, liquids) for n, d in cases_raw.items()}
     for n, c in cases.items():
         if c.dry_partner is None:
             continue
@@ -397,43 +561,240 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
         if p.particles != tuple(Particle(q.radius, q.density, None) for q in c.particles):
             raise ConfigError(f"{_where(f'case {n}', 'dry_partner')} = {c.dry_partner!r}: its particles "
                               "(radii, densities) differ from this case's")
-    profiles = {str(n): _profile(str(n), d) for n, d in _mapping(raw.get("profiles"), "profiles").items()}
+    profiles_raw = _named(_mapping(raw.get("profiles"), "profiles"), "profiles", "profile name",
+                          PROFILE_NAME_RE, PROFILE_NAME_CHARS)
+    profiles = {n: _profile(n, d) for n, d in profiles_raw.items()}
+    for p in profiles.values():          # no froude, no rpm: the experiment's Froude number
+        if p.froude is None and p.rpm is None and not FROUDE_RANGE[0] <= experiment.froude <= FROUDE_RANGE[1]:
+            raise ConfigError(f"config.yaml: profile {p.name}: froude is missing, and the experiment's "
+                              f"{experiment.froude:.3g} (from experiment: rpm, drum_diameter_mm) is outside "
+                              f"{FROUDE_RANGE[0]:g}..{FROUDE_RANGE[1]:g}")
     fid = fidelity if fidelity is not None else raw.get("fidelity", "default")
+    fid = _name(fid, f"config.yaml: fidelity = {_show(fid)}", "profile name", PROFILE_NAME_RE, PROFILE_NAME_CHARS)
     if fid not in profiles:
         raise ConfigError(f"config.yaml: fidelity = {fid!r}: no such profile (have: {', '.join(profiles)})")
     accuracy = _accuracy(raw.get("accuracy"), cases, profiles)
-    cfg = Config(str(fid), experiment, contact, analysis, guards, cases, accuracy, profiles)
+    cfg = Config(fid, experiment, contact, analysis, guards, cases, accuracy, profiles)
     first: dict[tuple, str] = {}
     for n, c in cases.items():
         cfg.sim_of[n] = first.setdefault(c.physics_key(), n)
+    check_particle_budget(cfg)
     return cfg
 
 
-class _Loader(yaml.SafeLoader):
-    """YAML 1.2 floats: PyYAML's 1.1 rules read 2.0e5 (no exponent sign) as a string."""
+# --------------------------------------------------------------------------
+# scene size without building the scene (granmix/scene.py imports these)
 
 
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+def expected_count(drum_radius: float, case: Case, slab: float, packing: float, spread: float) -> float:
+    """Particles in a half-filled drum, equal solid volumes of the two components."""
+    per_component = 0.5 * packing * 0.5 * math.pi * drum_radius ** 2 * slab
+    return sum(per_component / (4 / 3 * math.pi * p.radius ** 3 * (1 + spread ** 2)) for p in case.particles)
+
+
+def radius_for_count(n: int, case: Case, slab: float, packing: float, spread: float) -> float:
+    """Smallest drum radius whose half-filled bed holds n particles (count grows as R^2)."""
+    return math.sqrt(n / expected_count(1.0, case, slab, packing, spread))
+
+
+def max_bridges_per_particle(radii: tuple[float, float], spread: float) -> int:
+    """Partner slots per atom: how many of the smallest spheres can cover the largest one.
+
+    Hexagonal coverage (0.9069) of the sphere of radius R + r by discs of
+    radius r, with 25 % headroom for bridges stretched beyond contact.
+    """
+    big, small = max(radii) * (1 + spread), min(radii) * (1 - spread)
+    n = 0.9069 * 4.0 * (big + small) ** 2 / small ** 2
+    return int(math.ceil(1.25 * n)) + 4
+
+
+def scene_size(case: Case, prof: Profile) -> tuple[float, float]:
+    """(drum radius, slab depth) in m of the scene scene.derive() builds for this case."""
+    r_large = max(p.radius for p in case.particles)
+    slab = prof.slab_depth_in_large_d * 2.0 * r_large
+    drum_radius = max(prof.drum_diameter_in_large_d * r_large,     # D/2 = n d / 2 = n R
+                      radius_for_count(prof.min_particles, case, slab, prof.packing_fraction,
+                                       prof.size_spread))
+    return drum_radius, slab
+
+
+def estimated_particles(case: Case, prof: Profile) -> float:
+    """The particle count of the case's scene under the profile, nothing allocated."""
+    drum_radius, slab = scene_size(case, prof)
+    return expected_count(drum_radius, case, slab, prof.packing_fraction, prof.size_spread)
+
+
+def check_particle_budget(cfg: Config) -> None:
+    """Refuse, for the selected profile, a case whose scene would hold more than max_particles
+    particles or, with the bridge model, more than max_particles x PARTNER_SLOTS_PER_PARTICLE
+    bridge partner slots (an int per slot per atom in fix property/atom)."""
+    prof = cfg.profile
+    for name, case in cfg.cases.items():
+        n = estimated_particles(case, prof)
+        radii = tuple(p.radius for p in case.particles)
+        ratio = max(radii) / min(radii)
+        where = f"config.yaml: case {name}: profile {prof.name}"
+        if n > prof.max_particles:
+            raise ConfigError(f"{where}: about {n:.0f} particles > max_particles {prof.max_particles} "
+                              f"(radii ratio {ratio:.3g}): shrink the drum or raise max_particles knowingly")
+        if case.capillary_model(prof) == "bridge":
+            slots = max_bridges_per_particle(radii, prof.size_spread)
+            budget = prof.max_particles * PARTNER_SLOTS_PER_PARTICLE
+            if n * slots > budget:
+                raise ConfigError(f"{where}: bridge partner lists of about {n:.0f} particles x {slots} slots "
+                                  f"({n * slots * 4 / 1e9:.2g} GB; radii ratio {ratio:.3g}) > max_particles x "
+                                  f"{PARTNER_SLOTS_PER_PARTICLE} = {budget} slots: shrink the drum or raise "
+                                  "max_particles knowingly")
+
+
+# --------------------------------------------------------------------------
+# YAML: strict loading of one file, and Snakemake's merge of several
+
+# YAML 1.2 floats: PyYAML's 1.1 rules read 2.0e5 (no exponent sign) as a string
+_YAML12_FLOAT = r"""(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
                  |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
                  |\.[0-9_]+(?:[eE][-+][0-9]+)?
                  |[-+]?\.(?:inf|Inf|INF)
-                 |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."))
+                 |\.(?:nan|NaN|NAN))"""
+_FLOAT_RE = re.compile(_YAML12_FLOAT, re.X)
+_INT_RE = re.compile(r"[-+]?[0-9]+")
 
 
-def load_raw(path: str | Path = "config.yaml") -> dict:
+class _DuplicateKey(yaml.YAMLError):
+    def __init__(self, key: Any, line: int):
+        super().__init__(f"line {line}: duplicate key {_show(key)}")
+        self.key, self.line = key, line
+
+
+class _Loader(yaml.SafeLoader):
+    """YAML 1.2 floats (see _YAML12_FLOAT); a key given twice in one mapping is an error,
+    not a silent overwrite (keys brought in by a `<<` merge may still be overridden)."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: set = set()
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    dup = key in seen
+                except TypeError:        # unhashable: the base constructor says so
+                    continue
+                if dup:
+                    raise _DuplicateKey(key, key_node.start_mark.line + 1)
+                seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(rf"^{_YAML12_FLOAT}$", re.X), list("-+0123456789."))
+
+
+def load_raw(path: str | Path = "config.yaml") -> Any:
+    """One YAML file as Python values; any problem is a ConfigError naming the file."""
     try:
-        return yaml.load(Path(path).read_text(), Loader=_Loader)
-    except yaml.YAMLError as e:
-        raise ConfigError(f"{path}: not valid YAML: {str(e).splitlines()[0]}") from None
+        text = Path(path).read_text(encoding="utf-8")
     except OSError as e:
-        raise ConfigError(f"{path}: cannot read: {e.strerror}") from None
+        raise ConfigError(f"{path}: cannot read: {e.strerror or e}") from None
+    except (UnicodeDecodeError, ValueError) as e:
+        raise ConfigError(f"{path}: cannot read: {'not UTF-8 text' if isinstance(e, UnicodeDecodeError) else e}") \
+            from None
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except _DuplicateKey as e:
+        raise ConfigError(f"{path}: {e}") from None
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        line = f"line {mark.line + 1}: " if mark is not None else ""
+        raise ConfigError(f"{path}: {line}not valid YAML: {e.problem or e.context or 'syntax error'}") from None
+    except yaml.YAMLError as e:
+        raise ConfigError(f"{path}: not valid YAML: {(str(e).splitlines() or [type(e).__name__])[0]}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: not valid YAML: nested too deeply") from None
+    except Exception as e:               # a value PyYAML cannot build: 2001-13-45, a 5000-digit int
+        raise ConfigError(f"{path}: not valid YAML: {type(e).__name__}: {e}") from None
 
 
 def load(path: str | Path = "config.yaml", fidelity: str | None = None) -> Config:
     return parse(load_raw(path), fidelity)
+
+
+def _merge(base: dict, over: Any, where: str, _path: tuple = ()) -> dict:
+    """Snakemake's update_config: mappings merge key by key, any other value replaces.
+    Builds fresh mappings and copies lists, so nothing is shared with the inputs."""
+    for k, v in over.items():
+        if isinstance(v, dict):
+            if id(v) in _path:
+                raise ConfigError(f"{where}: {_key(k)}: a mapping that contains itself (YAML anchor loop)")
+            cur = base.get(k)
+            base[k] = _merge(cur if isinstance(cur, dict) else {}, v, where, _path + (id(v),))
+        else:
+            try:
+                base[k] = copy.deepcopy(v)
+            except RecursionError:
+                raise ConfigError(f"{where}: {_key(k)}: nested too deeply") from None
+    return base
+
+
+def _yaml12_number(s: str) -> Any:
+    """A --config string as the YAML 1.2 file loader would read it: a float or a decimal int."""
+    try:
+        if _FLOAT_RE.fullmatch(s):
+            t = s.replace("_", "").lower()
+            if t.lstrip("+-") == ".inf":
+                return -math.inf if t.startswith("-") else math.inf
+            return math.nan if t == ".nan" else float(t)
+        if _INT_RE.fullmatch(s):
+            return int(s)
+    except ValueError:                   # "._", or an int of more than 4300 digits
+        pass
+    return s
+
+
+def _from_command_line(v: Any, depth: int = 0) -> Any:
+    if depth > 100:
+        raise ConfigError("--config: a value nested more than 100 deep")
+    if isinstance(v, str):
+        return _yaml12_number(v)
+    if isinstance(v, dict) or (hasattr(v, "items") and hasattr(v, "keys")):
+        return {k: _from_command_line(x, depth + 1) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_from_command_line(x, depth + 1) for x in v]
+    return v
+
+
+def load_workflow(configfiles, overrides, replace_default: bool = False,
+                  default: str | Path = "config.yaml") -> tuple[dict, list[str]]:
+    """The raw config Snakemake would build, every file read by the strict loader.
+
+    Start from `default` (skipped with `replace_default`, Snakemake's
+    --replace-workflow-config, or when it does not exist and `configfiles` are given),
+    merge every file of `configfiles` (--configfile) in order, mappings key by key, other
+    values replaced, then `overrides` (--config k=v, as Snakemake parsed them). Strings in
+    `overrides` that are YAML 1.2 numbers ("1.0e6", "500": Snakemake reads nested values as
+    strings) become numbers. `overrides["config_file"]` (the older `--config config_file=F`)
+    replaces `default`. Returns (merged raw config, files read); parse() validates it.
+    """
+    overrides = dict(overrides or {})
+    if "config_file" in overrides:
+        cf = overrides.pop("config_file")
+        if not isinstance(cf, (str, Path)) or not str(cf):
+            raise ConfigError(f"--config config_file = {_show(cf)}: must be a file name")
+        default = cf
+    if isinstance(configfiles, (str, Path)):
+        configfiles = [configfiles]
+    files = [str(f) for f in (configfiles or [])]
+    if not replace_default and (not files or Path(default).exists()):
+        files.insert(0, str(default))
+    merged: dict = {}
+    for f in files:
+        raw = load_raw(f)
+        if not isinstance(raw, dict):
+            raise ConfigError(f"{f}: top level: must be a mapping of config keys, got {type(raw).__name__}")
+        _merge(merged, raw, f)
+    _merge(merged, _from_command_line(overrides), "--config")
+    return merged, files
 
 
 def to_jsonable(obj) -> Any:

@@ -12,9 +12,33 @@ from .scene import Scene
 TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
 
 
+class DeckError(ValueError):
+    """A value that must not reach a deck (it would end the LAMMPS line it sits in)."""
+
+
+def _one_line(value):
+    """Every value rendered into a deck stays on its line: a newline would start a new
+    LAMMPS command (e.g. `shell ...`). Config validation refuses such names first; this is
+    the second wall."""
+    text = "" if value is None else str(value)
+    if "\n" in text or "\r" in text or "\x00" in text:
+        raise DeckError(f"refusing to render {text!r} into a LAMMPS deck: it contains a line break")
+    return value
+
+
+def quoted_path(path) -> str:
+    """A file path as one LAMMPS word: double-quoted, so a checkout path with spaces works."""
+    text = str(path)
+    if any(c in text for c in '"\'$#\n\r'):
+        raise DeckError(f"path {text!r} cannot be quoted for LAMMPS (it contains one of \" ' $ # or a "
+                        "line break): move the checkout to a plainer path")
+    return f'"{text}"'
+
+
 def _env() -> jinja2.Environment:
     return jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
-                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
+                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True,
+                              finalize=_one_line)
 
 
 def contact_args(s: Scene, friction: float) -> str:
@@ -56,7 +80,7 @@ def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None =
     """The deck of a fresh run, or (resume) the one that continues from `-var checkpoint FILE`."""
     return _env().get_template("drum.lammps.j2").render(
         s=s, contact=lambda mu: contact_args(s, mu), wall=lambda mu: wall_args(s, mu),
-        dry_pair=dry_pair_style(s), cutoffs=cutoffs or {}, plugin=plugin_path,
+        dry_pair=dry_pair_style(s), cutoffs=cutoffs or {}, plugin=plugin_path and quoted_path(plugin_path),
         resume=resume)
 
 

@@ -13,31 +13,9 @@ from dataclasses import dataclass, asdict, field
 
 from . import contact, timestep
 from .capillary import BridgeLaw
-from .config import Case, Config, ConfigError
+from .config import Case, Config, ConfigError, max_bridges_per_particle, scene_size
 
 G = 9.81
-
-
-def expected_count(drum_radius: float, case: Case, slab: float, packing: float, spread: float) -> float:
-    """Particles in a half-filled drum, equal solid volumes of the two components."""
-    per_component = 0.5 * packing * 0.5 * math.pi * drum_radius ** 2 * slab
-    return sum(per_component / (4 / 3 * math.pi * p.radius ** 3 * (1 + spread ** 2)) for p in case.particles)
-
-
-def max_bridges_per_particle(radii: tuple[float, float], spread: float) -> int:
-    """Partner slots per atom: how many of the smallest spheres can cover the largest one.
-
-    Hexagonal coverage (0.9069) of the sphere of radius R + r by discs of
-    radius r, with 25 % headroom for bridges stretched beyond contact.
-    """
-    big, small = max(radii) * (1 + spread), min(radii) * (1 - spread)
-    n = 0.9069 * 4.0 * (big + small) ** 2 / small ** 2
-    return int(math.ceil(1.25 * n)) + 4
-
-
-def radius_for_count(n: int, case: Case, slab: float, packing: float, spread: float) -> float:
-    """Smallest drum radius whose half-filled bed holds n particles (count grows as R^2)."""
-    return math.sqrt(n / expected_count(1.0, case, slab, packing, spread))
 
 
 @dataclass(frozen=True)
@@ -182,10 +160,7 @@ def derive(cfg: Config, sim: str) -> Scene:
     con = cfg.contact
     p1, p2 = case.particles
     r_large = max(p1.radius, p2.radius)
-    slab = prof.slab_depth_in_large_d * 2.0 * r_large
-    drum_radius = max(prof.drum_diameter_in_large_d * r_large,     # D/2 = n d / 2 = n R
-                      radius_for_count(prof.min_particles, case, slab, prof.packing_fraction,
-                                       prof.size_spread))
+    drum_radius, slab = scene_size(case, prof)
 
     if prof.rpm is not None:
         omega = prof.rpm * 2 * math.pi / 60

@@ -1,60 +1,98 @@
-"""What each case of the workflow is doing: done, running (with progress), waiting or failed."""
+"""What each case of the workflow is doing: done, running (with progress), waiting, stopped or failed.
+
+Reads only results/ of the configured profile (results/sims/{profile}/...) and never crashes on
+a damaged file: it names the file instead.
+"""
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 from .config import Config
 from .engine.lammps import error_from_log, last_thermo
+from .pipeline import ResultError, read_json, sims_root
 
 RUNNING_WITHIN_S = 120      # a log written this recently belongs to a live engine
 
 
-def sim_state(sim_dir: Path, now: float) -> dict:
-    log = sim_dir / "log.lammps"
+def newest_log(sim_dir: Path) -> Path | None:
+    """The engine log being written: a resumed run writes log.resumeN.lammps, not log.lammps."""
+    logs = [p for p in sim_dir.glob("log*.lammps") if p.is_file()]
+    return max(logs, key=lambda p: p.stat().st_mtime) if logs else None
+
+
+def sim_state(sim_dir: Path, now: float, profile: str | None = None) -> dict:
     if (sim_dir / "run.json").exists():
-        run = json.loads((sim_dir / "run.json").read_text())
+        try:
+            run = read_json(sim_dir / "run.json")
+        except ResultError as err:
+            return {"state": "damaged", "detail": str(err)}
+        if "failed" in run:
+            return {"state": "failed", "detail": run["failed"]}
         return {"state": "simulated", "detail": f"{run['wall_s']:.0f} s, {run['n_particles']} particles"}
-    if not log.exists():
+    log = newest_log(sim_dir)
+    if log is None:
         return {"state": "waiting", "detail": ""}
     text = log.read_text(errors="replace")
     err = error_from_log(text)
     if err:
-        return {"state": "failed", "detail": err}
+        return {"state": "failed", "detail": f"{log.name}: {err}"}
     if now - log.stat().st_mtime > RUNNING_WITHIN_S:
-        return {"state": "stopped", "detail": "log not written for a while: killed or interrupted"}
+        return {"state": "stopped", "detail": f"{log.name} not written for a while: killed or interrupted; "
+                "`make all` (or snakemake --unlock, then snakemake -j2 all) resumes it"}
     row = last_thermo(text)
     total = None
-    if (sim_dir / "scene.json").exists():
-        total = json.loads((sim_dir / "scene.json").read_text())["revolutions"]
+    try:
+        total = read_json(sim_dir / "scene.json")["revolutions"]
+    except (ResultError, KeyError):
+        pass
     rev, left = row.get("v_rev", 0.0), row.get("CPULeft")
     settling = rev == 0.0
     detail = "settling" if settling else f"{rev:.2f} of {total:.3g} revolutions" if total else f"{rev:.2f} rev"
     if left is not None and not settling:
         detail += f", ETA {left / 60:.1f} min"
+    if log.name != "log.lammps":
+        detail += f" (resumed, {log.name})"
     return {"state": "running", "detail": detail}
+
+
+def _case_done(cfg: Config, results: Path, case: str) -> dict | None:
+    """The case's results, if they are this profile's; None when not (yet) made for it."""
+    path = results / case / "is.json"
+    if not path.exists():
+        return None
+    try:
+        isj = read_json(path)
+    except ResultError as err:
+        return {"state": "damaged", "detail": str(err)}
+    if isj.get("profile") != cfg.fidelity:
+        return None                                        # another profile's view: not done here
+    key = cfg.analysis.verdict_measure
+    m = isj.get(key) or {}
+    mean, sem = m.get("mean"), m.get("sem")
+    detail = f"{key} " + ("undefined" if mean is None else f"{mean:.3f} +- {sem if sem is not None else float('nan'):.3f}")
+    ck = results / case / "check.json"
+    if ck.exists():
+        try:
+            detail += f", {read_json(ck).get('verdict')}"
+        except ResultError as err:
+            return {"state": "damaged", "detail": str(err)}
+    return {"state": "done", "detail": detail}
 
 
 def table(cfg: Config, results: Path = Path("results")) -> list[dict]:
     now = time.time()
+    sims = sims_root(results, cfg.fidelity)
     rows = []
     for case in cfg.cases:
         sim = cfg.sim_of[case]
-        if (results / case / "is.json").exists():
-            isj = json.loads((results / case / "is.json").read_text())
-            m = isj[cfg.analysis.verdict_measure]
-            detail = f"{cfg.analysis.verdict_measure} {m['mean']:.3f} +- {m['sem'] or float('nan'):.3f}"
-            ck = results / case / "check.json"
-            if ck.exists():
-                detail += f", {json.loads(ck.read_text())['verdict']}"
-            rows.append({"case": case, "sim": sim, "state": "done", "detail": detail})
-        else:
-            rows.append({"case": case, "sim": sim} | sim_state(results / "sims" / sim, now))
+        row = _case_done(cfg, results, case) or sim_state(sims / sim, now)
+        rows.append({"case": case, "sim": sim} | row)
     return rows
 
 
-def render(rows: list[dict]) -> str:
-    lines = [f"{'case':<6}{'sim':<6}{'state':<11}detail"]
+def render(rows: list[dict], profile: str | None = None) -> str:
+    lines = [f"profile {profile}"] if profile else []
+    lines += [f"{'case':<6}{'sim':<6}{'state':<11}detail"]
     lines += [f"{r['case']:<6}{r['sim']:<6}{r['state']:<11}{r['detail']}" for r in rows]
     return "\n".join(lines)

@@ -52,7 +52,8 @@ rule accuracy_simulate:
         rules.accuracy_prepare.output,
     threads: lambda w: ACC_SCENES[(w.point, w.sim)].mpi_ranks
     run:
-        accuracy.simulate_or_record(acc_dir(wildcards), label=f"accuracy {wildcards.point} {wildcards.sim}")
+        accuracy.simulate_or_record(acc_dir(wildcards), label=f"accuracy {wildcards.point} {wildcards.sim}",
+                                    ranks=threads)
 
 
 rule accuracy_measure:
@@ -61,5 +62,7 @@ rule accuracy_measure:
         "results/accuracy/{point}/sims/{sim}/is.json",
     input:
         rules.accuracy_simulate.output,
+    params:
+        settings=ANALYSIS,
     run:
         accuracy.measure_or_record(ACC[wildcards.point].cfg, acc_dir(wildcards), output[0])

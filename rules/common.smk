@@ -1,15 +1,30 @@
 # Config, validated once at parse time, and the case -> simulation lookups.
+#
+# One invocation, one config: the main Snakemake process reads config.yaml (or the files of
+# --configfile, merged in Snakemake's way, then --config overrides), validates it and freezes it
+# into a snapshot named by its digest. The jobs it spawns (every `run:` rule re-parses this file in
+# a subprocess) inherit GRANMIX_CONFIG_SNAPSHOT and read that snapshot, so editing config.yaml
+# while a workflow runs changes nothing in it.
+import json
+import os
 import sys
 from pathlib import Path
 
-from granmix.config import ConfigError, load_raw, parse as parse_config
+from granmix.config import ConfigError, load_workflow, parse as parse_config
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive
 from granmix import pipeline
 
+SNAPSHOT_ENV = "GRANMIX_CONFIG_SNAPSHOT"
+
 try:
-    RAW = load_raw(config.get("config_file", "config.yaml"))
-    CFG = parse_config(RAW, config.get("fidelity"))
+    _snap = os.environ.get(SNAPSHOT_ENV)
+    if _snap and Path(_snap).is_file():
+        RAW = json.loads(Path(_snap).read_text())
+    else:
+        RAW, _ = load_workflow(workflow.config_settings.configfiles, dict(workflow.config_settings.config),
+                               replace_default=workflow.config_settings.replace_workflow_config)
+    CFG = parse_config(RAW)
     SCENES = {sim: derive(CFG, sim) for sim in CFG.sims()}
     for scene in SCENES.values():
         check_fits(scene)
@@ -17,10 +32,21 @@ try:
 except (ConfigError, PackingError, ValueError) as err:
     sys.stderr.write(f"{err}\n")
     sys.exit(1)
+if not (_snap and Path(_snap).is_file()):
+    os.environ[SNAPSHOT_ENV] = str(pipeline.freeze_config(RAW, Path(".snakemake") / "granmix"))
 
+PROFILE = CFG.fidelity
 CASES = list(CFG.cases)
 WET = CFG.wet_cases()
 RESULTS = Path("results")
+SIMS = pipeline.sims_root(RESULTS, PROFILE)       # results/sims/{profile}: no profile touches another's
+# what each analysis output was computed with: a change reruns it (Snakemake's params trigger)
+ANALYSIS = pipeline.settings_digest(CFG.analysis, CFG.guards, PROFILE)
+
+
+def sim_path(name):
+    """Pattern of a file in a simulation folder of the configured profile."""
+    return str(SIMS / "{sim}" / name)
 
 
 def sim_of(w):
@@ -28,7 +54,7 @@ def sim_of(w):
 
 
 def sim_is(w):
-    return f"results/sims/{sim_of(w)}/is.json"
+    return str(SIMS / sim_of(w) / "is.json")
 
 
 def partner_is(w):
@@ -36,6 +62,6 @@ def partner_is(w):
 
 
 wildcard_constraints:
-    case="[^/]+",
-    sim="[^/]+",
-    point="[^/]+",
+    case="[A-Za-z0-9_.-]+",
+    sim="[A-Za-z0-9_.-]+",
+    point="[^/]+",   # generated from knob values (e.g. youngs_modulus_Pa-2e+06)

@@ -1,4 +1,9 @@
 import copy
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -31,3 +36,63 @@ comm_modify vel yes
 region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
 create_box {ntypes} box
 """
+
+
+# a child process runs simulate exactly as the simulate rule does; it is killed from outside
+CHILD = """
+import os, signal, sys
+from granmix import pipeline
+if sys.argv[2] == "after_dump_rename":      # die right after dump.txt is in place, before run.json
+    real = pipeline.write_json
+    def write_json(path, obj):
+        if str(path).endswith("run.json"):
+            os.kill(os.getpid(), signal.SIGKILL)
+        real(path, obj)
+    pipeline.write_json = write_json
+if sys.argv[2] == "after_run_json":         # die after run.json, before the run state is cleared
+    real_discard = pipeline.discard_run_state
+    def discard(d):
+        if (pipeline.Path(d) / "run.json").exists():
+            os.kill(os.getpid(), signal.SIGKILL)
+        real_discard(d)
+    pipeline.discard_run_state = discard
+pipeline.simulate(sys.argv[1], "child", int(sys.argv[3]) or None)
+"""
+
+
+def run_and_kill(d: Path, when, timeout=120.0, ranks: int = 0) -> int:
+    """Start simulate in its own process group (as the simulate rule runs it) and SIGKILL the
+    whole group at `when`: "settling", "mid_run" (two checkpoints), a number of checkpoints
+    written, or "after_dump_rename" / "after_run_json" (the child kills itself there).
+    Returns the number of distinct checkpoint writes seen."""
+    proc = subprocess.Popen([sys.executable, "-c", CHILD, str(d), str(when), str(ranks)], start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    part = d / "frames.part"
+
+    seen = set()
+
+    def reached() -> bool:
+        for c in ("checkpoint.a", "checkpoint.b"):
+            if (d / c).exists():
+                seen.add((c, (d / c).stat().st_mtime_ns))
+        if isinstance(when, int):
+            return len(seen) >= when
+        if when == "settling":           # thermo runs, rotation (and its frames) not yet started
+            log = d / "log.lammps"
+            return log.exists() and "Step" in log.read_text(errors="replace") and not part.exists()
+        if when == "mid_run":            # two checkpoints written, more frames to come
+            return (d / "checkpoint.b").exists() and part.exists()
+        return False
+
+    while proc.poll() is None:
+        if reached():
+            os.killpg(proc.pid, signal.SIGKILL)
+            break
+        if time.time() - t0 > timeout:
+            os.killpg(proc.pid, signal.SIGKILL)
+            raise AssertionError(f"{when} never reached")
+        time.sleep(0.005)
+    proc.wait()
+    assert proc.returncode == -signal.SIGKILL, (when, proc.returncode, proc.stderr.read()[-2000:])
+    return len(seen)

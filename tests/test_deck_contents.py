@@ -128,3 +128,26 @@ def test_multi_rank_deck_tiles_by_rcb_serial_deck_does_not(raw, cfg):
         assert re.search(r"^comm_style +tiled\b", text, re.M)
         assert re.search(r"^balance +1.1 rcb$", text, re.M)
         assert re.search(rf"^fix +balance_rcb all balance {s.dump_every} 1.1 rcb$", text, re.M)
+
+
+def test_resume_deck_states_the_dry_pair_style_again(cfg):
+    """A restart keeps `pair granular` with a zero cutoff: the resume deck must state the style
+    (tests/test_faults.py checks the forces of a resumed run against the uninterrupted one)."""
+    for sim in ("4c", "3a"):
+        fresh, resumed = _render(cfg, sim), _render(cfg, sim, resume=True)
+        style = [ln for ln in fresh.splitlines() if ln.startswith("pair_style")]
+        assert style and style == [ln for ln in resumed.splitlines() if ln.startswith("pair_style")]
+
+
+def test_renderer_refuses_line_breaks_and_quotes_paths(cfg):
+    """Second wall behind config validation: a value with a newline never reaches a deck (it
+    would start a new LAMMPS command); the plugin path is one quoted word, spaces and all."""
+    s = scene.derive(cfg, "4i")
+    s.profile = "x\nshell touch /tmp/granmix-injected"
+    with pytest.raises(deck.DeckError, match="line break"):
+        deck.render_deck(s, cutoffs={}, plugin_path="/p/granmix_bridge.so")
+    s.profile = "default"
+    text = deck.render_deck(s, cutoffs={}, plugin_path="/my checkout/granmix_bridge.so")
+    assert 'plugin          load "/my checkout/granmix_bridge.so"' in text
+    with pytest.raises(deck.DeckError, match="cannot be quoted"):
+        deck.render_deck(s, cutoffs={}, plugin_path='/a"b/granmix_bridge.so')

@@ -9,7 +9,7 @@ import pytest
 
 from granmix import config, pipeline
 from granmix.engine import lammps
-from conftest import ROOT
+from conftest import ROOT, run_and_kill
 
 pytestmark = pytest.mark.engine
 
@@ -75,8 +75,8 @@ def test_two_rank_wet_drum_is_tiled_balanced_and_resumable(tmp_path, raw_config)
         cfg = config.parse(raw, "smoke")
         d = tmp_path / f"r{ranks}"
         pipeline.prepare(cfg, "4i", d)
-        if ranks == 2:      # a run whose results were never collected: simulate resumes it on 2 ranks
-            lammps.run(d / "in.lammps", d, ranks=2, label="2 ranks, uncollected")
+        if ranks == 2:      # a 2-rank run killed after its checkpoints: simulate resumes it on 2 ranks
+            assert run_and_kill(d, 2, ranks=2) >= 2
         pipeline.simulate(d, f"smoke 4i {ranks} ranks")
         pipeline.measure(cfg, d, d / "is.json")
         out[ranks] = (json.loads((d / "is.json").read_text()), json.loads((d / "run.json").read_text()),
@@ -97,7 +97,7 @@ def test_two_rank_wet_drum_is_tiled_balanced_and_resumable(tmp_path, raw_config)
 
 def _workflow_copy(dst, *extra):
     """Snakefile and rules (plus `extra`) in a scratch directory; granmix itself stays installed."""
-    for item in ("Snakefile", "rules", *extra):
+    for item in ("Snakefile", "rules", "profiles", *extra):
         src = ROOT / item
         (shutil.copytree if src.is_dir() else shutil.copy)(src, dst / item)
 
@@ -110,11 +110,17 @@ def test_multi_rank_profile_books_its_cores(tmp_path, raw_config):
     raw["profiles"]["smoke"]["mpi_ranks"] = 2
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(raw))
     proc = subprocess.run([sys.executable, "-m", "snakemake", "-j2", "--config", "fidelity=smoke", "--",
-                           "results/sims/4c/run.json"], cwd=tmp_path, capture_output=True, text=True)
+                           "results/sims/smoke/4c/run.json"], cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
     job = (proc.stdout + proc.stderr).split("rule simulate:")[1].split("\n\n")[0]
     assert re.search(r"^\s+threads: 2$", job, re.M), job
-    assert json.loads((tmp_path / "results/sims/4c/run.json").read_text())["mpi_ranks"] == 2
+    assert json.loads((tmp_path / "results/sims/smoke/4c/run.json").read_text())["mpi_ranks"] == 2
+    # -j1 grants one core: the same profile then runs on the one rank it was given
+    (tmp_path / "results/sims/smoke/4c/run.json").unlink()
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-j1", "--config", "fidelity=smoke", "--",
+                           "results/sims/smoke/4c/run.json"], cwd=tmp_path, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert json.loads((tmp_path / "results/sims/smoke/4c/run.json").read_text())["mpi_ranks"] == 1
 
 
 def test_engine_error_reaches_the_user(tmp_path):
@@ -133,7 +139,7 @@ def test_incomplete_dump_is_never_taken(tmp_path, raw_config):
     steps = int(deck.rsplit("run             ", 1)[1].split()[0])
     (tmp_path / "in.lammps").write_text(deck.replace(f"run             {steps} upto\n",
                                                      f"run             {steps // 2} upto\n"))
-    with pytest.raises(lammps.EngineError, match="frames, expected"):
+    with pytest.raises(lammps.EngineError, match="frames, the scene has"):
         pipeline.simulate(tmp_path, "short run")
     assert not (tmp_path / "run.json").exists() and not (tmp_path / "dump.txt").exists()
 
@@ -161,7 +167,7 @@ def test_smoke_all_target(tmp_path):
         else:
             assert ph["phase"] is None
     # 7a/7b/7c reuse 4c/4i/5a: no simulation of their own
-    sims = sorted(p.name for p in (res / "sims").iterdir())
+    sims = sorted(p.name for p in (res / "sims" / "smoke").iterdir())
     assert sims == sorted(cfg.sims()) and "7a" not in sims
     rows = (res / "summary.csv").read_text().strip().splitlines()
     assert len(rows) == 1 + len(cfg.cases)
@@ -173,3 +179,16 @@ def test_smoke_all_target(tmp_path):
         assert png.stat().st_size > 10_000, name
         assert f'alt="{name}" src="data:image/png;base64,' in page
     assert page.count("<tr>") == 1 + len(cfg.cases)
+
+
+def test_plugin_loads_from_a_path_with_spaces(tmp_path):
+    """The deck quotes the plugin path: a checkout under a folder with a space still loads it."""
+    from granmix import deck
+    from granmix.engine import plugin
+    spaced = tmp_path / "my checkout"
+    spaced.mkdir()
+    so = spaced / "granmix_bridge.so"
+    shutil.copy(plugin.build(), so)
+    (tmp_path / "in.lammps").write_text(f"plugin load {deck.quoted_path(so)}\nplugin list\n")
+    lammps.run(tmp_path / "in.lammps", tmp_path, label="spaced plugin path")
+    assert "granmix/bridge" in (tmp_path / "log.lammps").read_text()

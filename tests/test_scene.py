@@ -41,7 +41,7 @@ def test_lighter_particle_sets_the_timestep_when_sizes_are_close(cfg):
 
 def test_drum_grows_to_hold_min_particles(cfg):
     s = scene.derive(cfg, "4c")
-    n = scene.expected_count(s.drum_radius, cfg.cases["4c"], s.slab_depth, s.packing_fraction,
+    n = config.expected_count(s.drum_radius, cfg.cases["4c"], s.slab_depth, s.packing_fraction,
                              s.size_spread)
     assert n == pytest.approx(cfg.profile.min_particles, rel=1e-9)
     assert s.drum_radius > cfg.profile.drum_diameter_in_large_d * 1e-3
@@ -98,7 +98,7 @@ def test_wet_deck_uses_the_bridge_plugin(cfg, tmp_path):
     s = scene.derive(cfg, "4f")
     assert cfg.profile.capillary == "bridge"
     text = deck.render_deck(s, plugin_path="/p/granmix_bridge.so")
-    assert "plugin          load /p/granmix_bridge.so" in text
+    assert 'plugin          load "/p/granmix_bridge.so"' in text
     assert re.search(rf"^fix +bridges all property/atom i2_bridge {s.max_bridges} ghost no$", text, re.M)
     m = re.search(r"^pair_style +hybrid/overlay granular granmix/bridge (\S+) (\d+) viscosity (\S+) (\S+)$",
                   text, re.M)

@@ -2,14 +2,12 @@
 import json
 import math
 import re
-import signal
-import subprocess
-import time
 
 import pytest
 
 from granmix import config, deck, pipeline, scene
 from granmix.engine import lammps
+from conftest import run_and_kill
 
 pytestmark = pytest.mark.engine
 
@@ -78,22 +76,6 @@ def test_too_large_timestep_trips_a_guard_with_a_clear_message(tmp_path, raw_con
     assert not (tmp_path / "run.json").exists() and not (tmp_path / "dump.txt").exists()
 
 
-def _kill_after_checkpoints(d, count):
-    """Start the fresh deck and SIGKILL the engine once `count` checkpoints were written."""
-    proc = subprocess.Popen(lammps.command(d / "in.lammps"), cwd=d, env=lammps.environment())
-    seen = set()
-    while proc.poll() is None:
-        for c in pipeline.CHECKPOINTS:
-            if (d / c).exists():
-                seen.add((c, (d / c).stat().st_mtime_ns))
-        if len(seen) >= count:
-            proc.send_signal(signal.SIGKILL)
-            break
-        time.sleep(0.02)
-    proc.wait()
-    return len(seen)
-
-
 @pytest.mark.parametrize("capillary", ["bridge", "table"])
 def test_killed_run_resumes_from_its_checkpoint(tmp_path, raw_config, capillary):
     raw = json.loads(json.dumps(raw_config))
@@ -105,7 +87,7 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path, raw_config, capillary)
     for d in (whole, killed):
         pipeline.prepare(cfg, "4i", d)
     pipeline.simulate(whole, "uninterrupted")
-    assert _kill_after_checkpoints(killed, 4) >= 4
+    assert run_and_kill(killed, 4) >= 4
     assert not (killed / "dump.txt").exists() and not (killed / "run.json").exists()
     pipeline.simulate(killed, "resumed")
     run = json.loads((killed / "run.json").read_text())
@@ -129,7 +111,7 @@ def test_unreadable_newest_checkpoint_falls_back_to_the_older(tmp_path, raw_conf
     raw["guards"]["checkpoints_per_revolution"] = 16
     cfg = config.parse(raw, "smoke")
     pipeline.prepare(cfg, "4c", tmp_path)
-    assert _kill_after_checkpoints(tmp_path, 3) >= 3
+    assert run_and_kill(tmp_path, 3) >= 3
     newest = max((tmp_path / c for c in pipeline.CHECKPOINTS), key=lambda p: p.stat().st_mtime)
     newest.write_bytes(newest.read_bytes()[:200])           # as if killed while writing it
     pipeline.simulate(tmp_path, "resumed")

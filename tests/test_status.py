@@ -9,18 +9,30 @@ def test_states_from_the_results_tree(raw, tmp_path):
     res = tmp_path
     # 4h done, 4b simulated, 4c failed, 4i running, 4f stopped, others waiting
     (res / "4h").mkdir()
-    (res / "4h" / "is.json").write_text(json.dumps({"IS_radial": {"mean": 0.12, "sem": 0.01}}))
+    (res / "4h" / "is.json").write_text(json.dumps({"IS_radial": {"mean": 0.12, "sem": 0.01}, "profile": "smoke"}))
+    # 4e's view was made by another profile: not done under smoke
+    (res / "4e").mkdir()
+    (res / "4e" / "is.json").write_text(json.dumps({"IS_radial": {"mean": 0.2, "sem": 0.01}, "profile": "default"}))
+    # 4k's view is damaged: status names the file, it does not crash
+    (res / "4k").mkdir()
+    (res / "4k" / "is.json").write_text("")
     (res / "4h" / "check.json").write_text(json.dumps({"verdict": "agree"}))
-    for sim in ("4b", "4c", "4i", "4f"):
-        (res / "sims" / sim).mkdir(parents=True)
-    (res / "sims" / "4b" / "run.json").write_text(json.dumps({"wall_s": 12.0, "n_particles": 300}))
-    (res / "sims" / "4c" / "log.lammps").write_text("run 100\nERROR: Lost atoms: original 300 current 299 (src/thermo.cpp:1)\n")
-    (res / "sims" / "4i" / "scene.json").write_text(json.dumps({"revolutions": 4.0}))
-    (res / "sims" / "4i" / "log.lammps").write_text(
+    sims = res / "sims" / "smoke"
+    for sim in ("4b", "4c", "4i", "4f", "3a", "4a"):
+        (sims / sim).mkdir(parents=True)
+    (sims / "4b" / "run.json").write_text(json.dumps({"wall_s": 12.0, "n_particles": 300}))
+    (sims / "4c" / "log.lammps").write_text("run 100\nERROR: Lost atoms: original 300 current 299 (src/thermo.cpp:1)\n")
+    (sims / "4i" / "scene.json").write_text(json.dumps({"revolutions": 4.0}))
+    (sims / "4i" / "log.lammps").write_text(
         "   Step Time v_rev Atoms KinEng CPULeft\n 100 0.1 1.5 300 1e-6 90\n")
-    (res / "sims" / "4f" / "log.lammps").write_text("   Step Time v_rev\n")
+    (sims / "4f" / "log.lammps").write_text("   Step Time v_rev\n")
+    (sims / "3a" / "run.json").write_text("{not json")
+    # 4a was resumed: log.lammps is old, the resume log is the one being written
+    (sims / "4a" / "log.lammps").write_text("   Step Time v_rev\n")
+    (sims / "4a" / "log.resume1.lammps").write_text("   Step Time v_rev Atoms KinEng CPULeft\n 100 0.1 0.25 300 1e-6 60\n")
     import os
-    os.utime(res / "sims" / "4f" / "log.lammps", (1, 1))
+    os.utime(sims / "4f" / "log.lammps", (1, 1))
+    os.utime(sims / "4a" / "log.lammps", (1, 1))
     rows = {r["case"]: r for r in status.table(cfg, res)}
     assert rows["4h"]["state"] == "done" and "0.120" in rows["4h"]["detail"] and "agree" in rows["4h"]["detail"]
     assert rows["4b"]["state"] == "simulated"
@@ -29,6 +41,11 @@ def test_states_from_the_results_tree(raw, tmp_path):
     assert "ETA 1.5 min" in rows["4i"]["detail"]
     assert rows["7b"]["state"] == "running"                 # 7b shares 4i's simulation
     assert rows["4f"]["state"] == "stopped"
-    assert rows["3a"]["state"] == "waiting"
-    text = status.render(list(rows.values()))
-    assert text.splitlines()[0].split() == ["case", "sim", "state", "detail"]
+    assert rows["3b"]["state"] == "waiting"
+    assert rows["3a"]["state"] == "damaged" and "run.json" in rows["3a"]["detail"]
+    assert rows["4k"]["state"] == "damaged" and "4k/is.json" in rows["4k"]["detail"]
+    assert rows["4e"]["state"] != "done"
+    assert rows["4a"]["state"] == "running" and "log.resume1.lammps" in rows["4a"]["detail"]
+    text = status.render(list(rows.values()), profile="smoke")
+    assert text.splitlines()[0] == "profile smoke"
+    assert text.splitlines()[1].split() == ["case", "sim", "state", "detail"]

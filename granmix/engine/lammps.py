@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -92,6 +93,12 @@ def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=workdir, env=environment(), capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    if proc.returncode < 0:                 # killed: no engine message to show, name the signal
+        sig = signal.Signals(-proc.returncode)
+        why = {signal.SIGXFSZ: "a file grew past the file-size limit (ulimit -f) or the disk is full",
+               signal.SIGKILL: "killed from outside (out of memory, a scheduler, or by hand)"}.get(sig, "")
+        raise EngineError(f"LAMMPS {'for ' + label + ' ' if label else ''}was stopped by {sig.name}"
+                          f"{': ' + why if why else ''}; rerun to resume from its last checkpoint")
     if proc.returncode != 0:
         log = (workdir / log_name).read_text(errors="replace") if (workdir / log_name).exists() else ""
         msg = error_from_log(log) or error_from_log(proc.stdout + proc.stderr) \
