@@ -59,7 +59,11 @@ def test_sigkill_mid_run_resumes_to_the_same_result(tmp_path, raw_config, refere
     run = json.loads((tmp_path / "run.json").read_text())
     assert run["resumed"] and "log" in run["resumed"][-1]
     outcomes = [a["outcome"] for a in run["engine_calls"]]
-    assert outcomes == ["killed", "ok"], outcomes
+    # a kill in the middle of a checkpoint write tears that file: its resume fails to read it
+    # and the older checkpoint is taken (recorded as unreadable, not as a result)
+    torn = [r for r in run["resumed"] if "unreadable" in r]
+    assert outcomes == ["killed"] + ["failed"] * len(torn) + ["ok"], outcomes
+    assert all("read_restart" in r["unreadable"] or "restart" in r["unreadable"].lower() for r in torn)
     # wall time counts both engine calls, the killed one up to its last log line
     assert run["wall_s"] == pytest.approx(sum(a["wall_s"] for a in run["engine_calls"]))
     assert run["engine_calls"][0]["wall_s"] > 0
