@@ -66,7 +66,7 @@ rule case_is:
         settings=ANALYSIS,
         sim=sim_of,
     run:
-        pipeline.case_is(CFG, wildcards.case, input[0], output[0])
+        pipeline.case_is(CFG, wildcards.case, list(input), output[0], SCENES[sim_of(wildcards)].unresolved)
 
 
 rule phase:
@@ -114,7 +114,7 @@ rule report:
     input:
         rules.summary.output,
         rules.summary.input,
-        expand(sim_path("dump.txt"), sim=CFG.sims()),
+        expand(sim_path("dump.txt"), sim=[s for s in CFG.sims() if s not in SKIPPED]),
     params:
         settings=ANALYSIS,
     run:

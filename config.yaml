@@ -50,8 +50,11 @@ analysis:
   radial_bins: 6               # equal-area annuli about the drum axis
   sector_bins: 12              # equal angular sectors
   min_cell_particles: 8        # a cell with fewer particle centres is not "useful"
-  average_last_fraction: 0.5   # asymptotic IS: mean over the last half of the frames
-  verdict_measure: IS_radial   # which IS the wet/dry verdict uses (see README: why radial)
+  cell_size_in_large_d: 3      # the paper's IS: square cells 3 large diameters across (README: IS)
+  floor_shuffles: 8            # finite-sample floor: IS of the frame with (type, radius) shuffled
+  min_window_frames: 8         # the averaging window starts at the detected plateau and holds
+  min_window_fraction: 0.25    #   at least this many frames and this fraction of the run
+  verdict_measure: IS_cells_corr  # floor-corrected paper's IS (README: Verdict, why this one)
   verdict_sigma: 2.0           # |IS_dry - IS_wet| must exceed this many combined sems
 
 # Numerical health: a run that breaks one of these stops with the guard's name and
@@ -68,6 +71,7 @@ guards:
 # the timestep is the smallest of the limits in granmix/timestep.py (README: Timestep).
 profiles:
   smoke:                        # CI: small scenes, half a revolution; checks the plumbing, not the physics
+    run_unresolved: true          # every smoke scene is below the resolution floor: simulated anyway, verdicts `unresolved`
     drum_diameter_in_large_d: 8
     min_particles: 300
     slab_depth_in_large_d: 2.2
@@ -97,6 +101,22 @@ profiles:
     size_spread: 0.05
     cohesion_scale: 1.0
     capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
+    seed: 1
+  overnight:                    # resolves every case of Table I on 2 cores overnight: default with
+    drum_diameter_in_large_d: 30  # every drum at the resolution floor (>= 30 large diameters, >= 300
+    min_particles: 3100           # large particles); `estimate` prints its cost (README: Profiles)
+    cohesion_rule: drum
+    slab_depth_in_large_d: 2.2
+    youngs_modulus_Pa: 1.0e6
+    timestep_fraction: 0.25
+    revolutions: 4.0
+    froude: 0.01
+    dumps_per_revolution: 20
+    settle_s: 0.25
+    packing_fraction: 0.55
+    size_spread: 0.05
+    cohesion_scale: 1.0
+    capillary: bridge
     seed: 1
   cluster:                      # high fidelity, for a cluster: the experiment's 14 cm drum for 2 mm beads
     drum_diameter_in_large_d: 70  # (4c/4i); the experiment's 7.5 rpm (no froude key); 16 ranks per run

@@ -18,7 +18,9 @@ class BridgeLaw:
     R_i: float
     R_j: float
     gamma: float          # N/m, already multiplied by any cohesion scale
-    cos_theta: float      # the smaller cosine of the pair (min rule)
+    cos_theta: float      # of the pair, by the scene's wetting rule (min or mean cosine)
+    volume_radius: float | None = None   # the bridge holds 0.1 % of a sphere of this radius
+                                         # (the paper: the largest particle); None: the pair's larger
 
     @property
     def R_eff(self) -> float:
@@ -31,7 +33,8 @@ class BridgeLaw:
 
     @property
     def volume(self) -> float:
-        return BRIDGE_VOLUME_FRACTION * 4.0 / 3.0 * math.pi * max(self.R_i, self.R_j) ** 3
+        r = self.volume_radius if self.volume_radius is not None else max(self.R_i, self.R_j)
+        return BRIDGE_VOLUME_FRACTION * 4.0 / 3.0 * math.pi * r ** 3
 
     @property
     def rupture_distance(self) -> float:

@@ -62,20 +62,40 @@ def _classify(args) -> int:
 
 
 def _estimate(args) -> int:
+    import dataclasses
     from . import packing
-    from .scene import derive
+    from .scene import derive, resolving_drum_in_large_d
     cfg = load(args.config, args.fidelity)
+    prof = cfg.profile
     total = 0.0
-    print(f"profile {cfg.fidelity}: estimated serial cost per simulation")
-    print(f"{'sim':>5} {'cases':<10} {'N':>6} {'steps':>8} {'dt (s)':>9} {'rev':>5} {'est (min)':>9}")
-    for sim in cfg.sims():
-        s = derive(cfg, sim)
+    print(f"profile {cfg.fidelity}: estimated serial cost per simulation ({prof.replicates} replicate(s) each)")
+    print(f"{'sim':>5} {'cases':<10} {'N':>6} {'steps':>8} {'dt (s)':>9} {'rev':>5} {'est (min)':>9}  resolution")
+
+    def cost(c, sim):
+        s = derive(c, sim)
         n = packing.build(s).n
-        est = n * s.total_steps * US_PER_ATOM_STEP["wet" if s.wet else "dry"] * 1e-6
-        total += est
+        return s, n, n * s.total_steps * US_PER_ATOM_STEP["wet" if s.wet else "dry"] * 1e-6 * c.profile.replicates
+
+    for sim in cfg.sims():
+        s, n, est = cost(cfg, sim)
+        skipped = bool(s.unresolved) and not prof.run_unresolved
+        total += 0.0 if skipped else est
         cases = ",".join(c for c, si in cfg.sim_of.items() if si == sim)
+        note = "resolved"
+        if s.unresolved:
+            # what resolving it would cost: the drum grown to the floor, nothing else changed
+            d = resolving_drum_in_large_d(cfg, cfg.cases[sim])
+            bigger = dataclasses.replace(prof, drum_diameter_in_large_d=d, min_particles=0)
+            c2 = dataclasses.replace(cfg, profiles=cfg.profiles | {prof.name: bigger})
+            s2 = derive(c2, sim)
+            from .config import expected_count
+            n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,
+                                prof.size_spread)
+            est2 = n2 * s2.total_steps * US_PER_ATOM_STEP["wet" if s2.wet else "dry"] * 1e-6 * prof.replicates
+            note = (f"UNRESOLVED ({s.unresolved}){'' if prof.run_unresolved else ', not simulated'}; resolving: "
+                    f"{d:.0f} large diameters, N ~ {n2:.0f}, ~{est2 / 60:.0f} core-min")
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
-              f"{s.revolutions:>5.2g} {est / 60:>9.1f}")
+              f"{s.revolutions:>5.2g} {est / 60:>9.1f}  {note}")
     print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 "
           f"(at {US_PER_ATOM_STEP['dry']}/{US_PER_ATOM_STEP['wet']} us per atom-step dry/wet)")
     return 0
@@ -94,6 +114,50 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(2, f"{self.prog}: {' '.join(str(message).split())} (see --help)\n")
+
+
+def _floor(args) -> int:
+    """The protocol's zero and its signal, before any simulation: the floor-corrected IS of
+    each case's segregated start (should be clearly > 0) and of the same bed with its
+    (type, radius) pairs shuffled, i.e. perfectly mixed (should be about 0), averaged as the
+    verdict averages frames (stats.asymptotic_corrected)."""
+    import numpy as np
+    from . import mixing, packing, stats
+    from .pipeline import write_csv
+    from .scene import derive
+    cfg = load(args.config, args.fidelity)
+    a = cfg.analysis
+    rows = []
+    for sim in cfg.sims():
+        s = derive(cfg, sim)
+        pk = packing.build(s)
+        x, y, r, t = pk.pos[:, 0], pk.pos[:, 1], pk.radius, pk.type
+        cell = a.cell_size_in_large_d * 2.0 * max(s.radius)
+        kw = dict(cell_size=cell, n_shuffles=a.floor_shuffles)
+        start = mixing.frame_is(x, y, r, t, s.drum_radius, a.radial_bins, a.sector_bins, a.min_cell_particles,
+                                seed=0, **kw)
+        rng = np.random.default_rng(1)
+        mixed = []
+        for k in range(args.frames):
+            perm = rng.permutation(pk.n)
+            mixed.append(mixing.frame_is(x, y, r[perm], t[perm], s.drum_radius, a.radial_bins, a.sector_bins,
+                                         a.min_cell_particles, seed=k + 1, **kw))
+        row = {"sim": sim, "n_particles": pk.n, "drum_in_large_d": s.drum_radius / max(s.radius),
+               "cell_size_mm": cell * 1e3}
+        for g in ("cells", "radial", "polar"):
+            raw, floor = mixing.measure_name(g), mixing.measure_name(g, "floor")
+            corr = stats.asymptotic_corrected([m[raw][0] for m in mixed], [m[floor][0] for m in mixed])
+            row |= {f"{raw}_mixed_raw": float(np.mean([m[raw][0] for m in mixed])),
+                    f"{raw}_mixed_corr": corr["mean"], f"{raw}_mixed_corr_sem": corr["sem"],
+                    f"{raw}_start_raw": start[raw][0], f"{raw}_start_corr": start[mixing.measure_name(g, "corr")][0]}
+        rows.append(row)
+        print(f"{sim:>4} N={pk.n:>6}  IS_cells: start {row['IS_cells_start_corr']:.3f} (raw "
+              f"{row['IS_cells_start_raw']:.3f}), mixed {row['IS_cells_mixed_corr']:.3f} +- "
+              f"{row['IS_cells_mixed_corr_sem']:.3f} (raw {row['IS_cells_mixed_raw']:.3f});  IS_radial mixed raw "
+              f"{row['IS_radial_mixed_raw']:.3f} -> corrected {row['IS_radial_mixed_corr']:.3f}")
+    if args.csv:
+        write_csv(rows, args.csv)
+    return 0
 
 
 def _unlock(args) -> int:
@@ -121,11 +185,16 @@ def main(argv=None) -> int:
     st.add_argument("--config", default="config.yaml")
     st.add_argument("--fidelity", default=None)
     st.add_argument("--results", default="results")
+    fl = sub.add_parser("floor", help="floor-corrected IS of each case's start and of its shuffled (mixed) bed")
+    fl.add_argument("--config", default="config.yaml")
+    fl.add_argument("--fidelity", default=None)
+    fl.add_argument("--frames", type=int, default=20, help="shuffled frames averaged")
+    fl.add_argument("--csv", default=None)
     sub.add_parser("unlock", help="remove the snakemake lock a killed run left (only if none is alive here)")
     args = ap.parse_args(argv)
     try:
         return {"classify": _classify, "estimate": _estimate, "status": _status,
-                "unlock": _unlock}[args.cmd](args)
+                "unlock": _unlock, "floor": _floor}[args.cmd](args)
     except ConfigError as err:
         print(err, file=sys.stderr)
         return 2

@@ -13,25 +13,48 @@ def change_pct(is_dry: float, sem_dry: float | None, is_wet: float, sem_wet: flo
     return change, 100.0 * rel
 
 
+VERDICTS = ("agree", "disagree", "inconclusive", "regime_mismatch", "not_stationary", "unresolved")
+
+
 def verdict(is_dry: float, sem_dry: float | None, is_wet: float, sem_wet: float | None,
-            predicted: str, n_sigma: float) -> dict:
-    """agree / disagree only when dry and wet differ beyond n_sigma combined sems."""
+            predicted: str, n_sigma: float, regimes: tuple[str, str] | None = None) -> dict:
+    """agree / disagree only when dry and wet differ beyond n_sigma combined sems and both
+    beds flow alike: the theory and the experiment are about rolling beds, and a wet bed that
+    slumps against a dry one that rolls measures the change of regime, not of cohesion
+    (`regime_mismatch`, whatever the numbers say). regimes = (dry, wet)."""
     change, change_sem = change_pct(is_dry, sem_dry, is_wet, sem_wet)
     out = {"change_pct": change, "change_sem": change_sem, "predicted_phase": predicted,
            "n_sigma": n_sigma}
-    if sem_dry is None or sem_wet is None:
+    if regimes is not None and regimes[0] != regimes[1]:
+        return out | {"observed": None, "verdict": "regime_mismatch",
+                      "reason": f"the dry bed is {regimes[0]}, the wet one {regimes[1]}"}
+    combined = None if sem_dry is None or sem_wet is None else math.hypot(sem_dry, sem_wet)
+    return _decide(out, is_dry - is_wet, combined, predicted, n_sigma, "|IS_dry - IS_wet|", "combined sems")
+
+
+def verdict_from_change(change: float, change_sem: float | None, predicted: str | None,
+                        n_sigma: float) -> dict:
+    """agree / disagree when the change % (over paired replicates) excludes zero by
+    n_sigma of its uncertainty; the sign says what the wet bed did."""
+    out = {"change_pct": change, "change_sem": change_sem, "predicted_phase": predicted, "n_sigma": n_sigma}
+    return _decide(out, change, change_sem, predicted, n_sigma, "|change %|", "sigma of the change")
+
+
+def _decide(out: dict, signal: float, noise: float | None, predicted: str | None, n_sigma: float,
+            what: str, unit: str) -> dict:
+    """The shared rule: signal > 0 means more mixed wet (M), < 0 more segregated (E); no
+    verdict within n_sigma of the noise, none without a noise estimate or a prediction."""
+    if noise is None:
         return out | {"observed": None, "verdict": "inconclusive",
                       "reason": "no uncertainty: too few frames in the averaging window"}
-    combined = math.hypot(sem_dry, sem_wet)
-    diff = is_dry - is_wet
-    out["difference_sigmas"] = abs(diff) / combined if combined > 0 else math.inf
-    if abs(diff) <= n_sigma * combined:
+    out["difference_sigmas"] = abs(signal) / noise if noise > 0 else math.inf
+    if abs(signal) <= n_sigma * noise:
         return out | {"observed": None, "verdict": "inconclusive",
-                      "reason": f"|IS_dry - IS_wet| = {abs(diff):.3g} <= {n_sigma:g} x {combined:.3g}"}
-    observed = "M" if diff > 0 else "E"
+                      "reason": f"{what} = {abs(signal):.3g} <= {n_sigma:g} x {noise:.3g}"}
+    observed = "M" if signal > 0 else "E"
     if predicted not in ("M", "E"):
         return out | {"observed": observed, "verdict": "inconclusive",
                       "reason": "the pair sits on the phase boundary: no prediction"}
     return out | {"observed": observed, "verdict": "agree" if observed == predicted else "disagree",
-                  "reason": f"wet is {'more mixed' if diff > 0 else 'more segregated'} than dry "
-                            f"by {abs(diff) / combined:.1f} combined sems"}
+                  "reason": f"wet is {'more mixed' if signal > 0 else 'more segregated'} than dry "
+                            f"by {abs(signal) / noise:.1f} {unit}"}

@@ -53,6 +53,13 @@ NAME_CHARS = "letters, digits, '_', '.' and '-' only"
 PROFILE_NAME_CHARS = "letters, digits, '_', '.', '-' and '+' only"
 
 MAX_PARTICLES = 2_000_000       # profile key max_particles: default
+REPLICATE_MARK = "+r"           # run id of replicate k >= 2 of a simulation: f"{sim}+r{k}"
+
+
+def split_run(run: str) -> tuple[str, int]:
+    """'4c+r3' -> ('4c', 3); '4c' -> ('4c', 1)."""
+    sim, mark, k = run.partition(REPLICATE_MARK)
+    return (sim, int(k)) if mark else (run, 1)
 MAX_RADII_RATIO = 20.0          # R_large / R_small of a case
 PARTNER_SLOTS_PER_PARTICLE = 200  # bridge partner budget: max_particles x this many slots
 
@@ -124,6 +131,13 @@ class Profile:
     seed: int
     mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
     max_particles: int = MAX_PARTICLES  # refuse a scene estimated to hold more (check_particle_budget)
+    # the paper's bridge model, and its deviations as switches (README: Wet)
+    bridge_volume: str = "system"     # "system": 0.1 % of the largest particle, every bridge; "pair": of its pair's larger
+    bridge_viscosity: bool = False    # the paper avoided liquid-bridge viscosity: the Nase force only when asked
+    wetting_rule: str = "min"         # unlike pairs: "min" cosine (the classifier's) or "mean" of both cosines
+    replicates: int = 1               # packing seeds seed, seed+1, ...: dry and wet paired by seed
+    run_unresolved: bool = False      # simulate scenes below the resolution floor anyway (plumbing
+                                      # profiles); their verdicts still say `unresolved`
 
 
 @dataclass(frozen=True)
@@ -131,9 +145,17 @@ class Analysis:
     radial_bins: int
     sector_bins: int
     min_cell_particles: int
-    average_last_fraction: float
     verdict_measure: str
     verdict_sigma: float
+    # the paper's IS: square cells this many large diameters across, floor from shuffled labels
+    cell_size_in_large_d: float = 3.0
+    floor_shuffles: int = 8
+    # the averaging window: from the detected plateau on (stats.asymptotic_stationary)
+    min_window_frames: int = 8
+    min_window_fraction: float = 0.25
+    # a scene smaller than this measures its own walls, not mixing: such a case is `unresolved`
+    resolution_min_drum_in_large_d: float = 30.0
+    resolution_min_large_particles: int = 300
 
 
 @dataclass(frozen=True)
@@ -183,6 +205,15 @@ class Config:
     def sims(self) -> list[str]:
         """Distinct simulations, in config order: cases with the same physics share one."""
         return list(dict.fromkeys(self.sim_of.values()))
+
+    def replicates(self, sim: str) -> list[str]:
+        """The runs of one simulation, one per packing seed: `sim` itself (seed), then
+        `sim+r2` (seed + 1), ... ('+' is in no case name, so the run id parses back)."""
+        return [sim] + [f"{sim}{REPLICATE_MARK}{k}" for k in range(2, self.profile.replicates + 1)]
+
+    def runs(self) -> list[str]:
+        """Every run of the configured profile: each simulation times its replicates."""
+        return [run for sim in self.sims() for run in self.replicates(sim)]
 
     def wet_cases(self) -> list[str]:
         return [n for n, c in self.cases.items() if c.wet]
@@ -305,14 +336,29 @@ CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2
 PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
                 "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "contact_style",
-                "capillary", "mpi_ranks", "max_particles",
+                "capillary", "mpi_ranks", "max_particles", "bridge_volume", "bridge_viscosity", "wetting_rule",
+                "replicates", "run_unresolved",
                 "seed"}
 TOP_KEYS = {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
             "accuracy", "profiles"}
 CAPILLARY_MODELS = ("bridge", "table")
 COHESION_RULES = ("none", "drum")
 CONTACT_STYLES = ("granular", "hertz_history")
+BRIDGE_VOLUMES = ("system", "pair")
+WETTING_RULES = ("min", "mean")
+
+
+def _flag(d: dict, key: str, section: str, default: bool) -> bool:
+    v = d.get(key, default)
+    if not isinstance(v, bool):
+        raise ConfigError(f"{_where(section, key)} = {_show(v)}: must be true or false")
+    return v
 FROUDE_RANGE = (1e-5, 0.5)
+
+
+def _mixing_measures() -> list[str]:
+    from .mixing import measure_names        # numpy only; the registry lives with the analysis
+    return measure_names(cells=True, floor=True)
 
 
 def _choice(d: dict, key: str, section: str, allowed: tuple, default: str) -> str:
@@ -320,7 +366,9 @@ def _choice(d: dict, key: str, section: str, allowed: tuple, default: str) -> st
     if not (isinstance(v, str) and v in allowed):
         raise ConfigError(f"{_where(section, key)} = {_show(v)}: must be one of {', '.join(allowed)}")
     return v
-IS_MEASURES = ("IS_radial", "IS_sector", "IS_polar")
+# every IS measure the analysis computes (granmix.mixing.MEASURES is the registry; the verdict
+# may use any of them except the floors, which are no measure of the bed)
+IS_MEASURES = tuple(n for n in _mixing_measures() if not n.endswith("_floor"))
 
 
 def _particles(d: dict, sec: str, where=None) -> tuple[Particle, Particle]:
@@ -440,6 +488,11 @@ def _profile(name: str, d: dict) -> Profile:
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
         mpi_ranks=_num(d, "mpi_ranks", sec, lo=1, hi=4096, integer=True, default=1),
         max_particles=_num(d, "max_particles", sec, lo=1, hi=100_000_000, integer=True, default=MAX_PARTICLES),
+        bridge_volume=_choice(d, "bridge_volume", sec, BRIDGE_VOLUMES, "system"),
+        bridge_viscosity=_flag(d, "bridge_viscosity", sec, False),
+        wetting_rule=_choice(d, "wetting_rule", sec, WETTING_RULES, "min"),
+        replicates=_num(d, "replicates", sec, lo=1, hi=100, integer=True, default=1),
+        run_unresolved=_flag(d, "run_unresolved", sec, False),
     )
 
 
@@ -527,14 +580,21 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     )
     ad = _mapping(raw.get("analysis"), "analysis")
     _no_unknown(ad, {f.name for f in Analysis.__dataclass_fields__.values()}, "analysis")
-    measure = _choice(ad, "verdict_measure", "analysis", IS_MEASURES, "IS_polar")
+    measure = _choice(ad, "verdict_measure", "analysis", IS_MEASURES, "IS_cells_corr")
     analysis = Analysis(
         radial_bins=_num(ad, "radial_bins", "analysis", lo=2, hi=100, integer=True),
         sector_bins=_num(ad, "sector_bins", "analysis", lo=2, hi=360, integer=True),
         min_cell_particles=_num(ad, "min_cell_particles", "analysis", lo=1, hi=10000, integer=True),
-        average_last_fraction=_num(ad, "average_last_fraction", "analysis", lo=0.0, hi=1.0, lo_open=True),
         verdict_measure=measure,
         verdict_sigma=_num(ad, "verdict_sigma", "analysis", lo=0.0, hi=10.0, lo_open=True),
+        cell_size_in_large_d=_num(ad, "cell_size_in_large_d", "analysis", lo=1.0, hi=100.0, default=3.0),
+        floor_shuffles=_num(ad, "floor_shuffles", "analysis", lo=1, hi=1000, integer=True, default=8),
+        min_window_frames=_num(ad, "min_window_frames", "analysis", lo=4, hi=100000, integer=True, default=8),
+        min_window_fraction=_num(ad, "min_window_fraction", "analysis", lo=0.05, hi=1.0, default=0.25),
+        resolution_min_drum_in_large_d=_num(ad, "resolution_min_drum_in_large_d", "analysis", lo=0.0, hi=1000.0,
+                                            default=30.0),
+        resolution_min_large_particles=_num(ad, "resolution_min_large_particles", "analysis", lo=0,
+                                            hi=10_000_000, integer=True, default=300),
     )
     gd = _mapping(raw.get("guards", {}), "guards")
     _no_unknown(gd, {f.name for f in Guards.__dataclass_fields__.values()}, "guards")

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import compare, contacts, deck, dump, flow, mixing, phase, stats
-from .config import Config
+from .config import IS_MEASURES, Config
 from .engine import lammps
 from .scene import derive
 
@@ -272,8 +272,10 @@ def measure(cfg: Config, sim_dir, out) -> None:
     a = cfg.analysis
     R, omega = scene["drum_radius"], scene["omega"]
     shell = 3.0 * max(scene["radius"])
-    series = {k: [] for k in ("IS_radial", "IS_sector", "IS_polar")}
-    cells = {k: [] for k in series}
+    names = mixing.measure_names(cells=True, floor=True)
+    series = {k: [] for k in names}
+    cells = {k: [] for k in names}
+    cell_size = a.cell_size_in_large_d * 2.0 * max(scene["radius"])
     revs, angles, follow, ovl = [], [], [], []
     bound = cfg.guards.max_overlap_fraction
     for k, f in enumerate(frames):
@@ -287,32 +289,81 @@ def measure(cfg: Config, sim_dir, out) -> None:
                 "(stiffen the particles, lower timestep_fraction, or raise the bound knowingly)")
         revs.append((f.step - scene["settle_steps"]) * scene["timestep"] * omega / (2 * math.pi))
         res = mixing.frame_is(f["x"], f["y"], f["radius"], f["type"], R, a.radial_bins,
-                              a.sector_bins, a.min_cell_particles)
-        for k, (v, n) in res.items():
-            series[k].append(v if math.isfinite(v) else None)
-            cells[k].append(n)
+                              a.sector_bins, a.min_cell_particles, cell_size=cell_size,
+                              n_shuffles=a.floor_shuffles, seed=k)
+        for name, (v, n) in res.items():
+            series[name].append(v if math.isfinite(v) else None)
+            cells[name].append(n)
         angles.append(flow.surface_angle(f["x"], f["y"], f["radius"], R))
         follow.append(flow.wall_following(f["x"], f["y"], f["vx"], f["vy"], R, omega, shell))
-    tail = slice(len(frames) - max(1, int(round(a.average_last_fraction * len(frames)))), None)
-    out_d = {k: stats.asymptotic(v, a.average_last_fraction) | {"series": v, "useful_cells": cells[k]}
-             for k, v in series.items()}
+    out_d = {k: v | {"useful_cells": cells[k]} for k, v in window_statistics(series, a).items()}
+    # the flow regime over the verdict measure's averaging window
+    tail = slice(out_d[_raw_of(a.verdict_measure)].get("t0") or 0, None)
     out_d |= {
-        "sim": scene["sim"], "profile": scene["profile"], "n_particles": scene["n_particles"],
-        "revolutions": scene["revolutions"], "wall_s": run["wall_s"],
+        "sim": scene["sim"], "run": sim_dir.name, "seed": scene["seed"], "profile": scene["profile"],
+        "n_particles": scene["n_particles"], "revolutions": scene["revolutions"], "wall_s": run["wall_s"],
         "capillary": scene["capillary"], "final_thermo": run.get("final_thermo", {}),
+        "unresolved": scene.get("unresolved", ""),
         "revolution_series": revs, "surface_angle_deg": angles, "wall_following": follow,
         "flow": flow.regime(angles[tail]) | {
             "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None},
         "contacts": contacts.overlap_summary(ovl),
         "grid": {"radial_bins": a.radial_bins, "sector_bins": a.sector_bins,
-                 "min_cell_particles": a.min_cell_particles,
-                 "average_last_fraction": a.average_last_fraction},
+                 "min_cell_particles": a.min_cell_particles, "cell_size": cell_size,
+                 "cell_size_in_large_d": a.cell_size_in_large_d, "floor_shuffles": a.floor_shuffles,
+                 "min_window_frames": a.min_window_frames, "min_window_fraction": a.min_window_fraction},
     }
     write_json(out, out_d)
 
 
-def case_is(cfg: Config, case: str, sim_is, out) -> None:
-    write_json(out, read_json(sim_is) | {"case": case, "shares_simulation_of": cfg.sim_of[case]})
+def _raw_of(name: str) -> str:
+    """IS_cells_corr -> IS_cells: the raw measure whose series sets the window."""
+    return name.removesuffix("_corr").removesuffix("_floor")
+
+
+def window_statistics(series: dict[str, list], a) -> dict[str, dict]:
+    """Per measure: the mean over the plateau window and its sem (protocol, README: IS).
+
+    Raw measures: the window starts where the series reached its plateau (Chodera's
+    equilibration detection) and must pass the plateau test, else `stationary` is False and
+    no verdict is drawn from it. A floor is averaged over its raw measure's window; the
+    corrected measure is sqrt(<IS^2 - floor^2>) over that window, with the raw's stationarity."""
+    out = {}
+    for name, values in series.items():
+        if name == _raw_of(name):
+            out[name] = stats.asymptotic_stationary(values, a.min_window_frames, a.min_window_fraction)
+    for name, values in series.items():
+        raw = out[_raw_of(name)]
+        if name.endswith("_floor"):
+            out[name] = stats.asymptotic(values[raw["t0"] or 0:], 1.0)
+        elif name.endswith("_corr"):
+            floor = series[_raw_of(name) + "_floor"]
+            out[name] = stats.asymptotic_corrected(series[_raw_of(name)], floor, raw["t0"] or 0)
+        else:
+            continue
+        out[name] |= {"t0": raw["t0"], "stationary": raw["stationary"], "reason": raw["reason"]}
+    return {k: v | {"series": series[k]} for k, v in out.items()}
+
+
+def case_is(cfg: Config, case: str, run_is: list, out, unresolved: str = "") -> None:
+    """A case's is.json: replicate 1's measurement in full (series, flow, for the report),
+    and every replicate's summary under `replicates` (seed order), which the verdict pairs.
+    A case below the resolution floor that was not simulated records only why."""
+    if not run_is:
+        s = derive(cfg, cfg.sim_of[case])
+        write_json(out, {"case": case, "sim": cfg.sim_of[case], "profile": cfg.fidelity, "unresolved": unresolved,
+                         "n_particles": None, "drum_in_large_d": s.drum_radius / max(s.radius),
+                         "replicates": [], "wall_s": 0.0})
+        return
+    reps = [read_json(f) for f in run_is]
+    summary = [{"run": r.get("run", r["sim"]), "seed": r.get("seed"), "n_particles": r["n_particles"],
+                "wall_s": r["wall_s"], "flow": {"regime": r["flow"]["regime"]}}
+               | {m: {k: r[m].get(k) for k in ("mean", "sem", "stationary", "reason")}
+                  for m in IS_MEASURES if m in r}
+               for r in reps]
+    write_json(out, reps[0] | {"case": case, "shares_simulation_of": cfg.sim_of[case], "replicates": summary,
+                               "wall_s_all_replicates": sum(r["wall_s"] for r in reps),
+                               "unresolved": unresolved})
 
 
 def phase_json(cfg: Config, case: str, out) -> None:
@@ -326,28 +377,80 @@ def phase_json(cfg: Config, case: str, out) -> None:
 
 
 def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
+    """The verdict of a wet case against its dry partner, replicates paired by seed.
+
+    No verdict from a window that never reached its plateau (not_stationary), nor from a
+    pair of replicates that flow differently (regime_mismatch); otherwise the change % over
+    the paired replicates and its uncertainty (stats.paired_change) decide."""
     key = cfg.analysis.verdict_measure
     w, d, ph = read_json(wet_is), read_json(dry_is), read_json(phase_file)
-    res = {"case": case, "dry_partner": cfg.cases[case].dry_partner, "measure": key}
-    if w[key]["mean"] is None or d[key]["mean"] is None or d[key]["mean"] == 0:
-        res |= {"change_pct": None, "change_sem": None, "predicted_phase": ph["phase"],
-                "verdict": "inconclusive", "reason": f"{key} undefined (too few useful cells)"}
+    res = {"case": case, "dry_partner": cfg.cases[case].dry_partner, "measure": key,
+           "predicted_phase": ph["phase"]}
+    small = [f"{side}: {j['unresolved']}" for side, j in (("dry", d), ("wet", w)) if j.get("unresolved")]
+    if small and not (w.get("replicates") and d.get("replicates")):      # not simulated at all
+        write_json(out, res | {"replicates": 0, "change_pct": None, "change_sem": None,
+                               "verdict": "unresolved", "reason": "; ".join(small)})
+        return
+    wr, dr = w.get("replicates") or [w], d.get("replicates") or [d]
+    res["replicates"] = min(len(wr), len(dr))
+    pairs = list(zip(dr, wr))
+    moving = [f"{side} replicate {k + 1}: {j[key].get('reason')}"
+              for k, pr in enumerate(pairs) for side, j in zip(("dry", "wet"), pr)
+              if not j[key].get("stationary", True)]
+    mismatch = [k + 1 for k, (a, b) in enumerate(pairs) if a["flow"]["regime"] != b["flow"]["regime"]]
+    undefined = [k + 1 for k, (a, b) in enumerate(pairs) if a[key]["mean"] is None or b[key]["mean"] is None
+                 or a[key]["mean"] == 0]
+    if moving:
+        res |= {"change_pct": None, "change_sem": None, "verdict": "not_stationary", "reason": "; ".join(moving)}
+    elif undefined:
+        res |= {"change_pct": None, "change_sem": None, "verdict": "inconclusive",
+                "reason": f"{key} undefined or zero dry (too few useful cells, or a mixed dry bed) in "
+                          f"replicates {undefined}"}
+    elif mismatch:
+        a, b = pairs[mismatch[0] - 1]
+        res |= {"change_pct": None, "change_sem": None, "verdict": "regime_mismatch",
+                "reason": f"replicates {mismatch}: the dry bed is {a['flow']['regime']}, the wet one "
+                          f"{b['flow']['regime']}"}
     else:
-        res |= compare.verdict(d[key]["mean"], d[key]["sem"], w[key]["mean"], w[key]["sem"],
-                               ph["phase"], cfg.analysis.verdict_sigma)
-    res["all_measures"] = {
-        k: dict(zip(("change_pct", "change_sem"),
-                    compare.change_pct(d[k]["mean"], d[k]["sem"], w[k]["mean"], w[k]["sem"])))
-        for k in ("IS_radial", "IS_sector", "IS_polar")
-        if d[k]["mean"] and w[k]["mean"] is not None}
-    res["regime"] = {"dry": d["flow"]["regime"], "wet": w["flow"]["regime"]}
+        pc = stats.paired_change([a[key]["mean"] for a, _ in pairs], [b[key]["mean"] for _, b in pairs],
+                                 [a[key]["sem"] for a, _ in pairs], [b[key]["sem"] for _, b in pairs])
+        res |= compare.verdict_from_change(pc["change_pct"], pc["change_sem"], ph["phase"],
+                                           cfg.analysis.verdict_sigma) | {
+            "sem_source": pc["sem_source"], "per_seed_change_pct": pc["per_seed_change_pct"],
+            "replicate_spread": pc["replicate_spread"]}
+    res["all_measures"] = {}
+    for m in IS_MEASURES:
+        try:
+            pc = stats.paired_change([a[m]["mean"] for a, _ in pairs], [b[m]["mean"] for _, b in pairs],
+                                     [a[m]["sem"] for a, _ in pairs], [b[m]["sem"] for _, b in pairs])
+        except (KeyError, ValueError, TypeError):
+            continue                               # undefined for this measure
+        res["all_measures"][m] = {"change_pct": pc["change_pct"], "change_sem": pc["change_sem"]}
+    res["regime"] = {"dry": d["flow"]["regime"], "wet": w["flow"]["regime"],
+                     "per_replicate": [[a["flow"]["regime"], b["flow"]["regime"]] for a, b in pairs]}
+    if small:                     # simulated as plumbing below the floor: numbers, no verdict
+        res |= {"verdict_if_resolved": res["verdict"], "verdict": "unresolved", "reason": "; ".join(small)}
     write_json(out, res)
 
 
 SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
-                   "predicted_phase", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
+                   "predicted_phase", "replicates", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
                    "change_sem", "verdict", "regime", "surface_angle_deg", "n_particles",
-                   "revolutions", "wall_s", "profile"]
+                   "revolutions", "wall_s", "profile", "unresolved"]
+
+
+def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
+    """A case's IS over its replicates: the mean, with the larger of the between-seed standard
+    error and the propagated in-run sem (as the verdict's stats.paired_change)."""
+    reps = [r[key] for r in isj.get("replicates") or [isj] if r.get(key, {}).get("mean") is not None]
+    if not reps:
+        return None, None
+    means = np.array([r["mean"] for r in reps])
+    sems = [r["sem"] for r in reps]
+    prop = None if any(v is None for v in sems) else math.sqrt(sum(v * v for v in sems)) / len(reps)
+    spread = float(np.std(means, ddof=1) / math.sqrt(len(reps))) if len(reps) > 1 else None
+    options = [v for v in (prop, spread) if v is not None]
+    return float(means.mean()), (max(options) if options else None)
 
 
 def summary(cfg: Config, results: Path, out) -> None:
@@ -356,15 +459,19 @@ def summary(cfg: Config, results: Path, out) -> None:
     for case, c in cfg.cases.items():
         isj = read_json(results / case / "is.json")
         ph = read_json(results / case / "phase.json")
+        is_mean, is_sem = replicate_mean(isj, key)
+        flow_d = isj.get("flow") or {}
         row = {"case": case, "sim": cfg.sim_of[case], "wet": c.wet, "dry_partner": c.dry_partner or "",
-               "IS_mean": isj[key]["mean"], "IS_sem": isj[key]["sem"], "regime": isj["flow"]["regime"],
-               "surface_angle_deg": isj["flow"]["angle_mean_deg"], "n_particles": isj["n_particles"],
-               "revolutions": isj["revolutions"], "wall_s": isj["wall_s"], "profile": isj["profile"]}
+               "IS_mean": is_mean, "IS_sem": is_sem, "replicates": len(isj.get("replicates") or []),
+               "regime": flow_d.get("regime"), "surface_angle_deg": flow_d.get("angle_mean_deg"),
+               "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
+               "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", "")}
         if c.wet:
             ck = read_json(results / case / "check.json")
             dry = read_json(results / c.dry_partner / "is.json")
             row |= {k: ph[k] for k in ("alpha", "beta", "lambda", "Re1", "Re2")}
-            row |= {"predicted_phase": ph["phase"], "IS_dry": dry[key]["mean"], "IS_dry_sem": dry[key]["sem"],
+            row |= {"predicted_phase": ph["phase"], "IS_dry": replicate_mean(dry, key)[0],
+                    "IS_dry_sem": replicate_mean(dry, key)[1],
                     "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"]}
         rows.append(row)
     write_csv(rows, out, SUMMARY_COLUMNS)

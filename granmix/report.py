@@ -20,7 +20,8 @@ from .pipeline import sims_root
 
 COMPONENT_COLOURS = ("#d95f02", "#1b9e77")      # component 1, component 2
 VERDICT_STYLE = {"agree": ("o", "#1a9850"), "disagree": ("X", "#d73027"),
-                 "inconclusive": ("s", "#878787"), None: ("^", "#4575b4")}
+                 "inconclusive": ("s", "#878787"), "regime_mismatch": ("D", "#fdae61"),
+                 None: ("^", "#4575b4")}
 
 
 def _plt():
@@ -170,8 +171,14 @@ def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
     for row, (dry, wet) in zip(axes, pairs):
         for k, case in enumerate((dry, wet)):
             sim_dir = sims_root(results, cfg.fidelity) / cfg.sim_of[case]
-            scene = _read(sim_dir / "scene.json")
             isj = _read(results / case / "is.json")
+            if not isj.get("replicates"):                  # below the resolution floor: not simulated
+                for ax in row[2 * k: 2 * k + 2]:
+                    ax.set_axis_off()
+                row[2 * k].text(0.5, 0.5, f"{case}: unresolved\n{isj.get('unresolved', '')}", ha="center",
+                                va="center", fontsize=7, wrap=True, transform=row[2 * k].transAxes)
+                continue
+            scene = _read(sim_dir / "scene.json")
             f = _last_frame(sim_dir)
             m = isj[cfg.analysis.verdict_measure]
             title = (f"{case} ({'wet' if cfg.cases[case].wet else 'dry'}), {isj['revolutions']:.1f} rev, "
@@ -191,11 +198,16 @@ def fig_is_series(cfg: Config, results: Path, out: Path) -> None:
     fig, axes = plt.subplots(nrow, ncol, figsize=(3.2 * ncol, 2.3 * nrow), sharey=True, squeeze=False)
     for ax, case in zip(axes.flat, cases):
         isj = _read(results / case / "is.json")
+        if not isj.get("replicates"):
+            ax.set_axis_off()
+            ax.set_title(f"{case}: unresolved (not simulated)", fontsize=8)
+            continue
         rev = isj["revolution_series"]
-        for key, col in (("IS_radial", "C0"), ("IS_sector", "C1"), ("IS_polar", "C2")):
+        for key, col in (("IS_cells", "C0"), ("IS_cells_corr", "C3"), ("IS_radial", "C1"), ("IS_sector", "C2")):
             y = [np.nan if v is None else v for v in isj[key]["series"]]
             ax.plot(rev, y, color=col, lw=1, label=key[3:])
-        start = rev[len(rev) - isj[cfg.analysis.verdict_measure]["n_frames"]] if rev else 0
+        t0 = isj[cfg.analysis.verdict_measure].get("t0") or 0
+        start = rev[min(t0, len(rev) - 1)] if rev else 0
         ax.axvspan(start, rev[-1] if rev else 1, color="0.92")
         ax.set_title(f"{case} ({'wet' if cfg.cases[case].wet else 'dry'}, {isj['flow']['regime']})", fontsize=8)
         ax.set_xlabel("revolutions", fontsize=7)

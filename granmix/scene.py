@@ -13,7 +13,7 @@ from dataclasses import dataclass, asdict, field
 
 from . import contact, timestep
 from .capillary import BridgeLaw
-from .config import Case, Config, ConfigError, max_bridges_per_particle, scene_size
+from .config import Case, Config, ConfigError, max_bridges_per_particle, scene_size, split_run
 
 G = 9.81
 
@@ -61,6 +61,9 @@ class Scene:
     viscosity: float = 0.0               # Pa s; > 0 only when the bridge model adds the viscous force
     viscous_min_gap: float = 0.0         # m, regularisation of 6 pi mu R*^2 v_n / S
     max_bridges: int = 0                 # partner slots per atom for the bridge model
+    bridge_volume_radius: float = 0.0    # m: every bridge holds 0.1 % of this sphere; 0 = of its pair's larger
+    wetting_rule: str = "min"            # cos(theta) of an unlike pair (scene.wetting_cosine)
+    unresolved: str = ""                 # why the scene is below the resolution floor ("" = resolved)
     # guards (granmix/config.py Guards) and checkpoints
     guard_every: int = 0                 # steps between in-deck guard checks
     ke_limit: float = 0.0                # J: energy_factor x M g D
@@ -110,6 +113,16 @@ class Scene:
 _PKG = Path(__file__).resolve().parent
 
 
+def wetting_cosine(theta_i: float, theta_j: float, rule: str) -> float:
+    """cos(theta) of the bridge between surfaces of two wetting angles. "min": the smaller
+    cosine, the classifier's rule (the less wettable surface governs the bond number);
+    "mean": both surfaces count, (cos_i + cos_j) / 2, the first-order form of the
+    asymmetric bridge (Willett et al. 2000). Using the classifier's own rule inside the DEM
+    builds part of the prediction into the test: "mean" is its sensitivity check."""
+    ci, cj = math.cos(theta_i), math.cos(theta_j)
+    return min(ci, cj) if rule == "min" else 0.5 * (ci + cj)
+
+
 def _engine_inputs(bridge: bool) -> list[Path]:
     files = sorted((_PKG.parent / "templates").glob("*.j2")) + [_PKG / "packing.py"]
     if bridge:
@@ -154,7 +167,42 @@ def _skin(r_small: float, bridges, spread: float) -> float:
     return need if skin < need <= 1.5 * skin else skin
 
 
-def derive(cfg: Config, sim: str) -> Scene:
+def large_particles(drum_radius: float, case: Case, slab: float, packing: float, spread: float) -> float:
+    """Particles of the larger component in the half-filled drum (equal solid volumes)."""
+    r_large = max(p.radius for p in case.particles)
+    per_component = 0.5 * packing * 0.5 * math.pi * drum_radius ** 2 * slab
+    return per_component / (4 / 3 * math.pi * r_large ** 3 * (1 + spread ** 2))
+
+
+def resolution(cfg: Config, case: Case, drum_radius: float, slab: float) -> str:
+    """Why a scene is too small to mean anything ("" when it is not): a drum narrower than
+    analysis.resolution_min_drum_in_large_d large diameters, or fewer large particles than
+    resolution_min_large_particles (the outer annulus of a 12-diameter drum is barely one
+    large particle wide: a perfectly mixed bed reads IS_radial 0.2 there)."""
+    a, prof = cfg.analysis, cfg.profile
+    r_large = max(p.radius for p in case.particles)
+    d_large = drum_radius / r_large
+    n_large = large_particles(drum_radius, case, slab, prof.packing_fraction, prof.size_spread)
+    why = []
+    if d_large < a.resolution_min_drum_in_large_d:
+        why.append(f"drum {d_large:.0f} large diameters < {a.resolution_min_drum_in_large_d:g}")
+    if n_large < a.resolution_min_large_particles:
+        why.append(f"about {n_large:.0f} large particles < {a.resolution_min_large_particles}")
+    return "; ".join(why)
+
+
+def resolving_drum_in_large_d(cfg: Config, case: Case) -> float:
+    """The smallest drum (in large diameters) that meets the resolution floor."""
+    prof, a = cfg.profile, cfg.analysis
+    r_large = max(p.radius for p in case.particles)
+    slab = prof.slab_depth_in_large_d * 2.0 * r_large
+    per_r2 = large_particles(1.0, case, slab, prof.packing_fraction, prof.size_spread)
+    return max(a.resolution_min_drum_in_large_d, math.sqrt(a.resolution_min_large_particles / per_r2) / r_large)
+
+
+def derive(cfg: Config, run: str) -> Scene:
+    """The scene of one run: a simulation, or replicate k of it ('4c+r2': seed + k - 1)."""
+    sim, replicate = split_run(run)
     case: Case = cfg.cases[sim]
     prof = cfg.profile
     con = cfg.contact
@@ -181,8 +229,9 @@ def derive(cfg: Config, sim: str) -> Scene:
         gamma = case.liquid.surface_tension * cohesion
         for i, j in ((1, 1), (1, 2), (2, 2)):
             pi_, pj = case.particles[i - 1], case.particles[j - 1]
-            cos_min = min(math.cos(pi_.contact_angle), math.cos(pj.contact_angle))
-            bridges.append(PairBridge(i, j, BridgeLaw(pi_.radius, pj.radius, gamma, cos_min)))
+            cos_ij = wetting_cosine(pi_.contact_angle, pj.contact_angle, prof.wetting_rule)
+            bridges.append(PairBridge(i, j, BridgeLaw(pi_.radius, pj.radius, gamma, cos_ij,
+                                                      r_large if prof.bridge_volume == "system" else None)))
 
     r_small = min(p1.radius, p2.radius) * (1 - prof.size_spread)
     if prof.contact_style == "hertz_history" and case.wet:
@@ -190,7 +239,7 @@ def derive(cfg: Config, sim: str) -> Scene:
                           "only dry cases (the bridge plugin is paired with pair granular)")
     model = case.capillary_model(prof)
     bridge = model == "bridge"
-    viscosity = case.liquid.viscosity if bridge else 0.0
+    viscosity = case.liquid.viscosity if bridge and prof.bridge_viscosity else 0.0
     viscous_min_gap = 0.01 * r_small if viscosity > 0 else 0.0
 
     # timestep: the smallest of every stiff time scale present (granmix/timestep.py)
@@ -224,10 +273,13 @@ def derive(cfg: Config, sim: str) -> Scene:
         timestep_limits={lim.name: lim.dt for lim in lims}, rayleigh_time=t_r,
         omega=omega, froude=froude, revolutions=rotate * dt / period,
         settle_steps=settle, rotate_steps=rotate, dump_every=dump_every,
-        thermo_every=thermo_every, skin=_skin(r_small, bridges if bridge else [], prof.size_spread), seed=prof.seed,
+        thermo_every=thermo_every, skin=_skin(r_small, bridges if bridge else [], prof.size_spread), seed=prof.seed + replicate - 1,
         capillary=model, gamma=gamma,
         cohesion_scale=cohesion if case.wet else 1.0, bridges=bridges,
         viscosity=viscosity, viscous_min_gap=viscous_min_gap,
+        bridge_volume_radius=r_large if case.wet and prof.bridge_volume == "system" else 0.0,
+        wetting_rule=prof.wetting_rule if case.wet else "min",
+        unresolved=resolution(cfg, case, drum_radius, slab),
         max_bridges=max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread) if bridge else 0,
         guard_every=max(1, round(steps_per_rev / gd.checks_per_revolution)),
         ke_limit=gd.energy_factor * bed_mass * G * 2.0 * drum_radius,

@@ -67,6 +67,8 @@ def _case_done(cfg: Config, results: Path, case: str) -> dict | None:
         return {"state": "damaged", "detail": str(err)}
     if isj.get("profile") != cfg.fidelity:
         return None                                        # another profile's view: not done here
+    if isj.get("unresolved") and not isj.get("replicates"):
+        return {"state": "unresolved", "detail": f"not simulated: {isj['unresolved']}"}
     key = cfg.analysis.verdict_measure
     m = isj.get(key) or {}
     mean, sem = m.get("mean"), m.get("sem")

@@ -25,10 +25,13 @@ try:
         RAW, _ = load_workflow(workflow.config_settings.configfiles, dict(workflow.config_settings.config),
                                replace_default=workflow.config_settings.replace_workflow_config)
     CFG = parse_config(RAW)
-    SCENES = {sim: derive(CFG, sim) for sim in CFG.sims()}
+    SCENES = {run: derive(CFG, run) for run in CFG.runs()}     # every replicate of every simulation
     for scene in SCENES.values():
         check_fits(scene)
     DIGEST = {sim: s.digest() for sim, s in SCENES.items()}
+    # below the resolution floor: not simulated (unless the profile runs them as plumbing)
+    SKIPPED = {sim: SCENES[sim].unresolved for sim in CFG.sims()
+               if SCENES[sim].unresolved and not CFG.profile.run_unresolved}
 except (ConfigError, PackingError, ValueError) as err:
     sys.stderr.write(f"{err}\n")
     sys.exit(1)
@@ -54,7 +57,10 @@ def sim_of(w):
 
 
 def sim_is(w):
-    return str(SIMS / sim_of(w) / "is.json")
+    """is.json of every replicate of the case's simulation, in seed order."""
+    if sim_of(w) in SKIPPED:
+        return []                     # unresolved: case_is records why, nothing is simulated
+    return [str(SIMS / run / "is.json") for run in CFG.replicates(sim_of(w))]
 
 
 def partner_is(w):
@@ -63,5 +69,5 @@ def partner_is(w):
 
 wildcard_constraints:
     case="[A-Za-z0-9_.-]+",
-    sim="[A-Za-z0-9_.-]+",
+    sim="[A-Za-z0-9_.+-]+",   # a simulation, or replicate k of it: 4c+r2
     point="[^/]+",   # generated from knob values (e.g. youngs_modulus_Pa-2e+06)

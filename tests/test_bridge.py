@@ -17,9 +17,9 @@ COS = {1: math.cos(math.radians(20)), 2: math.cos(math.radians(60))}
 V_APPROACH = 0.01        # m/s
 
 
-def _bridge_styles(plugin_path, viscosity=""):
+def _bridge_styles(plugin_path, style_args=""):
     lines = [f"fix bridges all property/atom i2_bridge 8 ghost no", f"plugin load {plugin_path}",
-             f"pair_style granmix/bridge {GAMMA} 8 {viscosity}".rstrip()]
+             f"pair_style granmix/bridge {GAMMA} 8 {style_args}".rstrip()]
     for i, j in ((1, 1), (1, 2), (2, 2)):
         lines.append(f"pair_coeff {i} {j} {min(COS[i], COS[j]):.10g}")
     return "\n".join(lines) + "\nneighbor 0.0002 bin\nneigh_modify delay 0 every 1 check yes\n"
@@ -30,13 +30,13 @@ def plugin_path():
     return plugin.build()
 
 
-def _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt, viscosity=""):
+def _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt, style_args=""):
     ri, rj = R[ti], R[tj]
     return two_body_box(2) + f"""create_atoms {ti} single 0 0 0
 create_atoms {tj} single {ri + rj + s0:.12g} 0 0
 set atom 1 diameter {2 * ri:.12g} density 2500
 set atom 2 diameter {2 * rj:.12g} density 2500
-{_bridge_styles(plugin_path, viscosity)}
+{_bridge_styles(plugin_path, style_args)}
 timestep {dt}
 compute cap all pair granmix/bridge
 variable S equal "sqrt((x[2]-x[1])^2+(y[2]-y[1])^2+(z[2]-z[1])^2) - {ri + rj:.12g}"
@@ -55,13 +55,18 @@ run {steps_out}
 """
 
 
-@pytest.mark.parametrize("ti,tj", [(1, 1), (1, 2), (2, 2)])
-def test_two_spheres_force_separation(tmp_path, plugin_path, ti, tj):
-    law = BridgeLaw(R[ti], R[tj], GAMMA, min(COS[ti], COS[tj]))
+@pytest.mark.parametrize("ti,tj,volume_radius", [(1, 1, None), (1, 2, None), (2, 2, None),
+                                                   (1, 1, 1.0e-3), (1, 2, 1.0e-3)])
+def test_two_spheres_force_separation(tmp_path, plugin_path, ti, tj, volume_radius):
+    """Willett force until Lian rupture; with `volume_radius` (the paper's one volume for every
+    bridge, 0.1 % of a 1 mm sphere here) a fines pair holds that volume, not its own."""
+    law = BridgeLaw(R[ti], R[tj], GAMMA, min(COS[ti], COS[tj]), volume_radius)
     s0, dt = 0.5 * law.rupture_distance, 1e-7
     steps_in = int(round((s0 + 1e-7) / (V_APPROACH * dt)))         # just into contact
     steps_out = int(round(2 * law.rupture_distance / (V_APPROACH * dt)))
-    (tmp_path / "in.two").write_text(_two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt))
+    keyword = f"volume_radius {volume_radius}" if volume_radius else ""
+    (tmp_path / "in.two").write_text(_two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt,
+                                                      style_args=keyword))
     lammps.run(tmp_path / "in.two", tmp_path, label="two spheres")
     app = np.loadtxt(tmp_path / "approach.txt")
     ret = np.loadtxt(tmp_path / "retreat.txt")
@@ -87,7 +92,7 @@ def test_viscous_bridge_force_adds_reynolds_lubrication(tmp_path, plugin_path):
     steps_in = int(round((s0 + 1e-7) / (V_APPROACH * dt)))
     steps_out = int(round(2 * law.rupture_distance / (V_APPROACH * dt)))
     deck = _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt,
-                            viscosity=f"viscosity {mu} {smin:.10g}")
+                            style_args=f"viscosity {mu} {smin:.10g}")
     (tmp_path / "in.two").write_text(deck)
     lammps.run(tmp_path / "in.two", tmp_path, label="viscous two spheres")
     app = np.loadtxt(tmp_path / "approach.txt")

@@ -63,7 +63,12 @@ def test_identical_components_share_one_contact_law(cfg):
         f"pair_coeff      * * {deck.contact_args(scene.derive(cfg, '3a'), cfg.contact.friction)}"]
 
 
-def test_viscous_force_only_with_viscosity(raw):
+def test_viscous_force_only_when_switched_on_and_with_viscosity(raw):
+    """The paper avoided liquid-bridge viscosity: the Nase force is a switch, off by default."""
+    default = _render(config.parse(raw, "default"), "4d")
+    assert "viscosity" not in default.split("pair_style")[1].split("\n")[0]
+    assert "viscous" not in default.split("# limits considered")[1][:200]
+    raw["profiles"]["default"]["bridge_viscosity"] = True
     wet = _render(config.parse(raw, "default"), "4d")
     assert " viscosity 0.001 " in wet
     raw["liquids"]["water"]["viscosity_Pa_s"] = 0.0
@@ -151,3 +156,45 @@ def test_renderer_refuses_line_breaks_and_quotes_paths(cfg):
     assert 'plugin          load "/my checkout/granmix_bridge.so"' in text
     with pytest.raises(deck.DeckError, match="cannot be quoted"):
         deck.render_deck(s, cutoffs={}, plugin_path='/a"b/granmix_bridge.so')
+
+
+def test_bridge_volume_is_the_papers_one_constant_volume_unless_switched(raw):
+    """The paper: every bridge holds 0.1 % of the volume of the largest particle. A 4:1
+    fines-fines bridge then holds 64x what the per-pair rule gives it (4x the rupture distance)."""
+    import math
+    from granmix.capillary import BridgeLaw
+    cfg = config.parse(raw, "default")
+    s = scene.derive(cfg, "4d")
+    v_sys = 1e-3 * 4 / 3 * math.pi * 1.0e-3 ** 3                  # R2 = 1.0 mm is the largest
+    assert all(b.law.volume == pytest.approx(v_sys) for b in s.bridges)
+    assert "volume_radius 0.001\n" in _render(cfg, "4d")
+    raw["profiles"]["default"]["bridge_volume"] = "pair"
+    cfg = config.parse(raw, "default")
+    s_pair = scene.derive(cfg, "4d")
+    fines = next(b for b in s_pair.bridges if (b.i, b.j) == (1, 1))
+    assert fines.law.volume == pytest.approx(v_sys / 64)
+    assert fines.law.rupture_distance == pytest.approx(
+        BridgeLaw(0.25e-3, 0.25e-3, 1, fines.law.cos_theta, 1.0e-3).rupture_distance / 4)
+    assert "volume_radius" not in _render(cfg, "4d")
+
+
+def test_wetting_rule_min_or_mean_cosine(raw):
+    """4d: small 20 deg, large 60 deg. min rule: the 1-2 bridge takes cos 60; mean: the mean."""
+    import math
+    c20, c60 = math.cos(math.radians(20)), math.cos(math.radians(60))
+    law12 = lambda cfg: next(b.law for b in scene.derive(cfg, "4d").bridges if (b.i, b.j) == (1, 2))  # noqa: E731
+    assert law12(config.parse(raw, "default")).cos_theta == pytest.approx(c60)
+    raw["profiles"]["default"]["wetting_rule"] = "mean"
+    cfg = config.parse(raw, "default")
+    assert law12(cfg).cos_theta == pytest.approx(0.5 * (c20 + c60))
+    assert f"pair_coeff      1 2 granmix/bridge {0.5 * (c20 + c60):.10g}" in _render(cfg, "4d")
+    like = {(b.i, b.j): b.law.cos_theta for b in scene.derive(cfg, "4d").bridges}
+    assert like[(1, 1)] == pytest.approx(c20) and like[(2, 2)] == pytest.approx(c60)
+
+
+@pytest.mark.parametrize("key,value", [("bridge_volume", "largest"), ("bridge_viscosity", "yes"),
+                                       ("wetting_rule", "max")])
+def test_bridge_switches_refuse_bad_values(raw, key, value):
+    raw["profiles"]["default"][key] = value
+    with pytest.raises(config.ConfigError, match=f"profile default: {key} = "):
+        config.parse(raw, "default")

@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from granmix import config, pipeline
+from granmix import compare, config, pipeline
 from granmix.engine import lammps
 from conftest import ROOT, run_and_kill
 
@@ -162,7 +162,8 @@ def test_smoke_all_target(tmp_path):
         if c.wet:
             assert ph["phase"] in ("M", "E") and {"Re1", "Re2", "Bo11", "Bo22", "Bo12"} <= set(ph)
             ck = json.loads((res / case / "check.json").read_text())
-            assert ck["verdict"] in ("agree", "disagree", "inconclusive")
+            # every smoke scene is below the resolution floor: simulated as plumbing, judged unresolved
+            assert ck["verdict"] == "unresolved" and ck["verdict_if_resolved"] in compare.VERDICTS
             assert {"change_pct", "change_sem", "predicted_phase"} <= set(ck)
         else:
             assert ph["phase"] is None

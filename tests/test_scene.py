@@ -100,10 +100,11 @@ def test_wet_deck_uses_the_bridge_plugin(cfg, tmp_path):
     text = deck.render_deck(s, plugin_path="/p/granmix_bridge.so")
     assert 'plugin          load "/p/granmix_bridge.so"' in text
     assert re.search(rf"^fix +bridges all property/atom i2_bridge {s.max_bridges} ghost no$", text, re.M)
-    m = re.search(r"^pair_style +hybrid/overlay granular granmix/bridge (\S+) (\d+) viscosity (\S+) (\S+)$",
+    m = re.search(r"^pair_style +hybrid/overlay granular granmix/bridge (\S+) (\d+) volume_radius (\S+)$",
                   text, re.M)
     assert m and float(m[1]) == pytest.approx(0.072) and int(m[2]) == s.max_bridges
-    assert float(m[3]) == pytest.approx(1e-3)                  # water, viscosity > 0: viscous force on
+    assert float(m[3]) == pytest.approx(1.0e-3)               # the paper's volume: of the largest particle
+    assert "viscosity" not in m[0]                             # the paper avoided bridge viscosity
     coeffs = re.findall(r"^pair_coeff +(\d) (\d) granmix/bridge (\S+)$", text, re.M)
     # 4f: 20 / 60 deg, min-cosine rule for the mixed pair
     assert [(i, j, round(float(c), 6)) for i, j, c in coeffs] == [

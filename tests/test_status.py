@@ -9,7 +9,7 @@ def test_states_from_the_results_tree(raw, tmp_path):
     res = tmp_path
     # 4h done, 4b simulated, 4c failed, 4i running, 4f stopped, others waiting
     (res / "4h").mkdir()
-    (res / "4h" / "is.json").write_text(json.dumps({"IS_radial": {"mean": 0.12, "sem": 0.01}, "profile": "smoke"}))
+    (res / "4h" / "is.json").write_text(json.dumps({"IS_cells_corr": {"mean": 0.12, "sem": 0.01}, "profile": "smoke"}))
     # 4e's view was made by another profile: not done under smoke
     (res / "4e").mkdir()
     (res / "4e" / "is.json").write_text(json.dumps({"IS_radial": {"mean": 0.2, "sem": 0.01}, "profile": "default"}))

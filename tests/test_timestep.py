@@ -48,13 +48,14 @@ def test_every_limit_is_named_and_the_smallest_wins(raw):
         assert s.timestep_limit.split(":")[0] == min(s.timestep_limits, key=s.timestep_limits.get)
         wet = cfg.cases[sim].wet
         assert ("capillary" in s.timestep_limits) == wet and ("viscous" in s.timestep_limits) == (
-            wet and s.capillary == "bridge")
+            wet and s.capillary == "bridge" and cfg.profile.bridge_viscosity)
 
 
 def test_a_stiff_capillary_scene_gets_its_timestep_from_the_bridge(raw):
     # 0.25 mm particles with 4x the surface tension: the bridge, not Rayleigh, sets dt
     raw["profiles"]["default"]["cohesion_rule"] = "none"    # full cohesion: the values below
     raw["profiles"]["default"]["cohesion_scale"] = 4.0
+    raw["profiles"]["default"]["bridge_volume"] = "pair"     # the small fines-fines bridge: the stiff one
     s = scene.derive(config.parse(raw, "default"), "4g")
     assert s.timestep_limit.startswith("capillary")
     assert s.timestep_limits["capillary"] < s.timestep_limits["rayleigh"]

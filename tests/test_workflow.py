@@ -51,3 +51,18 @@ def test_accuracy_target_plans_each_distinct_run_once(cfg):
     assert n < len(runs)                                   # dry runs shared across capillary knobs
     assert jobs == {"accuracy_prepare": n, "accuracy_simulate": n, "accuracy_measure": n, "accuracy": 1}
     assert "accuracy_simulate" not in _plan("all")
+
+
+def test_replicates_multiply_the_simulations_not_the_cases(tmp_path):
+    """replicates: 2 (merged over config.yaml by --configfile): every simulation runs twice,
+    with seeds 1 and 2; cases, checks and shared simulations stay as they are."""
+    extra = tmp_path / "replicates.yaml"
+    extra.write_text("fidelity: smoke\nprofiles:\n  smoke:\n    replicates: 2\n")
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--forceall", "--nolock",
+                           "--configfile", str(extra), "--", "all"], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    stats = (proc.stdout + proc.stderr).split("Job stats:")[1]
+    jobs = {m[0]: int(m[1]) for m in re.findall(r"^(\w+)\s+(\d+)\s*$", stats, re.M) if m[0] != "total"}
+    assert jobs["simulate"] == jobs["prepare"] == jobs["measure"] == 2 * 17
+    assert jobs["case_is"] == 20 and jobs["check"] == 13
+    assert "results/sims/smoke/4c+r2/in.lammps" in proc.stdout + proc.stderr

@@ -43,7 +43,7 @@ PairGranmixBridge::PairGranmixBridge(LAMMPS *lmp) : Pair(lmp)
   finitecutflag = 1;
   costh = vfrac = srup_coef = f0_coef = v_coef = k_coef = nullptr;
   maxrad = nullptr;
-  gamma = mu = smin = 0.0;
+  gamma = mu = smin = rvol = 0.0;
   max_partners = 0;
   bridge_index = -1;
   size_list = 0;
@@ -88,17 +88,28 @@ void PairGranmixBridge::allocate()
 
 void PairGranmixBridge::settings(int narg, char **arg)
 {
-  if (narg != 2 && narg != 5) error->all(FLERR, "Illegal pair_style granmix/bridge command: "
-                                                "gamma max_partners [viscosity mu s_min]");
+  if (narg < 2) error->all(FLERR, "Illegal pair_style granmix/bridge command: "
+                                 "gamma max_partners [viscosity mu s_min] [volume_radius R]");
   gamma = std::stod(arg[0]);
   max_partners = std::stoi(arg[1]);
   if (gamma <= 0.0) error->all(FLERR, "pair granmix/bridge: gamma must be > 0");
   if (max_partners < 1) error->all(FLERR, "pair granmix/bridge: max_partners must be >= 1");
-  if (narg == 5) {
-    if (strcmp(arg[2], "viscosity") != 0) error->all(FLERR, "pair granmix/bridge: unknown keyword");
-    mu = std::stod(arg[3]);
-    smin = std::stod(arg[4]);
-    if (mu < 0.0 || smin <= 0.0) error->all(FLERR, "pair granmix/bridge: need mu >= 0, s_min > 0");
+  mu = smin = rvol = 0.0;
+  for (int k = 2; k < narg;) {
+    if (strcmp(arg[k], "viscosity") == 0 && k + 2 < narg) {
+      mu = std::stod(arg[k + 1]);
+      smin = std::stod(arg[k + 2]);
+      if (mu < 0.0 || smin <= 0.0) error->all(FLERR, "pair granmix/bridge: need mu >= 0, s_min > 0");
+      k += 3;
+    } else if (strcmp(arg[k], "volume_radius") == 0 && k + 1 < narg) {
+      // every bridge holds vfrac of a sphere of this radius (the paper: 0.1 % of the largest
+      // particle of the system), instead of vfrac of the larger particle of its own pair
+      rvol = std::stod(arg[k + 1]);
+      if (rvol <= 0.0) error->all(FLERR, "pair granmix/bridge: volume_radius must be > 0");
+      k += 2;
+    } else {
+      error->all(FLERR, "pair granmix/bridge: unknown keyword or missing value");
+    }
   }
 }
 
@@ -155,7 +166,8 @@ void PairGranmixBridge::init_style()
   for (int i = 1; i < n; i++)
     for (int j = i; j < n; j++)
       if (setflag[i][j])
-        s_rup_max = MAX(s_rup_max, rupture_coefficient(costh[i][j], vfrac[i][j]) * MAX(maxrad[i], maxrad[j]));
+        s_rup_max = MAX(s_rup_max, rupture_coefficient(costh[i][j], vfrac[i][j]) *
+                                       volume_radius(maxrad[i], maxrad[j]));
   size_list = neighbor->skin >= s_rup_max;
   if (size_list)
     neighbor->add_request(this, NeighConst::REQ_SIZE | NeighConst::REQ_HISTORY);
@@ -175,7 +187,7 @@ double PairGranmixBridge::init_one(int i, int j)
   // size list: the contact style's cutoff (r_i + r_j + skin already covers every bridge);
   // plain list: contact + the longest rupture distance of the pair
   if (size_list) return maxrad[i] + maxrad[j];
-  return maxrad[i] + maxrad[j] + srup_coef[i][j] * MAX(maxrad[i], maxrad[j]);
+  return maxrad[i] + maxrad[j] + srup_coef[i][j] * volume_radius(maxrad[i], maxrad[j]);
 }
 
 // Partner lists are compact: IDs fill slots from 0 and the first 0 ends the
@@ -215,7 +227,7 @@ void PairGranmixBridge::rupture(int **partners, int i, int j, int slot, bool jlo
     if (sj >= 0) remove_partner(partners[j], sj);
   }
   const int ti = atom->type[i], tj = atom->type[j];
-  const double rmax = MAX(ri, rj);
+  const double rmax = volume_radius(ri, rj);
   const double V = v_coef[ti][tj] * rmax * rmax * rmax;
   const double s_rup = srup_coef[ti][tj] * rmax;
   const double Reff = 2.0 * ri * rj / (ri + rj);
@@ -294,7 +306,7 @@ void PairGranmixBridge::compute(int eflag, int vflag)
         continue;                               // a far periodic image of a bridged partner
       }
 
-      const double rmax = ri > rj ? ri : rj;
+      const double rmax = volume_radius(ri, rj);               // the larger radius, or rvol
       const double s_rup = srup_coef[itype][jtype] * rmax;    // (1 + theta/2) V^(1/3)
       const double rup = radsum + s_rup;
       if (rsq > rup * rup) {          // stretched past rupture: the bridge is gone
@@ -362,6 +374,7 @@ void PairGranmixBridge::write_restart_settings(FILE *fp)
   fwrite(&mu, sizeof(double), 1, fp);
   fwrite(&smin, sizeof(double), 1, fp);
   fwrite(&max_partners, sizeof(int), 1, fp);
+  fwrite(&rvol, sizeof(double), 1, fp);
 }
 
 void PairGranmixBridge::read_restart_settings(FILE *fp)
@@ -371,11 +384,13 @@ void PairGranmixBridge::read_restart_settings(FILE *fp)
     utils::sfread(FLERR, &mu, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &smin, sizeof(double), 1, fp, nullptr, error);
     utils::sfread(FLERR, &max_partners, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &rvol, sizeof(double), 1, fp, nullptr, error);
   }
   MPI_Bcast(&gamma, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&smin, 1, MPI_DOUBLE, 0, world);
   MPI_Bcast(&max_partners, 1, MPI_INT, 0, world);
+  MPI_Bcast(&rvol, 1, MPI_DOUBLE, 0, world);
 }
 
 void PairGranmixBridge::write_restart(FILE *fp)

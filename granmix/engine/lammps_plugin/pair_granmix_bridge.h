@@ -1,6 +1,6 @@
 /* granmix: hysteretic pendular liquid bridge between spheres (LAMMPS pair style plugin).
 
-   pair_style granmix/bridge gamma max_partners [viscosity mu s_min]
+   pair_style granmix/bridge gamma max_partners [viscosity mu s_min] [volume_radius R]
    pair_coeff I J cos_theta [volume_fraction]
 
    A bridge forms when two surfaces touch and pulls with Willett's closed form
@@ -34,6 +34,7 @@ class PairGranmixBridge : public Pair {
 
  protected:
   double gamma, mu, smin;
+  double rvol;           // > 0: every bridge holds vfrac of a sphere of radius rvol (the paper's rule)
   int max_partners;
   int bridge_index;
   int size_list;         // 1: shares the contact style's size list (skin >= longest rupture)
@@ -48,6 +49,8 @@ class PairGranmixBridge : public Pair {
   double n_formed, n_broken, e_ruptured;
 
   void allocate();
+  // the radius whose vfrac volume a bridge holds: rvol, or the larger particle of the pair
+  double volume_radius(double ri, double rj) const { return rvol > 0.0 ? rvol : (ri > rj ? ri : rj); }
   int find_partner(int *list, tagint t) const;
   int free_slot(int *list) const;
   void remove_partner(int *list, int slot) const;

@@ -1,0 +1,16 @@
+"""Verdicts: a wet bed is judged against its dry partner only when both flow alike."""
+from granmix import compare
+
+
+def test_regime_mismatch_is_no_verdict_whatever_the_numbers():
+    # clearly more mixed wet (15 sems apart), predicted M: it would "agree" if both rolled
+    assert compare.verdict(0.25, 0.01, 0.10, 0.01, "M", 2.0, ("rolling", "rolling"))["verdict"] == "agree"
+    v = compare.verdict(0.25, 0.01, 0.10, 0.01, "M", 2.0, ("rolling", "slumping"))
+    assert v["verdict"] == "regime_mismatch" and v["observed"] is None
+    assert "dry bed is rolling, the wet one slumping" in v["reason"]
+    assert v["change_pct"] == 60.0                      # the change is still reported
+    # and the other way round
+    assert compare.verdict(0.1, 0.005, 0.2, 0.005, "E", 2.0, ("slumping", "rolling"))["verdict"] == \
+        "regime_mismatch"
+    assert set(compare.VERDICTS) == {"agree", "disagree", "inconclusive", "regime_mismatch", "not_stationary",
+                                    "unresolved"}

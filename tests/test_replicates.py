@@ -1,0 +1,109 @@
+"""Replicates: K packing seeds per simulation, dry and wet paired by seed in the verdict."""
+import json
+
+import pytest
+
+from granmix import config, pipeline, scene
+
+
+def test_replicate_runs_and_their_seeds(raw):
+    raw["profiles"]["smoke"]["replicates"] = 3
+    cfg = config.parse(raw, "smoke")
+    assert cfg.replicates("4c") == ["4c", "4c+r2", "4c+r3"]
+    assert len(cfg.runs()) == 3 * len(cfg.sims())
+    seeds = [scene.derive(cfg, run).seed for run in cfg.replicates("4c")]
+    assert seeds == [1, 2, 3]
+    s1, s2 = scene.derive(cfg, "4c"), scene.derive(cfg, "4c+r2")
+    assert s1.sim == s2.sim == "4c" and s1.digest() != s2.digest()
+    # nothing but the packing seed differs
+    d1, d2 = s1.as_dict(), s2.as_dict()
+    assert {k for k in d1 if d1[k] != d2[k]} == {"seed"}
+    assert config.split_run("4c+r3") == ("4c", 3) and config.split_run("4c") == ("4c", 1)
+
+
+def test_replicates_are_validated(raw):
+    raw["profiles"]["smoke"]["replicates"] = 0
+    with pytest.raises(config.ConfigError, match="profile smoke: replicates = 0: must be >= 1"):
+        config.parse(raw, "smoke")
+
+
+def _is(mean, sem, regime="rolling", stationary=True):
+    m = {"mean": mean, "sem": sem, "stationary": stationary, "reason": "plateau" if stationary else "trend"}
+    return {"IS_cells_corr": m, "flow": {"regime": regime}}
+
+
+def _case_file(tmp_path, name, reps):
+    body = reps[0] | {"replicates": reps}
+    (tmp_path / name).write_text(json.dumps(body))
+    return tmp_path / name
+
+
+@pytest.fixture
+def cfg(raw):
+    return config.parse(raw, "smoke")
+
+
+def _check(cfg, tmp_path, dry, wet, phase="M"):
+    (tmp_path / "phase.json").write_text(json.dumps({"phase": phase}))
+    pipeline.check(cfg, "4i", _case_file(tmp_path, "wet.json", wet), _case_file(tmp_path, "dry.json", dry),
+                   tmp_path / "phase.json", tmp_path / "check.json")
+    return json.loads((tmp_path / "check.json").read_text())
+
+
+def test_paired_replicates_decide_with_their_spread(cfg, tmp_path):
+    # per seed: wet more mixed by 40 %, 50 %, 45 %: clearly M, spread small
+    dry = [_is(0.20, 0.01), _is(0.30, 0.01), _is(0.20, 0.01)]
+    wet = [_is(0.12, 0.01), _is(0.15, 0.01), _is(0.11, 0.01)]
+    ck = _check(cfg, tmp_path, dry, wet)
+    assert ck["replicates"] == 3 and ck["per_seed_change_pct"] == pytest.approx([40, 50, 45])
+    assert ck["change_pct"] == pytest.approx(45.0) and ck["verdict"] == "agree"
+    # the same means with one seed going the other way: the spread makes it inconclusive
+    wet[1] = _is(0.36, 0.01)
+    ck = _check(cfg, tmp_path, dry, wet)
+    assert ck["verdict"] == "inconclusive" and ck["sem_source"] == "replicates"
+
+
+def test_no_verdict_off_the_plateau_or_across_regimes(cfg, tmp_path):
+    dry = [_is(0.20, 0.01), _is(0.21, 0.01)]
+    wet = [_is(0.10, 0.01), _is(0.10, 0.01, stationary=False)]
+    ck = _check(cfg, tmp_path, dry, wet)
+    assert ck["verdict"] == "not_stationary" and "wet replicate 2" in ck["reason"]
+    wet = [_is(0.10, 0.01), _is(0.10, 0.01, regime="slumping")]
+    ck = _check(cfg, tmp_path, dry, wet)
+    assert ck["verdict"] == "regime_mismatch" and "replicates [2]" in ck["reason"]
+    # a dry bed indistinguishable from mixed leaves the change undefined
+    ck = _check(cfg, tmp_path, [_is(0.0, 0.01)], [_is(0.05, 0.01)])
+    assert ck["verdict"] == "inconclusive" and ck["change_pct"] is None
+
+
+def test_replicate_mean_of_a_case(cfg):
+    isj = _is(0.2, 0.01) | {"replicates": [_is(0.2, 0.01), _is(0.3, 0.01)]}
+    mean, sem = pipeline.replicate_mean(isj, "IS_cells_corr")
+    assert mean == pytest.approx(0.25) and sem == pytest.approx(0.05)     # spread: std 0.0707 / sqrt 2
+
+
+def test_resolution_floor_marks_small_scenes_unresolved(raw):
+    """A drum under 30 large diameters or 300 large particles measures its walls: unresolved.
+    Under default only the 4:1 cases (12 large diameters, ~65 large particles) fall below."""
+    cfg = config.parse(raw, "default")
+    small = {sim for sim in cfg.sims() if scene.derive(cfg, sim).unresolved}
+    assert small == {"4a", "4d", "4g", "4j"}
+    why = scene.derive(cfg, "4a").unresolved
+    assert "drum 12 large diameters < 30" in why and "large particles < 300" in why
+    # the overnight profile grows those drums to the floor and resolves every case
+    over = config.parse(raw, "overnight")
+    assert not any(scene.derive(over, sim).unresolved for sim in over.sims())
+    assert scene.resolving_drum_in_large_d(cfg, cfg.cases["4a"]) == pytest.approx(30.0, abs=1.0)
+
+
+def test_unresolved_case_is_recorded_not_simulated(raw, tmp_path):
+    cfg = config.parse(raw, "default")
+    pipeline.case_is(cfg, "4d", [], tmp_path / "wet.json", "drum 12 large diameters < 30")
+    pipeline.case_is(cfg, "4a", [], tmp_path / "dry.json", "drum 12 large diameters < 30")
+    rec = json.loads((tmp_path / "wet.json").read_text())
+    assert rec["unresolved"] and rec["replicates"] == [] and rec["profile"] == "default"
+    (tmp_path / "phase.json").write_text(json.dumps({"phase": "E"}))
+    pipeline.check(cfg, "4d", tmp_path / "wet.json", tmp_path / "dry.json", tmp_path / "phase.json",
+                   tmp_path / "check.json")
+    ck = json.loads((tmp_path / "check.json").read_text())
+    assert ck["verdict"] == "unresolved" and ck["change_pct"] is None and "drum 12" in ck["reason"]
