@@ -160,6 +160,45 @@ def _floor(args) -> int:
     return 0
 
 
+def _protocols(args) -> int:
+    """Every wet case judged so far: the verdict under the protocol in force (check.json) next to
+    the one stop 8's protocol gives from the same runs (compare.previous_protocol)."""
+    from pathlib import Path
+    from . import compare
+    from .pipeline import ResultError, read_json, write_csv
+    cfg = load(args.config, args.fidelity)
+    res = Path(args.results)
+    rows = []
+    for case in cfg.wet_cases():
+        try:
+            ck = read_json(res / case / "check.json")
+            wet = read_json(res / case / "is.json")
+            dry = read_json(res / cfg.cases[case].dry_partner / "is.json")
+        except ResultError:
+            continue
+        if ck.get("replicates", 1) == 0 or wet.get("profile") != cfg.fidelity:
+            continue                                 # not simulated, or another profile's view
+        old = compare.previous_protocol(dry, wet, ck.get("predicted_phase"))
+        f = lambda v: "" if v is None else f"{v:+.1f}"  # noqa: E731
+        k = cfg.analysis.verdict_measure
+        rows.append({"case": case, "predicted": ck.get("predicted_phase"), "K": ck.get("replicates"),
+                     "N": wet.get("n_particles"), "wall_s": wet.get("wall_s_all_replicates", wet.get("wall_s")),
+                     "regime_dry_wet": f"{dry['flow']['regime']}/{wet['flow']['regime']}",
+                     "plateau_rev_dry_wet": "/".join(
+                         f"{j['revolution_series'][j[k.removesuffix('_corr')]['t0']]:.1f}"
+                         if j[k.removesuffix("_corr")].get("t0") is not None else "-" for j in (dry, wet)),
+                     "change_pct": ck.get("change_pct"), "change_sem": ck.get("change_sem"),
+                     "verdict": ck["verdict"], "old_change_pct": old.get("change_pct"),
+                     "old_change_sem": old.get("change_sem"), "old_verdict": old["verdict"]})
+        r = rows[-1]
+        print(f"{case:>4} {r['predicted'] or '-':>2}  new {f(r['change_pct']):>7} +- {r['change_sem'] or 0:5.1f} % "
+              f"{r['verdict']:<16} old {f(r['old_change_pct']):>7} +- {r['old_change_sem'] or 0:5.1f} % "
+              f"{r['old_verdict']:<13} regime {r['regime_dry_wet']}, plateau at {r['plateau_rev_dry_wet']} rev")
+    if args.csv and rows:
+        write_csv(rows, args.csv)
+    return 0
+
+
 def _unlock(args) -> int:
     from pathlib import Path
     from .locks import unlock_if_stale
@@ -190,11 +229,16 @@ def main(argv=None) -> int:
     fl.add_argument("--fidelity", default=None)
     fl.add_argument("--frames", type=int, default=20, help="shuffled frames averaged")
     fl.add_argument("--csv", default=None)
+    pr = sub.add_parser("protocols", help="each wet verdict under the current and the previous protocol")
+    pr.add_argument("--config", default="config.yaml")
+    pr.add_argument("--fidelity", default=None)
+    pr.add_argument("--results", default="results")
+    pr.add_argument("--csv", default=None)
     sub.add_parser("unlock", help="remove the snakemake lock a killed run left (only if none is alive here)")
     args = ap.parse_args(argv)
     try:
         return {"classify": _classify, "estimate": _estimate, "status": _status,
-                "unlock": _unlock, "floor": _floor}[args.cmd](args)
+                "unlock": _unlock, "floor": _floor, "protocols": _protocols}[args.cmd](args)
     except ConfigError as err:
         print(err, file=sys.stderr)
         return 2

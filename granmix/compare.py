@@ -58,3 +58,14 @@ def _decide(out: dict, signal: float, noise: float | None, predicted: str | None
     return out | {"observed": observed, "verdict": "agree" if observed == predicted else "disagree",
                   "reason": f"wet is {'more mixed' if signal > 0 else 'more segregated'} than dry "
                             f"by {abs(signal) / noise:.1f} {unit}"}
+
+
+def previous_protocol(dry: dict, wet: dict, predicted: str | None, n_sigma: float = 2.0) -> dict:
+    """The verdict of stop 8's protocol from the same runs, for the side-by-side table:
+    IS_radial, mean over the last half of the frames (sem from its autocorrelation), no
+    plateau test, no regime check, replicate 1 only."""
+    from .stats import asymptotic
+    d, w = (asymptotic(j["IS_radial"]["series"], 0.5) for j in (dry, wet))
+    if d["mean"] in (None, 0) or w["mean"] is None:
+        return {"verdict": "inconclusive", "change_pct": None, "change_sem": None}
+    return verdict(d["mean"], d["sem"], w["mean"], w["sem"], predicted, n_sigma)

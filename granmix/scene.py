@@ -104,7 +104,9 @@ class Scene:
     def digest(self) -> str:
         """Changes whenever anything that reaches the engine changes: the scene, the deck
         template, the code that packs the initial state and, for bridge decks, the plugin."""
-        h = hashlib.sha256(json.dumps(self.as_dict(), sort_keys=True).encode())
+        physics = self.as_dict()
+        physics.pop("unresolved")              # a judgement of the analysis, not an engine input
+        h = hashlib.sha256(json.dumps(physics, sort_keys=True).encode())
         for f in _engine_inputs(self.capillary == "bridge"):
             h.update(f.name.encode() + f.read_bytes())
         return h.hexdigest()[:16]

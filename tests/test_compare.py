@@ -14,3 +14,15 @@ def test_regime_mismatch_is_no_verdict_whatever_the_numbers():
         "regime_mismatch"
     assert set(compare.VERDICTS) == {"agree", "disagree", "inconclusive", "regime_mismatch", "not_stationary",
                                     "unresolved"}
+
+
+def test_previous_protocol_is_radial_over_the_last_half():
+    """Stop 8's rule, recomputed from stored series: only the last half counts, no regime gate."""
+    import numpy as np
+    rng = np.random.default_rng(3)
+    dry = {"IS_radial": {"series": list(0.9 - 0.0 * np.arange(20) + rng.normal(0, 0.01, 20))}}
+    dry["IS_radial"]["series"][:10] = [0.0] * 10                  # the first half is ignored
+    wet = {"IS_radial": {"series": list(0.45 + rng.normal(0, 0.01, 20))}}
+    v = compare.previous_protocol(dry, wet, "M")
+    assert v["verdict"] == "agree" and abs(v["change_pct"] - 50.0) < 3.0
+    assert compare.previous_protocol({"IS_radial": {"series": [None] * 4}}, wet, "M")["verdict"] == "inconclusive"

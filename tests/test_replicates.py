@@ -107,3 +107,13 @@ def test_unresolved_case_is_recorded_not_simulated(raw, tmp_path):
                    tmp_path / "check.json")
     ck = json.loads((tmp_path / "check.json").read_text())
     assert ck["verdict"] == "unresolved" and ck["change_pct"] is None and "drum 12" in ck["reason"]
+
+
+def test_the_resolution_floor_is_no_engine_input(raw):
+    """Moving the floor re-judges cases; it must not re-prepare (or rerun) a simulation."""
+    before = scene.derive(config.parse(raw, "default"), "4a")
+    raw["analysis"]["resolution_min_drum_in_large_d"] = 10
+    raw["analysis"]["resolution_min_large_particles"] = 50
+    after = scene.derive(config.parse(raw, "default"), "4a")
+    assert before.unresolved and not after.unresolved
+    assert before.digest() == after.digest()
