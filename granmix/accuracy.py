@@ -173,8 +173,12 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                             | {"observed": "", "verdict": "failed", "regime_dry": "", "regime_wet": "",
                                "failed": "; ".join(failed)})
                 continue
+            # the protocol of `all`: no verdict across regimes or off the plateau (the numbers stay,
+            # the error budget below is made of them)
             v = compare.verdict(di[measure]["mean"], di[measure]["sem"], wi[measure]["mean"],
-                                wi[measure]["sem"], ph.phase, sigma)
+                                wi[measure]["sem"], ph.phase, sigma, (di["flow"]["regime"], wi["flow"]["regime"]))
+            if not (di[measure].get("stationary", True) and wi[measure].get("stationary", True)):
+                v |= {"observed": None, "verdict": "not_stationary"}
             rows.append(row | {
                 "IS_dry": di[measure]["mean"], "IS_dry_sem": di[measure]["sem"],
                 "IS_wet": wi[measure]["mean"], "IS_wet_sem": wi[measure]["sem"],
