@@ -35,8 +35,8 @@ rule simulate:
         run=sim_path("run.json"),
     input:
         rules.prepare.output,
-    log:
-        sim_path("log.lammps"),
+    # no `log:` here: Snakemake deletes a job's log before it reruns it, and log.lammps is what
+    # prices a killed engine call (progress.json) and shows its progress (status)
     threads: lambda w: SCENES[w.sim].mpi_ranks  # serial unless the profile asks for MPI ranks
     run:
         # as many MPI ranks as cores Snakemake granted (-j1 caps a 2-rank profile at 1)

@@ -6,6 +6,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import shutil
 import time
 from dataclasses import asdict, is_dataclass
@@ -108,15 +109,22 @@ def prepare(cfg: Config, sim: str, outdir) -> None:
 
 CHECKPOINTS = ("checkpoint.a", "checkpoint.b")
 PROGRESS = "progress.json"       # the digest the run state belongs to, and every engine call so far
+FINISHED = "frames.done"         # a hard link to dump.txt: Snakemake deletes a job's outputs before
+                                 # it reruns it (a kill before it noted the job done, a code change),
+                                 # and this (with progress.json's record) rebuilds them, no engine run
+
+
+def _discard_checkpoints(sim_dir: Path) -> None:
+    for name in (*CHECKPOINTS, "frames.part", "frames.tmp"):
+        (sim_dir / name).unlink(missing_ok=True)
 
 
 def discard_run_state(sim_dir) -> None:
-    """Checkpoints, partial frames, resume logs and the progress record of a run."""
+    """Checkpoints, partial frames, the finished frames' link and the progress record: all
+    that belongs to one deck (prepare calls this before it writes a new one)."""
     sim_dir = Path(sim_dir)
-    for name in (*CHECKPOINTS, "frames.part", "frames.tmp"):
-        (sim_dir / name).unlink(missing_ok=True)
-    for log in sim_dir.glob("log.resume*.lammps"):
-        log.unlink()
+    _discard_checkpoints(sim_dir)
+    (sim_dir / FINISHED).unlink(missing_ok=True)
     (sim_dir / PROGRESS).unlink(missing_ok=True)        # last: it vouches for the rest
 
 
@@ -205,11 +213,13 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     scene = read_json(sim_dir / "scene.json")
     ranks = ranks or scene.get("mpi_ranks", 1)
     if _finished(sim_dir, scene):
-        discard_run_state(sim_dir)
+        _discard_checkpoints(sim_dir)
         return
     for stale in ("dump.txt", "run.json"):
         (sim_dir / stale).unlink(missing_ok=True)
     prog = _progress(sim_dir, scene["digest"])
+    if _restore_finished(sim_dir, scene, prog):
+        return
     expected = expected_steps(scene)
     part = sim_dir / "frames.part"
     kept = dump.keep_complete_frames(part) if part.exists() else 0
@@ -223,8 +233,8 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
             done = True
             break
         except lammps.EngineError as err:
-            if "read_restart" not in str(err) and "restart file" not in str(err).lower():
-                raise                                  # the resumed run itself failed
+            if not re.search(r"Last (command|input line): read_restart", str(err)):
+                raise              # the resumed run itself failed (a write error too: keep the state)
             resumed.append({"checkpoint": ck.name, "unreadable": str(err)})
     if not done:                                       # nothing to resume from: start over
         for leftover in (*CHECKPOINTS, "frames.part"):
@@ -243,7 +253,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     last_log = next((a["log"] for a in reversed(prog["attempts"]) if a.get("outcome") == "ok"), "log.lammps")
     thermo = lammps.last_thermo((sim_dir / last_log).read_text()) if (sim_dir / last_log).exists() else {}
     wall = sum(a["wall_s"] for a in prog["attempts"])
-    write_json(sim_dir / "run.json", {
+    record = {
         "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
         "wall_s": wall, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
@@ -251,8 +261,29 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
         "timestep_limits": scene["timestep_limits"],
         "revolutions": scene["revolutions"], "digest": scene["digest"],
-        "resumed": resumed, "engine_calls": prog["attempts"]})
-    discard_run_state(sim_dir)
+        "resumed": resumed, "engine_calls": prog["attempts"]}
+    write_json(sim_dir / "run.json", record)
+    # what rebuilds both outputs should Snakemake delete them before a rerun: the frames (a
+    # second link, no second copy) and the record, then the run state that is no longer needed
+    (sim_dir / FINISHED).unlink(missing_ok=True)
+    os.link(sim_dir / "dump.txt", sim_dir / FINISHED)
+    write_json(sim_dir / PROGRESS, prog | {"finished": record})
+    _discard_checkpoints(sim_dir)
+
+
+def _restore_finished(sim_dir: Path, scene: dict, prog: dict) -> bool:
+    """dump.txt and run.json of a finished run of this deck again, from frames.done and the
+    progress record, when Snakemake deleted them to rerun the job: no engine call."""
+    done = sim_dir / FINISHED
+    if not (prog.get("finished") and done.exists()):
+        return False
+    try:
+        check_frames(list(dump.blocks_by_step(done.read_text())), scene, str(done))
+    except ResultError:
+        return False
+    os.link(done, sim_dir / "dump.txt")
+    write_json(sim_dir / "run.json", prog["finished"] | {"restored": True})
+    return True
 
 
 def measure(cfg: Config, sim_dir, out) -> None:

@@ -19,7 +19,10 @@ SNAPSHOT_ENV = "GRANMIX_CONFIG_SNAPSHOT"
 
 try:
     _snap = os.environ.get(SNAPSHOT_ENV)
-    if _snap and Path(_snap).is_file():
+    if _snap and not Path(_snap).is_file():
+        # a spawned job whose snapshot vanished: never fall back on the live config.yaml
+        raise ConfigError(f"{_snap}: the config snapshot of this workflow run is gone; rerun snakemake")
+    if _snap:
         RAW = json.loads(Path(_snap).read_text())
     else:
         RAW, _ = load_workflow(workflow.config_settings.configfiles, dict(workflow.config_settings.config),
@@ -35,7 +38,7 @@ try:
 except (ConfigError, PackingError, ValueError) as err:
     sys.stderr.write(f"{err}\n")
     sys.exit(1)
-if not (_snap and Path(_snap).is_file()):
+if not _snap:
     os.environ[SNAPSHOT_ENV] = str(pipeline.freeze_config(RAW, Path(".snakemake") / "granmix"))
 
 PROFILE = CFG.fidelity

@@ -50,12 +50,12 @@ if sys.argv[2] == "after_dump_rename":      # die right after dump.txt is in pla
         real(path, obj)
     pipeline.write_json = write_json
 if sys.argv[2] == "after_run_json":         # die after run.json, before the run state is cleared
-    real_discard = pipeline.discard_run_state
+    real_discard = pipeline._discard_checkpoints
     def discard(d):
         if (pipeline.Path(d) / "run.json").exists():
             os.kill(os.getpid(), signal.SIGKILL)
         real_discard(d)
-    pipeline.discard_run_state = discard
+    pipeline._discard_checkpoints = discard
 pipeline.simulate(sys.argv[1], "child", int(sys.argv[3]) or None)
 """
 

@@ -70,8 +70,10 @@ def test_sigkill_mid_run_resumes_to_the_same_result(tmp_path, raw_config, refere
     ref, _ = reference[case]
     assert len(res["IS_radial"]["series"]) == len(ref["IS_radial"]["series"])
     assert within_3_sigma(res, ref), (res["IS_radial"]["mean"], ref["IS_radial"]["mean"])
-    assert not any((tmp_path / f).exists() for f in ("checkpoint.a", "checkpoint.b", "frames.part",
-                                                     "progress.json"))
+    assert not any((tmp_path / f).exists() for f in ("checkpoint.a", "checkpoint.b", "frames.part"))
+    # what remains is what rebuilds the result: the frames' second link and the record
+    assert (tmp_path / "frames.done").stat().st_ino == (tmp_path / "dump.txt").stat().st_ino
+    assert json.loads((tmp_path / "progress.json").read_text())["finished"]["digest"] == run["digest"]
 
 
 @pytest.mark.parametrize("case,when", [("4c", "settling"), ("4i", "after_dump_rename"),
@@ -186,6 +188,26 @@ def test_disk_full_fails_clearly_then_resumes(small_disk, raw_config, reference)
     run = json.loads((d / "run.json").read_text())
     assert run["engine_calls"][0]["outcome"] == "failed" or len(run["engine_calls"]) >= 2
     assert within_3_sigma(res, reference["4c"][0])
+
+
+def test_finished_run_survives_snakemake_deleting_its_outputs(tmp_path, raw_config, reference):
+    """Snakemake removes a job's outputs before it reruns it (a kill after the run finished
+    but before Snakemake noted it, or a changed rule): the result comes back, no engine call."""
+    cfg = smoke(raw_config)
+    pipeline.prepare(cfg, "4c", tmp_path)
+    pipeline.simulate(tmp_path, "first")
+    before = json.loads((tmp_path / "run.json").read_text())
+    for out in ("dump.txt", "run.json"):                 # what Snakemake does before the rerun
+        (tmp_path / out).unlink()
+    t0 = time.perf_counter()
+    pipeline.simulate(tmp_path, "rerun")
+    assert time.perf_counter() - t0 < 1.0
+    after = json.loads((tmp_path / "run.json").read_text())
+    assert after.pop("restored") is True and after == before
+    assert (tmp_path / "dump.txt").read_text() == reference["4c"][1]
+    # a new deck (prepare) leaves nothing of it behind
+    pipeline.prepare(smoke(raw_config, friction=0.3), "4c", tmp_path)
+    assert not (tmp_path / "frames.done").exists() and not (tmp_path / "progress.json").exists()
 
 
 def test_finished_run_is_kept_when_snakemake_reruns_its_job(tmp_path, raw_config, reference):

@@ -1,4 +1,4 @@
-"""Replicates: K packing seeds per simulation, dry and wet paired by seed in the verdict."""
+"""The protocol around the verdict: replicates paired by seed, the resolution floor."""
 import json
 
 import pytest
@@ -117,3 +117,4 @@ def test_the_resolution_floor_is_no_engine_input(raw):
     after = scene.derive(config.parse(raw, "default"), "4a")
     assert before.unresolved and not after.unresolved
     assert before.digest() == after.digest()
+
