@@ -265,10 +265,19 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     write_json(sim_dir / "run.json", record)
     # what rebuilds both outputs should Snakemake delete them before a rerun: the frames (a
     # second link, no second copy) and the record, then the run state that is no longer needed
-    (sim_dir / FINISHED).unlink(missing_ok=True)
-    os.link(sim_dir / "dump.txt", sim_dir / FINISHED)
+    _link_or_copy(sim_dir / "dump.txt", sim_dir / FINISHED)
     write_json(sim_dir / PROGRESS, prog | {"finished": record})
     _discard_checkpoints(sim_dir)
+
+
+def _link_or_copy(src: Path, dst: Path) -> None:
+    """A second name for the same frames (a hard link: no second copy), or a copy where the
+    filesystem has no hard links."""
+    dst.unlink(missing_ok=True)
+    try:
+        os.link(src, dst)
+    except OSError:
+        write_text(dst, src.read_text())
 
 
 def _restore_finished(sim_dir: Path, scene: dict, prog: dict) -> bool:
@@ -281,7 +290,7 @@ def _restore_finished(sim_dir: Path, scene: dict, prog: dict) -> bool:
         check_frames(list(dump.blocks_by_step(done.read_text())), scene, str(done))
     except ResultError:
         return False
-    os.link(done, sim_dir / "dump.txt")
+    _link_or_copy(done, sim_dir / "dump.txt")
     write_json(sim_dir / "run.json", prog["finished"] | {"restored": True})
     return True
 
