@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 
 from . import phase
@@ -64,6 +63,7 @@ def _classify(args) -> int:
 def _estimate(args) -> int:
     import dataclasses
     from . import packing
+    from .config import expected_count
     from .scene import derive, resolving_drum_in_large_d
     cfg = load(args.config, args.fidelity)
     prof = cfg.profile
@@ -88,7 +88,6 @@ def _estimate(args) -> int:
             bigger = dataclasses.replace(prof, drum_diameter_in_large_d=d, min_particles=0)
             c2 = dataclasses.replace(cfg, profiles=cfg.profiles | {prof.name: bigger})
             s2 = derive(c2, sim)
-            from .config import expected_count
             n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,
                                 prof.size_spread)
             est2 = n2 * s2.total_steps * US_PER_ATOM_STEP["wet" if s2.wet else "dry"] * 1e-6 * prof.replicates

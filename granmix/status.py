@@ -21,7 +21,7 @@ def newest_log(sim_dir: Path) -> Path | None:
     return max(logs, key=lambda p: p.stat().st_mtime) if logs else None
 
 
-def sim_state(sim_dir: Path, now: float, profile: str | None = None) -> dict:
+def sim_state(sim_dir: Path, now: float) -> dict:
     if (sim_dir / "run.json").exists():
         try:
             run = read_json(sim_dir / "run.json")
