@@ -86,14 +86,14 @@ profiles:
     cohesion_scale: 1.0
     capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
     seed: 1
-  default:                      # the main job: about 2.2 hours for `all` on 2 cores. Sits where the
-    drum_diameter_in_large_d: 12  # accuracy study gets the paper's answer (docs/results/accuracy/):
-    min_particles: 3100           # 4c/4i in a 45 d_large drum with cohesion scaled to the drum
-    cohesion_rule: drum
-    slab_depth_in_large_d: 2.2
+  default:                      # the main job (README: Profiles, the default protocol). Every drum at the
+    drum_diameter_in_large_d: 30  # resolution floor (30 large diameters): the cheapest scene that resolves a
+    min_particles: 0              # case; what that saves buys replicates and revolutions. The paper's material:
+    affordable_particles: 6000    # full cohesion, no scaling rule. 4a-4j need ~26,000 particles at the floor:
+    slab_depth_in_large_d: 2.2    # `unresolved` here, resolved by `overnight`
     youngs_modulus_Pa: 1.0e6
     timestep_fraction: 0.25
-    revolutions: 4.0
+    revolutions: 5.0
     froude: 0.01
     dumps_per_revolution: 20
     settle_s: 0.25
@@ -101,15 +101,15 @@ profiles:
     size_spread: 0.05
     cohesion_scale: 1.0
     capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
+    replicates: 2
     seed: 1
-  overnight:                    # resolves every case of Table I on 2 cores overnight: default with
-    drum_diameter_in_large_d: 30  # every drum at the resolution floor (>= 30 large diameters, >= 300
-    min_particles: 3100           # large particles); `estimate` prints its cost (README: Profiles)
-    cohesion_rule: drum
-    slab_depth_in_large_d: 2.2
+  overnight:                    # resolves every case of Table I on 2 cores overnight: default with nothing
+    drum_diameter_in_large_d: 30  # left unresolved (4a-4j at the floor: ~26,000 particles each), one
+    min_particles: 0              # packing seed per case to fit the night; `estimate` prints its cost
+    slab_depth_in_large_d: 2.2    # (README: Profiles)
     youngs_modulus_Pa: 1.0e6
     timestep_fraction: 0.25
-    revolutions: 4.0
+    revolutions: 5.0
     froude: 0.01
     dumps_per_revolution: 20
     settle_s: 0.25

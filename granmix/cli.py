@@ -84,8 +84,8 @@ def _estimate(args) -> int:
         note = "resolved"
         if s.unresolved:
             # what resolving it would cost: the drum grown to the floor, nothing else changed
-            d = resolving_drum_in_large_d(cfg, cfg.cases[sim])
-            bigger = dataclasses.replace(prof, drum_diameter_in_large_d=d, min_particles=0)
+            d = max(resolving_drum_in_large_d(cfg, cfg.cases[sim]), s.drum_radius / max(s.radius))
+            bigger = dataclasses.replace(prof, drum_diameter_in_large_d=d, min_particles=0, affordable_particles=0)
             c2 = dataclasses.replace(cfg, profiles=cfg.profiles | {prof.name: bigger})
             s2 = derive(c2, sim)
             n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,

@@ -138,6 +138,8 @@ class Profile:
     replicates: int = 1               # packing seeds seed, seed+1, ...: dry and wet paired by seed
     run_unresolved: bool = False      # simulate scenes below the resolution floor anyway (plumbing
                                       # profiles); their verdicts still say `unresolved`
+    affordable_particles: int = 0     # >0: a case whose scene holds more is `unresolved` (not affordable in
+                                      # this profile), never shrunk below the floor to fit
 
 
 @dataclass(frozen=True)
@@ -337,7 +339,7 @@ PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_larg
                 "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "contact_style",
                 "capillary", "mpi_ranks", "max_particles", "bridge_volume", "bridge_viscosity", "wetting_rule",
-                "replicates", "run_unresolved",
+                "replicates", "run_unresolved", "affordable_particles",
                 "seed"}
 TOP_KEYS = {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
             "accuracy", "profiles"}
@@ -493,6 +495,7 @@ def _profile(name: str, d: dict) -> Profile:
         wetting_rule=_choice(d, "wetting_rule", sec, WETTING_RULES, "min"),
         replicates=_num(d, "replicates", sec, lo=1, hi=100, integer=True, default=1),
         run_unresolved=_flag(d, "run_unresolved", sec, False),
+        affordable_particles=_num(d, "affordable_particles", sec, lo=0, hi=100_000_000, integer=True, default=0),
     )
 
 
@@ -687,10 +690,13 @@ def estimated_particles(case: Case, prof: Profile) -> float:
 def check_particle_budget(cfg: Config) -> None:
     """Refuse, for the selected profile, a case whose scene would hold more than max_particles
     particles or, with the bridge model, more than max_particles x PARTNER_SLOTS_PER_PARTICLE
-    bridge partner slots (an int per slot per atom in fix property/atom)."""
+    bridge partner slots (an int per slot per atom in fix property/atom). A case above the
+    profile's affordable_particles is never built, so it is not refused either."""
     prof = cfg.profile
     for name, case in cfg.cases.items():
         n = estimated_particles(case, prof)
+        if prof.affordable_particles and n > prof.affordable_particles and not prof.run_unresolved:
+            continue                      # not affordable here: `unresolved`, never built
         radii = tuple(p.radius for p in case.particles)
         ratio = max(radii) / min(radii)
         where = f"config.yaml: case {name}: profile {prof.name}"

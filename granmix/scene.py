@@ -13,7 +13,7 @@ from dataclasses import dataclass, asdict, field
 
 from . import contact, timestep
 from .capillary import BridgeLaw
-from .config import Case, Config, ConfigError, max_bridges_per_particle, scene_size, split_run
+from .config import Case, Config, ConfigError, expected_count, max_bridges_per_particle, scene_size, split_run
 
 G = 9.81
 
@@ -180,7 +180,9 @@ def resolution(cfg: Config, case: Case, drum_radius: float, slab: float) -> str:
     """Why a scene is too small to mean anything ("" when it is not): a drum narrower than
     analysis.resolution_min_drum_in_large_d large diameters, or fewer large particles than
     resolution_min_large_particles (the outer annulus of a 12-diameter drum is barely one
-    large particle wide: a perfectly mixed bed reads IS_radial 0.2 there)."""
+    large particle wide: a perfectly mixed bed reads IS_radial 0.2 there); or, at the floor, more
+    particles than the profile's affordable_particles (it cannot afford the case, and a smaller
+    scene would measure nothing)."""
     a, prof = cfg.analysis, cfg.profile
     r_large = max(p.radius for p in case.particles)
     d_large = drum_radius / r_large
@@ -190,6 +192,9 @@ def resolution(cfg: Config, case: Case, drum_radius: float, slab: float) -> str:
         why.append(f"drum {d_large:.0f} large diameters < {a.resolution_min_drum_in_large_d:g}")
     if n_large < a.resolution_min_large_particles:
         why.append(f"about {n_large:.0f} large particles < {a.resolution_min_large_particles}")
+    n = expected_count(drum_radius, case, slab, prof.packing_fraction, prof.size_spread)
+    if not why and prof.affordable_particles and n > prof.affordable_particles:
+        why.append(f"about {n:.0f} particles > affordable_particles {prof.affordable_particles} of this profile")
     return "; ".join(why)
 
 

@@ -335,6 +335,7 @@ def test_a_huge_scene_is_refused_quickly_naming_the_case(raw):
 
 
 def test_more_particles_than_max_particles_are_refused(raw):
+    raw["profiles"]["default"].pop("affordable_particles", None)   # a scene that would be built
     raw["profiles"]["default"]["min_particles"] = 3_000_000
     with pytest.raises(config.ConfigError) as err:
         config.parse(raw, "default")
@@ -350,7 +351,7 @@ def test_more_particles_than_max_particles_are_refused(raw):
 
 
 def test_a_wide_drum_is_refused_too(raw):
-    raw["profiles"]["default"].update(drum_diameter_in_large_d=1000, min_particles=0)
+    raw["profiles"]["default"].update(drum_diameter_in_large_d=1000, min_particles=0, affordable_particles=0)
     with pytest.raises(config.ConfigError, match=r"^config.yaml: case 4a: profile default: about \d+ particles > "
                                                  r"max_particles 2000000 \(radii ratio 4\)"):
         config.parse(raw, "default")
@@ -387,8 +388,16 @@ def _pair(raw, r1, r2):
     return raw
 
 
+def _small_drum(raw):
+    """The stop-9 default scene (a 12 large-diameter drum grown to 3100 particles), with no
+    affordability cap: these tests are about the refusals, not about the shipped profile."""
+    raw["profiles"]["default"].update(drum_diameter_in_large_d=12, min_particles=3100)
+    raw["profiles"]["default"].pop("affordable_particles", None)
+    return raw
+
+
 def test_size_ratio_twenty_dry_is_allowed_but_its_bridge_partner_lists_are_budgeted(raw):
-    raw = _pair(raw, 0.05, 1.0)
+    raw = _pair(_small_drum(raw), 0.05, 1.0)
     del raw["cases"]["xw"]
     cfg = config.parse(raw, "default")                     # dry: about half a million particles
     assert 4e5 < config.estimated_particles(cfg.cases["xd"], cfg.profile) < config.MAX_PARTICLES
@@ -402,6 +411,22 @@ def test_size_ratio_twenty_dry_is_allowed_but_its_bridge_partner_lists_are_budge
     with pytest.raises(config.ConfigError) as err:
         config.parse(raw, "default")
     assert "config.yaml: case xd: R2_mm = 1: R2_mm / R1_mm = 20.4: must be <= 20" in _one_line(err)
+
+
+def test_a_case_the_profile_cannot_afford_is_unresolved_and_never_refused_or_built(raw):
+    raw = _pair(raw, 0.05, 1.0)                                # ratio 20 at the 30 d floor: millions
+    raw["profiles"]["default"].update(affordable_particles=6000, run_unresolved=False)
+    cfg = config.parse(raw, "default")                         # no max_particles refusal: never built
+    n = config.estimated_particles(cfg.cases["xd"], cfg.profile)
+    assert n > config.MAX_PARTICLES
+    from granmix.scene import derive
+    s = derive(cfg, "xd")
+    assert s.unresolved == f"about {n:.0f} particles > affordable_particles 6000 of this profile"
+    assert derive(cfg, "3a").unresolved == ""                  # 820 particles: affordable, resolved
+    raw["profiles"]["default"]["run_unresolved"] = True        # built after all: the budget applies again
+    with pytest.raises(config.ConfigError) as err:
+        config.parse(raw, "default")
+    assert "particles > max_particles" in _one_line(err)
 
 
 # --------------------------------------------------------------------------

@@ -84,16 +84,30 @@ def test_replicate_mean_of_a_case(cfg):
 
 def test_resolution_floor_marks_small_scenes_unresolved(raw):
     """A drum under 30 large diameters or 300 large particles measures its walls: unresolved.
-    Under default only the 4:1 cases (12 large diameters, ~65 large particles) fall below."""
+    In a 12 large-diameter drum grown to 3100 particles (stop 9's default) only the 4:1 cases
+    (~65 large particles) fall below."""
+    raw["profiles"]["default"].update(drum_diameter_in_large_d=12, min_particles=3100, affordable_particles=0)
     cfg = config.parse(raw, "default")
     small = {sim for sim in cfg.sims() if scene.derive(cfg, sim).unresolved}
     assert small == {"4a", "4d", "4g", "4j"}
     why = scene.derive(cfg, "4a").unresolved
     assert "drum 12 large diameters < 30" in why and "large particles < 300" in why
-    # the overnight profile grows those drums to the floor and resolves every case
+    assert scene.resolving_drum_in_large_d(cfg, cfg.cases["4a"]) == pytest.approx(30.0, abs=1.0)
+
+
+def test_shipped_default_sits_at_the_floor_and_overnight_resolves_everything(raw):
+    """default: every drum at 30 large diameters, the 4:1 cases unaffordable (unresolved, not
+    built); overnight: the same scenes with nothing left out."""
+    cfg = config.parse(raw, "default")
+    for sim in cfg.sims():
+        s = scene.derive(cfg, sim)
+        assert s.drum_radius / max(s.radius) == pytest.approx(30.0)
+        assert s.cohesion_scale == 1.0                       # the paper's material: no scaling rule
+    small = {sim: scene.derive(cfg, sim).unresolved for sim in cfg.sims() if scene.derive(cfg, sim).unresolved}
+    assert set(small) == {"4a", "4d", "4g", "4j"}
+    assert all("> affordable_particles" in why for why in small.values())
     over = config.parse(raw, "overnight")
     assert not any(scene.derive(over, sim).unresolved for sim in over.sims())
-    assert scene.resolving_drum_in_large_d(cfg, cfg.cases["4a"]) == pytest.approx(30.0, abs=1.0)
 
 
 def test_unresolved_case_is_recorded_not_simulated(raw, tmp_path):
@@ -111,6 +125,7 @@ def test_unresolved_case_is_recorded_not_simulated(raw, tmp_path):
 
 def test_the_resolution_floor_is_no_engine_input(raw):
     """Moving the floor re-judges cases; it must not re-prepare (or rerun) a simulation."""
+    raw["profiles"]["default"].update(drum_diameter_in_large_d=12, min_particles=3100, affordable_particles=0)
     before = scene.derive(config.parse(raw, "default"), "4a")
     raw["analysis"]["resolution_min_drum_in_large_d"] = 10
     raw["analysis"]["resolution_min_large_particles"] = 50

@@ -39,7 +39,9 @@ def test_lighter_particle_sets_the_timestep_when_sizes_are_close(cfg):
     assert "type 1" in s.timestep_limit
 
 
-def test_drum_grows_to_hold_min_particles(cfg):
+def test_drum_grows_to_hold_min_particles(raw):
+    raw["profiles"]["default"].update(drum_diameter_in_large_d=12, min_particles=3100)
+    cfg = config.parse(raw, "default")
     s = scene.derive(cfg, "4c")
     n = config.expected_count(s.drum_radius, cfg.cases["4c"], s.slab_depth, s.packing_fraction,
                              s.size_spread)
