@@ -102,12 +102,15 @@ def prepare(cfg: Config, sim: str, outdir) -> None:
     """Deck, initial data, tables and scene.json for one simulation. A new deck makes every
     checkpoint and partial frame of the old one worthless: they go first."""
     s = derive(cfg, sim)
-    discard_run_state(outdir)
+    if not _continuable(Path(outdir), s.lineage(), s.rotate_steps):
+        discard_run_state(outdir)
     counts = deck.write(s, outdir)
-    write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"digest": s.digest()})
+    write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"digest": s.digest(), "lineage": s.lineage()})
 
 
 CHECKPOINTS = ("checkpoint.a", "checkpoint.b")
+FINAL = "final.restart"          # the state at the last step of a finished run: a longer run of the
+                                 # same lineage (more revolutions, nothing else) continues from it
 PROGRESS = "progress.json"       # the digest the run state belongs to, and every engine call so far
 FINISHED = "frames.done"         # a hard link to dump.txt: Snakemake deletes a job's outputs before
                                  # it reruns it (a kill before it noted the job done, a code change),
@@ -124,8 +127,39 @@ def discard_run_state(sim_dir) -> None:
     that belongs to one deck (prepare calls this before it writes a new one)."""
     sim_dir = Path(sim_dir)
     _discard_checkpoints(sim_dir)
+    (sim_dir / FINAL).unlink(missing_ok=True)
     (sim_dir / FINISHED).unlink(missing_ok=True)
     (sim_dir / PROGRESS).unlink(missing_ok=True)        # last: it vouches for the rest
+
+
+def _continuable(sim_dir: Path, lineage: str, rotate_steps: int) -> dict | None:
+    """The progress record of a finished run that a run of this lineage and length continues
+    (or is: same length), with its final state and frames on disk; None otherwise."""
+    try:
+        prog = read_json(sim_dir / PROGRESS)
+    except ResultError:
+        return None
+    fin = prog.get("finished") or {}
+    if (prog.get("lineage") != lineage or fin.get("rotate_steps") is None or fin["rotate_steps"] > rotate_steps
+            or not (sim_dir / FINAL).exists() or not (sim_dir / FINISHED).exists()):
+        return None
+    return prog
+
+
+def _continue_finished(sim_dir: Path, scene: dict) -> None:
+    """A finished run of the same lineage, shorter than the scene: its frames become the
+    partial frames and its record the progress of the longer run, which resumes from
+    final.restart (simulate). Its engine calls stay in the record: the cost is cumulative."""
+    prog = _continuable(sim_dir, scene.get("lineage"), scene["rotate_steps"])
+    if prog is None or prog.get("digest") == scene["digest"]:
+        return
+    fin = prog["finished"]
+    write_text(sim_dir / "frames.part", (sim_dir / FINISHED).read_text())
+    cont = prog.get("continued", []) + [{"from_revolutions": fin["revolutions"], "from_step": fin["steps"],
+                                         "to_revolutions": scene["revolutions"]}]
+    write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
+                                    "attempts": prog["attempts"], "continued": cont})
+    (sim_dir / FINISHED).unlink()
 
 
 def expected_steps(scene: dict) -> list[int]:
@@ -163,7 +197,7 @@ def _finished(sim_dir: Path, scene: dict) -> bool:
     return True
 
 
-def _progress(sim_dir: Path, digest: str) -> dict:
+def _progress(sim_dir: Path, digest: str, lineage: str | None) -> dict:
     """The record of engine calls for this digest. Run state without one, or of another deck
     (the config changed after a kill), is discarded: it would mix two physics in one result."""
     try:
@@ -172,7 +206,7 @@ def _progress(sim_dir: Path, digest: str) -> dict:
         prog = {}
     if prog.get("digest") != digest:
         discard_run_state(sim_dir)
-        prog = {"digest": digest, "attempts": []}
+        prog = {"digest": digest, "lineage": lineage, "attempts": []}
     for a in prog["attempts"]:               # a call the kill interrupted: up to its last log write
         if a.get("wall_s") is None:
             log = sim_dir / a["log"]
@@ -217,7 +251,8 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         return
     for stale in ("dump.txt", "run.json"):
         (sim_dir / stale).unlink(missing_ok=True)
-    prog = _progress(sim_dir, scene["digest"])
+    _continue_finished(sim_dir, scene)
+    prog = _progress(sim_dir, scene["digest"], scene.get("lineage"))
     if _restore_finished(sim_dir, scene, prog):
         return
     expected = expected_steps(scene)
@@ -225,7 +260,9 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     kept = dump.keep_complete_frames(part) if part.exists() else 0
     done = kept and list(dump.blocks_by_step(part.read_text())) == expected
     resumed = []
-    for ck in [] if done or not kept else _checkpoints_newest_first(sim_dir):
+    # newest checkpoint first; a continued run's final.restart (older than its checkpoints) last
+    starts = _checkpoints_newest_first(sim_dir) + ([sim_dir / FINAL] if (sim_dir / FINAL).exists() else [])
+    for ck in [] if done or not kept else starts:
         log_name = f"log.resume{sum(1 for a in prog['attempts'] if a['deck'] == 'resume.lammps') + 1}.lammps"
         try:
             _engine(sim_dir, prog, "resume.lammps", log_name, label, ranks, {"checkpoint": ck.name})
@@ -237,7 +274,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
                 raise              # the resumed run itself failed (a write error too: keep the state)
             resumed.append({"checkpoint": ck.name, "unreadable": str(err)})
     if not done:                                       # nothing to resume from: start over
-        for leftover in (*CHECKPOINTS, "frames.part"):
+        for leftover in (*CHECKPOINTS, FINAL, "frames.part"):
             (sim_dir / leftover).unlink(missing_ok=True)
         _engine(sim_dir, prog, "in.lammps", "log.lammps", label, ranks)
     blocks = dump.blocks_by_step(part.read_text())
@@ -260,8 +297,8 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
         "timestep_limits": scene["timestep_limits"],
-        "revolutions": scene["revolutions"], "digest": scene["digest"],
-        "resumed": resumed, "engine_calls": prog["attempts"]}
+        "revolutions": scene["revolutions"], "rotate_steps": scene["rotate_steps"], "digest": scene["digest"],
+        "resumed": resumed, "continued": prog.get("continued", []), "engine_calls": prog["attempts"]}
     write_json(sim_dir / "run.json", record)
     # what rebuilds both outputs should Snakemake delete them before a rerun: the frames (a
     # second link, no second copy) and the record, then the run state that is no longer needed
@@ -338,8 +375,11 @@ def measure(cfg: Config, sim_dir, out) -> None:
         follow.append(flow.wall_following(f["x"], f["y"], f["vx"], f["vy"], R, omega, shell))
     out_d = {k: v | {"useful_cells": cells[k]} for k, v in window_statistics(series, a).items()}
     # the flow regime over the verdict measure's averaging window
-    tail = slice(out_d[_raw_of(a.verdict_measure)].get("t0") or 0, None)
+    t0 = out_d[_raw_of(a.verdict_measure)].get("t0")
+    tail = slice(t0 or 0, None)
     out_d |= {
+        # where the verdict measure's plateau window starts (None: no plateau found)
+        "plateau_revolution": revs[t0] if t0 is not None and t0 < len(revs) else None,
         "sim": scene["sim"], "run": sim_dir.name, "seed": scene["seed"], "profile": scene["profile"],
         "n_particles": scene["n_particles"], "revolutions": scene["revolutions"], "wall_s": run["wall_s"],
         "capillary": scene["capillary"], "final_thermo": run.get("final_thermo", {}),
@@ -397,7 +437,8 @@ def case_is(cfg: Config, case: str, run_is: list, out, unresolved: str = "") -> 
         return
     reps = [read_json(f) for f in run_is]
     summary = [{"run": r.get("run", r["sim"]), "seed": r.get("seed"), "n_particles": r["n_particles"],
-                "wall_s": r["wall_s"], "flow": {"regime": r["flow"]["regime"]}}
+                "wall_s": r["wall_s"], "revolutions": r.get("revolutions"),
+                "plateau_revolution": r.get("plateau_revolution"), "flow": {"regime": r["flow"]["regime"]}}
                | {m: {k: r[m].get(k) for k in ("mean", "sem", "stationary", "reason")}
                   for m in IS_MEASURES if m in r}
                for r in reps]

@@ -104,8 +104,18 @@ class Scene:
     def digest(self) -> str:
         """Changes whenever anything that reaches the engine changes: the scene, the deck
         template, the code that packs the initial state and, for bridge decks, the plugin."""
+        return self._hash(())
+
+    def lineage(self) -> str:
+        """The digest without the run length: two scenes of one lineage are the same physics
+        from the same start, one run longer; the longer continues the shorter's final state."""
+        return self._hash(("revolutions", "rotate_steps"))
+
+    def _hash(self, leave_out: tuple[str, ...]) -> str:
         physics = self.as_dict()
         physics.pop("unresolved")              # a judgement of the analysis, not an engine input
+        for key in leave_out:
+            physics.pop(key)
         h = hashlib.sha256(json.dumps(physics, sort_keys=True).encode())
         for f in _engine_inputs(self.capillary == "bridge"):
             h.update(f.name.encode() + f.read_bytes())

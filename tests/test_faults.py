@@ -224,6 +224,88 @@ def test_finished_run_is_kept_when_snakemake_reruns_its_job(tmp_path, raw_config
     assert (tmp_path / "dump.txt").read_text() == reference["4c"][1]
 
 
+def _smoke_revolutions(raw, revolutions, **profile):
+    raw = json.loads(json.dumps(raw))
+    raw["guards"]["checkpoints_per_revolution"] = 8
+    raw["profiles"]["smoke"].update(revolutions=revolutions, **profile)
+    return config.parse(raw, "smoke")
+
+
+@pytest.mark.parametrize("case", ["4c", "4i"])
+def test_raising_revolutions_continues_the_finished_run(tmp_path, raw_config, reference, case):
+    """A finished quarter revolution, then the profile asks for half a revolution: prepare keeps
+    the finished run, simulate continues it from final.restart (one more engine call, the first
+    frames untouched), and the result is the uninterrupted half revolution's within 3 sigma."""
+    short = _smoke_revolutions(raw_config, 0.25)
+    pipeline.prepare(short, case, tmp_path)
+    pipeline.simulate(tmp_path, "quarter")
+    first = (tmp_path / "dump.txt").read_text()
+    first_scene = json.loads((tmp_path / "scene.json").read_text())
+    assert (tmp_path / "final.restart").exists()             # every run ends with its state
+    for out in ("dump.txt", "run.json"):                      # what Snakemake does before the rerun
+        (tmp_path / out).unlink()
+    full = _smoke_revolutions(raw_config, 0.5)
+    pipeline.prepare(full, case, tmp_path)                    # new deck, same lineage: nothing discarded
+    scene = json.loads((tmp_path / "scene.json").read_text())
+    assert scene["lineage"] == first_scene["lineage"] and scene["digest"] != first_scene["digest"]
+    assert (tmp_path / "frames.done").exists() and (tmp_path / "final.restart").exists()
+    res = finish(full, tmp_path, "half")
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert [(a["deck"], a.get("checkpoint"), a["outcome"]) for a in run["engine_calls"]] == [
+        ("in.lammps", None, "ok"), ("resume.lammps", "final.restart", "ok")]
+    assert run["continued"] == [{"from_revolutions": first_scene["revolutions"],
+                                 "from_step": first_scene["settle_steps"] + first_scene["rotate_steps"],
+                                 "to_revolutions": scene["revolutions"]}]
+    assert run["wall_s"] == pytest.approx(sum(a["wall_s"] for a in run["engine_calls"]))
+    # the quarter revolution's frames are the first frames of the half, unchanged
+    old = dump.blocks_by_step(first)
+    new = dump.blocks_by_step((tmp_path / "dump.txt").read_text())
+    assert list(new) == pipeline.expected_steps(scene)
+    last = max(old)
+    assert all(new[k] == old[k] for k in old if k != last)
+    a, b = dump.parse_text("ITEM: TIMESTEP\n" + old[last])[0], dump.parse_text("ITEM: TIMESTEP\n" + new[last])[0]
+    for col in ("x", "y", "z", "vx", "vy"):                   # the restart's state, re-dumped at setup
+        np.testing.assert_allclose(b[col], a[col], rtol=1e-6, atol=1e-12)
+    ref, _ = reference[case]
+    assert len(res["IS_radial"]["series"]) == len(ref["IS_radial"]["series"])
+    assert within_3_sigma(res, ref), (res["IS_radial"]["mean"], ref["IS_radial"]["mean"])
+    # and a later raise continues again, from the half revolution's final state
+    assert json.loads((tmp_path / "progress.json").read_text())["finished"]["rotate_steps"] == scene["rotate_steps"]
+
+
+def test_fewer_revolutions_or_other_physics_start_over(tmp_path, raw_config):
+    """Only a longer run of the same lineage continues: a shorter one, or a longer one with any
+    other change (here the friction), discards the finished run and starts from the packing."""
+    pipeline.prepare(_smoke_revolutions(raw_config, 0.25), "4c", tmp_path)
+    pipeline.simulate(tmp_path, "quarter")
+    pipeline.prepare(_smoke_revolutions(raw_config, 0.125), "4c", tmp_path)
+    assert not any((tmp_path / f).exists() for f in ("final.restart", "frames.done", "progress.json"))
+    pipeline.simulate(tmp_path, "eighth")
+    raw = json.loads(json.dumps(raw_config))
+    raw["contact"]["friction"] = 0.3
+    pipeline.prepare(_smoke_revolutions(raw, 0.25), "4c", tmp_path)
+    assert not (tmp_path / "final.restart").exists() and not (tmp_path / "progress.json").exists()
+    pipeline.simulate(tmp_path, "other friction")
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert [a["deck"] for a in run["engine_calls"]] == ["in.lammps"] and run["continued"] == []
+
+
+def test_a_continued_run_killed_midway_resumes_from_its_own_checkpoint(tmp_path, raw_config, reference):
+    """Kill the continuation between its checkpoints: the next call resumes from the newest
+    checkpoint (not from final.restart again) and the frames come out complete."""
+    pipeline.prepare(_smoke_revolutions(raw_config, 0.25), "4c", tmp_path)
+    pipeline.simulate(tmp_path, "quarter")
+    full = _smoke_revolutions(raw_config, 0.5)
+    pipeline.prepare(full, "4c", tmp_path)
+    run_and_kill(tmp_path, 1)                                 # simulate continues; killed at its first checkpoint
+    assert (tmp_path / "checkpoint.a").exists() and not (tmp_path / "run.json").exists()
+    res = finish(full, tmp_path, "after the kill")
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["resumed"][-1]["checkpoint"] in ("checkpoint.a", "checkpoint.b")
+    ref, _ = reference["4c"]
+    assert within_3_sigma(res, ref)
+
+
 def _stop_with_forces(deck: Path, out: Path, stop: str) -> None:
     """Test instrumentation: the deck stops at step `stop` (a checkpoint step), then a `run 0`
     dumps every atom's force from that state at full precision."""

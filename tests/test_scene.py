@@ -179,3 +179,16 @@ def test_digest_follows_what_reaches_the_engine(cfg, tmp_path, monkeypatch):
     assert wet.digest() == d1 and dry.digest() != d1
     fake.write_text("deck v2")
     assert wet.digest() != d1
+
+
+def test_lineage_is_the_digest_without_the_run_length(raw):
+    """More revolutions: a new deck (digest) of the same lineage, which continues the shorter
+    run; anything else (here the seed) is another lineage, which starts over."""
+    base = scene.derive(config.parse(raw, "smoke"), "4i")
+    raw["profiles"]["smoke"]["revolutions"] = 3.0
+    longer = scene.derive(config.parse(raw, "smoke"), "4i")
+    assert longer.rotate_steps > base.rotate_steps and longer.settle_steps == base.settle_steps
+    assert longer.digest() != base.digest() and longer.lineage() == base.lineage()
+    raw["profiles"]["smoke"]["seed"] = 2
+    other = scene.derive(config.parse(raw, "smoke"), "4i")
+    assert other.lineage() != base.lineage()

@@ -132,3 +132,24 @@ def test_sigkilled_snakemake_resumes_with_make_all_s_commands(tmp_path, raw_smok
     run = json.loads((wd / "results/sims/smoke/4i/run.json").read_text())
     assert run["resumed"], run
     assert json.loads((wd / "results/4i/is.json").read_text())["IS_radial"]["mean"] is not None
+
+
+def test_raising_revolutions_in_the_config_continues_the_runs(tmp_path, raw_smoke):
+    """A user who raises `revolutions` and reruns snakemake gets the longer run by continuing
+    the finished one: prepare and simulate rerun, the engine runs once more from final.restart."""
+    raw_smoke["profiles"]["smoke"]["revolutions"] = 0.25
+    wd = workdir(tmp_path, raw_smoke)
+    smk(wd, "-j1", "results/4c/is.json")
+    sim = wd / "results" / "sims" / "smoke" / "4c"
+    short = json.loads((sim / "run.json").read_text())
+    (wd / "longer.yaml").write_text("profiles:\n  smoke:\n    revolutions: 0.5\n")
+    proc = smk(wd, "-j1", "results/4c/is.json", "--configfile", "longer.yaml")
+    assert planned(proc).get("simulate") == 1 and planned(proc).get("prepare") == 1
+    run = json.loads((sim / "run.json").read_text())
+    assert [a["deck"] for a in run["engine_calls"]] == ["in.lammps", "resume.lammps"]
+    assert run["engine_calls"][1]["checkpoint"] == "final.restart"
+    assert run["continued"][0]["from_revolutions"] == pytest.approx(short["revolutions"])
+    scene = json.loads((sim / "scene.json").read_text())
+    assert run["revolutions"] == scene["revolutions"] > short["revolutions"] + 0.2   # whole dumps: 0.29 -> 0.54
+    is_json = json.loads((wd / "results" / "4c" / "is.json").read_text())
+    assert is_json["replicates"][0]["revolutions"] == pytest.approx(run["revolutions"])
