@@ -10,7 +10,10 @@ from granmix import config, deck, packing, scene, timestep
 
 @pytest.fixture
 def cfg(raw):
-    raw["profiles"]["default"]["cohesion_rule"] = "none"    # full cohesion: the values derived below
+    """A 12 large-diameter drum grown to 3100 particles at full cohesion: the scenes the values
+    below are derived for (small enough to pack the 4:1 case in a fast test)."""
+    raw["profiles"]["default"].update(cohesion_rule="none", drum_diameter_in_large_d=12, min_particles=3100,
+                                      affordable_particles=0)
     return config.parse(raw, "default")
 
 
