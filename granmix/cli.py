@@ -160,41 +160,66 @@ def _floor(args) -> int:
 
 
 def _protocols(args) -> int:
-    """Every wet case judged so far: the verdict under the protocol in force (check.json) next to
-    the one stop 8's protocol gives from the same runs (compare.previous_protocol)."""
+    """Every wet case: the verdict under the protocol in force (check.json) next to the one stop
+    8's protocol gives from the same runs (compare.previous_protocol, replicate 1), with each
+    replicate's regime and plateau, and the counts of each verdict under both."""
+    from collections import Counter
     from pathlib import Path
     from . import compare
-    from .pipeline import ResultError, read_json, write_csv
+    from .pipeline import ResultError, read_json, sims_root, write_csv
     cfg = load(args.config, args.fidelity)
     res = Path(args.results)
+    sims = sims_root(res, cfg.fidelity)
+    k = cfg.analysis.verdict_measure.removesuffix("_corr")
     rows = []
+
+    def runs(case):
+        """Per-replicate is.json of the case's simulation, in seed order."""
+        return [read_json(sims / run / "is.json") for run in cfg.replicates(cfg.sim_of[case])]
+
+    def plateau(j):
+        t0 = j[k].get("t0")
+        return "-" if t0 is None else f"{j['revolution_series'][t0]:.1f}"
+
     for case in cfg.wet_cases():
         try:
             ck = read_json(res / case / "check.json")
             wet = read_json(res / case / "is.json")
+        except ResultError:
+            continue
+        if wet.get("profile") != cfg.fidelity:
+            continue                                 # another profile's view
+        row = {"case": case, "predicted": ck.get("predicted_phase"), "K": ck.get("replicates"),
+               "verdict": ck["verdict"], "change_pct": ck.get("change_pct"), "change_sem": ck.get("change_sem")}
+        if not ck.get("replicates"):                 # not simulated: unresolved, and why
+            rows.append(row | {"old_verdict": "unresolved", "reason": ck.get("reason", "")})
+            print(f"{case:>4} {row['predicted'] or '-':>2}  unresolved ({row['reason']})")
+            continue
+        try:
+            dry_runs, wet_runs = runs(cfg.cases[case].dry_partner), runs(case)
             dry = read_json(res / cfg.cases[case].dry_partner / "is.json")
         except ResultError:
             continue
-        if ck.get("replicates", 1) == 0 or wet.get("profile") != cfg.fidelity:
-            continue                                 # not simulated, or another profile's view
         old = compare.previous_protocol(dry, wet, ck.get("predicted_phase"))
+        row |= {"N": wet.get("n_particles"), "wall_s": sum(j["wall_s"] for j in dry_runs + wet_runs),
+                "revolutions": wet.get("revolutions"),
+                "regime_dry_wet": "/".join(",".join(j["flow"]["regime"] for j in js) for js in (dry_runs, wet_runs)),
+                "plateau_rev_dry_wet": "/".join(",".join(plateau(j) for j in js) for js in (dry_runs, wet_runs)),
+                "old_change_pct": old.get("change_pct"), "old_change_sem": old.get("change_sem"),
+                "old_verdict": old["verdict"]}
+        rows.append(row)
         f = lambda v: "" if v is None else f"{v:+.1f}"  # noqa: E731
-        k = cfg.analysis.verdict_measure
-        rows.append({"case": case, "predicted": ck.get("predicted_phase"), "K": ck.get("replicates"),
-                     "N": wet.get("n_particles"), "wall_s": wet.get("wall_s_all_replicates", wet.get("wall_s")),
-                     "regime_dry_wet": f"{dry['flow']['regime']}/{wet['flow']['regime']}",
-                     "plateau_rev_dry_wet": "/".join(
-                         f"{j['revolution_series'][j[k.removesuffix('_corr')]['t0']]:.1f}"
-                         if j[k.removesuffix("_corr")].get("t0") is not None else "-" for j in (dry, wet)),
-                     "change_pct": ck.get("change_pct"), "change_sem": ck.get("change_sem"),
-                     "verdict": ck["verdict"], "old_change_pct": old.get("change_pct"),
-                     "old_change_sem": old.get("change_sem"), "old_verdict": old["verdict"]})
-        r = rows[-1]
-        print(f"{case:>4} {r['predicted'] or '-':>2}  new {f(r['change_pct']):>7} +- {r['change_sem'] or 0:5.1f} % "
-              f"{r['verdict']:<16} old {f(r['old_change_pct']):>7} +- {r['old_change_sem'] or 0:5.1f} % "
-              f"{r['old_verdict']:<13} regime {r['regime_dry_wet']}, plateau at {r['plateau_rev_dry_wet']} rev")
+        print(f"{case:>4} {row['predicted'] or '-':>2}  new {f(row['change_pct']):>7} +- {row['change_sem'] or 0:5.1f} % "
+              f"{row['verdict']:<16} old {f(row['old_change_pct']):>7} +- {row['old_change_sem'] or 0:5.1f} % "
+              f"{row['old_verdict']:<13} regime {row['regime_dry_wet']}, plateau at {row['plateau_rev_dry_wet']} rev, "
+              f"K={row['K']}, N={row['N']}, {row['wall_s'] / 60:.0f} core-min (dry and wet)")
+    for label, key in (("now", "verdict"), ("stop 8's protocol", "old_verdict")):
+        counts = Counter(r[key] for r in rows)
+        print(f"{label}: " + ", ".join(f"{counts.get(v, 0)} {v}" for v in compare.VERDICTS))
     if args.csv and rows:
-        write_csv(rows, args.csv)
+        write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions", "wall_s", "regime_dry_wet",
+                                   "plateau_rev_dry_wet", "change_pct", "change_sem", "verdict",
+                                   "old_change_pct", "old_change_sem", "old_verdict", "reason"])
     return 0
 
 

@@ -1,4 +1,5 @@
 """Short real LAMMPS runs (select with `-m engine`, skip with `-m "not engine"`)."""
+import csv
 import json
 import re
 import shutil
@@ -181,6 +182,17 @@ def test_smoke_all_target(tmp_path):
         assert png.stat().st_size > 10_000, name
         assert f'alt="{name}" src="data:image/png;base64,' in page
     assert page.count("<tr>") == 1 + len(cfg.cases)
+    # the side-by-side table of the closing notes: every wet case, both protocols, the counts
+    out = subprocess.run([sys.executable, "-m", "granmix", "protocols", "--config", str(tmp_path / "config.yaml"),
+                          "--fidelity", "smoke", "--results", str(res), "--csv", str(tmp_path / "p.csv")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+    table = list(csv.DictReader((tmp_path / "p.csv").open()))
+    assert [r["case"] for r in table] == cfg.wet_cases()
+    assert all(r["verdict"] == "unresolved" and r["old_verdict"] in compare.VERDICTS for r in table)
+    assert all(r["regime_dry_wet"].count("/") == 1 and float(r["wall_s"]) > 0 for r in table)
+    counts = dict(line.split(": ", 1) for line in out.stdout.splitlines()[-2:])
+    assert counts["now"].startswith("0 agree") and f"{len(table)} unresolved" in counts["now"]
 
 
 def test_plugin_loads_from_a_path_with_spaces(tmp_path):
