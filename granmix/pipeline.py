@@ -517,7 +517,7 @@ def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
 SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
                    "predicted_phase", "replicates", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
                    "change_sem", "verdict", "regime", "surface_angle_deg", "n_particles",
-                   "revolutions", "wall_s", "profile", "unresolved"]
+                   "revolutions", "cohesion_scale", "wall_s", "profile", "unresolved"]
 
 
 def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
@@ -546,7 +546,9 @@ def summary(cfg: Config, results: Path, out) -> None:
                "IS_mean": is_mean, "IS_sem": is_sem, "replicates": len(isj.get("replicates") or []),
                "regime": flow_d.get("regime"), "surface_angle_deg": flow_d.get("angle_mean_deg"),
                "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
-               "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", "")}
+               "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", ""),
+               # surface tension x this (1: the paper's material; a scaling rule makes it smaller)
+               "cohesion_scale": derive(cfg, cfg.sim_of[case]).cohesion_scale if c.wet else None}
         if c.wet:
             ck = read_json(results / case / "check.json")
             dry = read_json(results / c.dry_partner / "is.json")
