@@ -100,7 +100,8 @@ def freeze_config(raw: dict, folder) -> Path:
 
 def prepare(cfg: Config, sim: str, outdir) -> None:
     """Deck, initial data, tables and scene.json for one simulation. A new deck makes every
-    checkpoint and partial frame of the old one worthless: they go first."""
+    checkpoint and partial frame of the old one worthless: they go first, unless the old deck
+    finished and the new one only runs longer (same lineage): that run is continued."""
     s = derive(cfg, sim)
     if not _continuable(Path(outdir), s.lineage(), s.rotate_steps):
         discard_run_state(outdir)
