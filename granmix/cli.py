@@ -63,7 +63,7 @@ def _classify(args) -> int:
 def _estimate(args) -> int:
     import dataclasses
     from . import packing
-    from .config import expected_count
+    from .config import expected_count, unaffordable
     from .scene import derive, resolving_drum_in_large_d
     cfg = load(args.config, args.fidelity)
     prof = cfg.profile
@@ -78,7 +78,7 @@ def _estimate(args) -> int:
 
     for sim in cfg.sims():
         s, n, est = cost(cfg, sim)
-        skipped = bool(s.unresolved) and not prof.run_unresolved
+        skipped = bool(s.unresolved) and (not prof.run_unresolved or unaffordable(cfg.cases[sim], prof))
         total += 0.0 if skipped else est
         cases = ",".join(c for c, si in cfg.sim_of.items() if si == sim)
         note = "resolved"
@@ -91,7 +91,7 @@ def _estimate(args) -> int:
             n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,
                                 prof.size_spread)
             est2 = n2 * s2.total_steps * US_PER_ATOM_STEP["wet" if s2.wet else "dry"] * 1e-6 * prof.replicates
-            note = (f"UNRESOLVED ({s.unresolved}){'' if prof.run_unresolved else ', not simulated'}; resolving: "
+            note = (f"UNRESOLVED ({s.unresolved}){'' if not skipped else ', not simulated'}; resolving: "
                     f"{d:.0f} large diameters, N ~ {n2:.0f}, ~{est2 / 60:.0f} core-min")
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
               f"{s.revolutions:>5.2g} {est / 60:>9.1f}  {note}")

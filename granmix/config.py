@@ -687,6 +687,12 @@ def estimated_particles(case: Case, prof: Profile) -> float:
     return expected_count(drum_radius, case, slab, prof.packing_fraction, prof.size_spread)
 
 
+def unaffordable(case: Case, prof: Profile) -> bool:
+    """More particles than the profile affords: never built, whatever run_unresolved says
+    (that switch simulates scenes below the floor, not scenes above the budget)."""
+    return bool(prof.affordable_particles) and estimated_particles(case, prof) > prof.affordable_particles
+
+
 def check_particle_budget(cfg: Config) -> None:
     """Refuse, for the selected profile, a case whose scene would hold more than max_particles
     particles or, with the bridge model, more than max_particles x PARTNER_SLOTS_PER_PARTICLE
@@ -695,7 +701,7 @@ def check_particle_budget(cfg: Config) -> None:
     prof = cfg.profile
     for name, case in cfg.cases.items():
         n = estimated_particles(case, prof)
-        if prof.affordable_particles and n > prof.affordable_particles and not prof.run_unresolved:
+        if unaffordable(case, prof):
             continue                      # not affordable here: `unresolved`, never built
         radii = tuple(p.radius for p in case.particles)
         ratio = max(radii) / min(radii)

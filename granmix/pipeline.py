@@ -112,6 +112,7 @@ def prepare(cfg: Config, sim: str, outdir) -> None:
 CHECKPOINTS = ("checkpoint.a", "checkpoint.b")
 FINAL = "final.restart"          # the state at the last step of a finished run: a longer run of the
                                  # same lineage (more revolutions, nothing else) continues from it
+FINAL_NEW = "final.restart.new"  # what the engine writes; renamed to FINAL once the call has ended
 PROGRESS = "progress.json"       # the digest the run state belongs to, and every engine call so far
 FINISHED = "frames.done"         # a hard link to dump.txt: Snakemake deletes a job's outputs before
                                  # it reruns it (a kill before it noted the job done, a code change),
@@ -129,6 +130,7 @@ def discard_run_state(sim_dir) -> None:
     sim_dir = Path(sim_dir)
     _discard_checkpoints(sim_dir)
     (sim_dir / FINAL).unlink(missing_ok=True)
+    (sim_dir / FINAL_NEW).unlink(missing_ok=True)
     (sim_dir / FINISHED).unlink(missing_ok=True)
     (sim_dir / PROGRESS).unlink(missing_ok=True)        # last: it vouches for the rest
 
@@ -140,27 +142,59 @@ def _continuable(sim_dir: Path, lineage: str, rotate_steps: int) -> dict | None:
         prog = read_json(sim_dir / PROGRESS)
     except ResultError:
         return None
-    fin = prog.get("finished") or {}
+    fin = _base_run(prog)
     if (prog.get("lineage") != lineage or fin.get("rotate_steps") is None or fin["rotate_steps"] > rotate_steps
             or not (sim_dir / FINAL).exists() or not (sim_dir / FINISHED).exists()):
         return None
     return prog
 
 
+def _base_run(prog: dict) -> dict:
+    """The record of the finished run that frames.done and final.restart hold: the finished
+    run itself, or the one an unfinished continuation started from (kept until it finishes)."""
+    return prog.get("finished") or prog.get("base") or {}
+
+
 def _continue_finished(sim_dir: Path, scene: dict) -> None:
     """A finished run of the same lineage, shorter than the scene: its frames become the
-    partial frames and its record the progress of the longer run, which resumes from
-    final.restart (simulate). Its engine calls stay in the record: the cost is cumulative."""
+    partial frames of the longer run, which resumes from final.restart (simulate). frames.done,
+    final.restart and its record (`base`) stay until the longer run finishes, so a continuation
+    that is killed, fails or is asked for another length never loses the finished run. Its
+    engine calls stay in the record: the cost is cumulative. Asked for the finished length
+    again, the finished run is restored as it was."""
     prog = _continuable(sim_dir, scene.get("lineage"), scene["rotate_steps"])
     if prog is None or prog.get("digest") == scene["digest"]:
         return
-    fin = prog["finished"]
+    base = _base_run(prog)
+    (sim_dir / FINAL_NEW).unlink(missing_ok=True)
+    _discard_checkpoints(sim_dir)            # another length's checkpoints: frames would not join up
+    if base["rotate_steps"] == scene["rotate_steps"]:
+        write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
+                                        "attempts": base["engine_calls"], "continued": base.get("continued", []),
+                                        "finished": base})
+        return
     write_text(sim_dir / "frames.part", (sim_dir / FINISHED).read_text())
-    cont = prog.get("continued", []) + [{"from_revolutions": fin["revolutions"], "from_step": fin["steps"],
+    cont = base.get("continued", []) + [{"from_revolutions": base["revolutions"], "from_step": base["steps"],
                                          "to_revolutions": scene["revolutions"]}]
     write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
-                                    "attempts": prog["attempts"], "continued": cont})
-    (sim_dir / FINISHED).unlink()
+                                    "attempts": prog["attempts"], "continued": cont, "base": base})
+
+
+def _settle_final(sim_dir: Path, prog: dict, engine_ok: bool) -> None:
+    """The engine writes the final state to final.restart.new; it becomes final.restart only
+    once the call that wrote it is known to have ended (its log's last line), never torn."""
+    new, final = sim_dir / FINAL_NEW, sim_dir / FINAL
+    if not new.exists():
+        # a final state older than the last engine call is a shorter run's: not this one's end
+        if final.exists() and prog.get("attempts") and final.stat().st_mtime < prog["attempts"][-1]["started"]:
+            final.unlink()
+        return
+    last = prog["attempts"][-1]["log"] if prog.get("attempts") else None
+    if not engine_ok and last and "Total wall time" not in (sim_dir / last).read_text(errors="replace")[-500:]:
+        new.unlink()                         # killed while writing it, or before: no state to continue
+        final.unlink(missing_ok=True)
+        return
+    os.replace(new, final)
 
 
 def expected_steps(scene: dict) -> list[int]:
@@ -248,6 +282,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     scene = read_json(sim_dir / "scene.json")
     ranks = ranks or scene.get("mpi_ranks", 1)
     if _finished(sim_dir, scene):
+        _repair_finished(sim_dir, scene)
         _discard_checkpoints(sim_dir)
         return
     for stale in ("dump.txt", "run.json"):
@@ -274,10 +309,13 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
             if not re.search(r"Last (command|input line): read_restart", str(err)):
                 raise              # the resumed run itself failed (a write error too: keep the state)
             resumed.append({"checkpoint": ck.name, "unreadable": str(err)})
+    engine_ok = bool(resumed) and "log" in resumed[-1]
     if not done:                                       # nothing to resume from: start over
-        for leftover in (*CHECKPOINTS, FINAL, "frames.part"):
+        for leftover in (*CHECKPOINTS, FINAL, FINAL_NEW, "frames.part"):
             (sim_dir / leftover).unlink(missing_ok=True)
         _engine(sim_dir, prog, "in.lammps", "log.lammps", label, ranks)
+        engine_ok = True
+    _settle_final(sim_dir, prog, engine_ok)
     blocks = dump.blocks_by_step(part.read_text())
     try:
         check_frames(list(blocks), scene, f"{label}: {part}")
@@ -306,6 +344,20 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     _link_or_copy(sim_dir / "dump.txt", sim_dir / FINISHED)
     write_json(sim_dir / PROGRESS, prog | {"finished": record})
     _discard_checkpoints(sim_dir)
+
+
+def _repair_finished(sim_dir: Path, scene: dict) -> None:
+    """A run killed after run.json but before its record: the record and the frames' second
+    link (what restores or continues it later) are made from the finished outputs."""
+    try:
+        prog = read_json(sim_dir / PROGRESS)
+    except ResultError:
+        return
+    if prog.get("digest") != scene["digest"] or prog.get("finished"):
+        return
+    _settle_final(sim_dir, prog, engine_ok=False)
+    _link_or_copy(sim_dir / "dump.txt", sim_dir / FINISHED)
+    write_json(sim_dir / PROGRESS, prog | {"finished": read_json(sim_dir / "run.json")})
 
 
 def _link_or_copy(src: Path, dst: Path) -> None:

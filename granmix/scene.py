@@ -6,6 +6,7 @@ limit that set it, rotation rate, which effects are on). Templates only read it.
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 from pathlib import Path
 import json
 import math
@@ -119,6 +120,7 @@ class Scene:
         h = hashlib.sha256(json.dumps(physics, sort_keys=True).encode())
         for f in _engine_inputs(self.capillary == "bridge"):
             h.update(f.name.encode() + f.read_bytes())
+        h.update(_engine_version().encode())   # another engine build: another trajectory
         return h.hexdigest()[:16]
 
 
@@ -135,8 +137,18 @@ def wetting_cosine(theta_i: float, theta_j: float, rule: str) -> float:
     return min(ci, cj) if rule == "min" else 0.5 * (ci + cj)
 
 
+def _engine_version() -> str:
+    try:
+        return importlib.metadata.version("lammps")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
+
+
 def _engine_inputs(bridge: bool) -> list[Path]:
-    files = sorted((_PKG.parent / "templates").glob("*.j2")) + [_PKG / "packing.py"]
+    """The code whose output reaches the engine: the deck template and its renderer (number
+    formats, contact arguments), the packing, the capillary table and, for bridge decks, the plugin."""
+    files = sorted((_PKG.parent / "templates").glob("*.j2")) + [
+        _PKG / name for name in ("packing.py", "deck.py", "capillary.py", "contact.py")]
     if bridge:
         src = _PKG / "engine" / "lammps_plugin"
         files += sorted(src.glob("*.cpp")) + sorted(src.glob("*.h"))

@@ -10,7 +10,7 @@ import os
 import sys
 from pathlib import Path
 
-from granmix.config import ConfigError, load_workflow, parse as parse_config
+from granmix.config import ConfigError, load_workflow, parse as parse_config, unaffordable
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive
 from granmix import pipeline
@@ -34,7 +34,8 @@ try:
     DIGEST = {sim: s.digest() for sim, s in SCENES.items()}
     # below the resolution floor: not simulated (unless the profile runs them as plumbing)
     SKIPPED = {sim: SCENES[sim].unresolved for sim in CFG.sims()
-               if SCENES[sim].unresolved and not CFG.profile.run_unresolved}
+               if SCENES[sim].unresolved and (not CFG.profile.run_unresolved
+                                              or unaffordable(CFG.cases[sim], CFG.profile))}
 except (ConfigError, PackingError, ValueError) as err:
     sys.stderr.write(f"{err}\n")
     sys.exit(1)

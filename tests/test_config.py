@@ -423,7 +423,10 @@ def test_a_case_the_profile_cannot_afford_is_unresolved_and_never_refused_or_bui
     s = derive(cfg, "xd")
     assert s.unresolved == f"about {n:.0f} particles > affordable_particles 6000 of this profile"
     assert derive(cfg, "3a").unresolved == ""                  # 820 particles: affordable, resolved
-    raw["profiles"]["default"]["run_unresolved"] = True        # built after all: the budget applies again
+    raw["profiles"]["default"]["run_unresolved"] = True        # simulates scenes below the floor, not above
+    cfg = config.parse(raw, "default")                         # the budget: still never built, no refusal
+    assert config.unaffordable(cfg.cases["xd"], cfg.profile)
+    raw["profiles"]["default"]["affordable_particles"] = 0     # affordable after all: the budget applies
     with pytest.raises(config.ConfigError) as err:
         config.parse(raw, "default")
     assert "particles > max_particles" in _one_line(err)

@@ -304,6 +304,59 @@ def test_a_continued_run_killed_midway_resumes_from_its_own_checkpoint(tmp_path,
     assert run["resumed"][-1]["checkpoint"] in ("checkpoint.a", "checkpoint.b")
     ref, _ = reference["4c"]
     assert within_3_sigma(res, ref)
+    assert (tmp_path / "final.restart").exists() and not (tmp_path / "final.restart.new").exists()
+
+
+def test_an_unfinished_continuation_never_loses_the_finished_run(tmp_path, raw_config):
+    """Killed while continuing, the user goes back to the shorter run: it is restored as it
+    was (no engine call), and asking for the longer run again still continues it."""
+    short = _smoke_revolutions(raw_config, 0.25)
+    pipeline.prepare(short, "4c", tmp_path)
+    pipeline.simulate(tmp_path, "quarter")
+    quarter, record = (tmp_path / "dump.txt").read_text(), json.loads((tmp_path / "run.json").read_text())
+    pipeline.prepare(_smoke_revolutions(raw_config, 0.5), "4c", tmp_path)
+    run_and_kill(tmp_path, 1)                                 # the continuation dies at its first checkpoint
+    pipeline.prepare(short, "4c", tmp_path)                   # back to a quarter revolution
+    t0 = time.perf_counter()
+    pipeline.simulate(tmp_path, "quarter again")
+    assert time.perf_counter() - t0 < 1.0
+    assert (tmp_path / "dump.txt").read_text() == quarter
+    again = json.loads((tmp_path / "run.json").read_text())
+    assert again.pop("restored") is True and again == record
+    pipeline.prepare(_smoke_revolutions(raw_config, 0.5), "4c", tmp_path)
+    pipeline.simulate(tmp_path, "half")
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert [a["deck"] for a in run["engine_calls"]] == ["in.lammps", "resume.lammps"]
+    assert run["engine_calls"][-1]["checkpoint"] == "final.restart"
+
+
+def test_a_final_state_torn_by_a_kill_is_never_continued(tmp_path, raw_config):
+    """final.restart.new of a call that did not end (no last log line) is dropped: the run's
+    frames are collected, but raising its revolutions starts over instead of reading a torn state."""
+    pipeline.prepare(_smoke_revolutions(raw_config, 0.25), "4c", tmp_path)
+    pipeline.simulate(tmp_path, "quarter")
+    # rebuild the moment after the engine wrote every frame and half its final state, killed
+    prog = json.loads((tmp_path / "progress.json").read_text())
+    prog.pop("finished")
+    prog["attempts"][-1].update(wall_s=None, outcome=None)
+    (tmp_path / "progress.json").write_text(json.dumps(prog))
+    (tmp_path / "frames.part").write_text((tmp_path / "dump.txt").read_text())
+    for out in ("dump.txt", "run.json", "frames.done"):
+        (tmp_path / out).unlink()
+    state = (tmp_path / "final.restart").read_bytes()
+    (tmp_path / "final.restart").unlink()
+    (tmp_path / "final.restart.new").write_bytes(state[: len(state) // 2])
+    log = (tmp_path / "log.lammps").read_text()
+    (tmp_path / "log.lammps").write_text(log[: log.rindex("Total wall time")])
+    pipeline.simulate(tmp_path, "collect")                    # every frame there: no engine call
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert [a["outcome"] for a in run["engine_calls"]] == ["killed"]
+    assert not (tmp_path / "final.restart").exists() and not (tmp_path / "final.restart.new").exists()
+    pipeline.prepare(_smoke_revolutions(raw_config, 0.5), "4c", tmp_path)
+    assert not (tmp_path / "frames.done").exists()            # nothing to continue from: discarded
+    pipeline.simulate(tmp_path, "half")
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert [a["deck"] for a in run["engine_calls"]] == ["in.lammps"] and run["continued"] == []
 
 
 def _stop_with_forces(deck: Path, out: Path, stop: str) -> None:
