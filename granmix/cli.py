@@ -186,9 +186,11 @@ def _protocols(args) -> int:
             ck = read_json(res / case / "check.json")
             wet = read_json(res / case / "is.json")
         except ResultError:
+            ck, wet = None, {}
+        if ck is None or wet.get("profile") != cfg.fidelity:   # not judged yet under this profile
+            rows.append({"case": case, "verdict": "pending", "old_verdict": "pending"})
+            print(f"{case:>4}     pending (no check.json of profile {cfg.fidelity} yet)")
             continue
-        if wet.get("profile") != cfg.fidelity:
-            continue                                 # another profile's view
         row = {"case": case, "predicted": ck.get("predicted_phase"), "K": ck.get("replicates"),
                "verdict": ck["verdict"], "change_pct": ck.get("change_pct"), "change_sem": ck.get("change_sem")}
         if not ck.get("replicates"):                 # not simulated: unresolved, and why
@@ -198,7 +200,9 @@ def _protocols(args) -> int:
         try:
             dry_runs, wet_runs = runs(cfg.cases[case].dry_partner), runs(case)
             dry = read_json(res / cfg.cases[case].dry_partner / "is.json")
-        except ResultError:
+        except ResultError as err:
+            rows.append(row | {"verdict": "pending", "old_verdict": "pending", "reason": str(err)})
+            print(f"{case:>4}     pending ({err})")
             continue
         old = compare.previous_protocol(dry, wet, ck.get("predicted_phase"))
         row |= {"N": wet.get("n_particles"), "wall_s": sum(j["wall_s"] for j in dry_runs + wet_runs),
@@ -212,10 +216,10 @@ def _protocols(args) -> int:
         print(f"{case:>4} {row['predicted'] or '-':>2}  new {f(row['change_pct']):>7} +- {row['change_sem'] or 0:5.1f} % "
               f"{row['verdict']:<16} old {f(row['old_change_pct']):>7} +- {row['old_change_sem'] or 0:5.1f} % "
               f"{row['old_verdict']:<13} regime {row['regime_dry_wet']}, plateau at {row['plateau_rev_dry_wet']} rev, "
-              f"K={row['K']}, N={row['N']}, {row['wall_s'] / 60:.0f} core-min (dry and wet)")
+              f"K={row['K']}, N={row['N']}, engine wall {row['wall_s'] / 60:.0f} min (dry and wet runs)")
     for label, key in (("now", "verdict"), ("stop 8's protocol", "old_verdict")):
         counts = Counter(r[key] for r in rows)
-        print(f"{label}: " + ", ".join(f"{counts.get(v, 0)} {v}" for v in compare.VERDICTS))
+        print(f"{label}: " + ", ".join(f"{counts.get(v, 0)} {v}" for v in (*compare.VERDICTS, "pending")))
     if args.csv and rows:
         write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions", "wall_s", "regime_dry_wet",
                                    "plateau_rev_dry_wet", "change_pct", "change_sem", "verdict",
