@@ -116,10 +116,11 @@ def test_multi_rank_profile_books_its_cores(tmp_path, raw_config):
     job = (proc.stdout + proc.stderr).split("rule simulate:")[1].split("\n\n")[0]
     assert re.search(r"^\s+threads: 2$", job, re.M), job
     assert json.loads((tmp_path / "results/sims/smoke/4c/run.json").read_text())["mpi_ranks"] == 2
-    # -j1 grants one core: the same profile then runs on the one rank it was given (a forced
-    # prepare discards the finished run, which would otherwise be kept)
+    # -j1 grants one core: the same profile then runs on the one rank it was given (the
+    # finished run is removed first: a rerun of the same deck would be kept, not redone)
+    shutil.rmtree(tmp_path / "results/sims/smoke/4c")
     proc = subprocess.run([sys.executable, "-m", "snakemake", "-j1", "--config", "fidelity=smoke",
-                           "--forcerun", "prepare", "--", "results/sims/smoke/4c/run.json"],
+                           "--", "results/sims/smoke/4c/run.json"],
                           cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert json.loads((tmp_path / "results/sims/smoke/4c/run.json").read_text())["mpi_ranks"] == 1
