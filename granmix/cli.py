@@ -195,7 +195,7 @@ def _protocols(args) -> int:
                "verdict": ck["verdict"], "change_pct": ck.get("change_pct"), "change_sem": ck.get("change_sem")}
         if not ck.get("replicates"):                 # not simulated: unresolved, and why
             rows.append(row | {"old_verdict": "unresolved", "reason": ck.get("reason", "")})
-            print(f"{case:>4} {row['predicted'] or '-':>2}  unresolved ({row['reason']})")
+            print(f"{case:>4} {row['predicted'] or '-':>2}  unresolved ({rows[-1]['reason']})")
             continue
         try:
             dry_runs, wet_runs = runs(cfg.cases[case].dry_partner), runs(case)
@@ -205,6 +205,11 @@ def _protocols(args) -> int:
             print(f"{case:>4}     pending ({err})")
             continue
         old = compare.previous_protocol(dry, wet, ck.get("predicted_phase"))
+        # a case without a verdict still has a number: its change over the (too short) window,
+        # shown beside, never used as a verdict
+        unjudged = (ck.get("all_measures") or {}).get(cfg.analysis.verdict_measure, {})
+        row |= {"change_unjudged": unjudged.get("change_pct") if ck.get("change_pct") is None else None,
+                "change_unjudged_sem": unjudged.get("change_sem") if ck.get("change_pct") is None else None}
         row |= {"N": wet.get("n_particles"), "wall_s": sum(j["wall_s"] for j in dry_runs + wet_runs),
                 "revolutions": wet.get("revolutions"),
                 "regime_dry_wet": "/".join(",".join(j["flow"]["regime"] for j in js) for js in (dry_runs, wet_runs)),
@@ -213,7 +218,10 @@ def _protocols(args) -> int:
                 "old_verdict": old["verdict"]}
         rows.append(row)
         f = lambda v: "" if v is None else f"{v:+.1f}"  # noqa: E731
-        print(f"{case:>4} {row['predicted'] or '-':>2}  new {f(row['change_pct']):>7} +- {row['change_sem'] or 0:5.1f} % "
+        shown = (f"{f(row['change_pct']):>7} +- {row['change_sem'] or 0:5.1f} %" if row["change_pct"] is not None else
+                 f"({f(row['change_unjudged'])} +- {row['change_unjudged_sem'] or 0:.1f})" if row["change_unjudged"] is not None
+                 else "      -")
+        print(f"{case:>4} {row['predicted'] or '-':>2}  new {shown:>17} "
               f"{row['verdict']:<16} old {f(row['old_change_pct']):>7} +- {row['old_change_sem'] or 0:5.1f} % "
               f"{row['old_verdict']:<13} regime {row['regime_dry_wet']}, plateau at {row['plateau_rev_dry_wet']} rev, "
               f"K={row['K']}, N={row['N']}, engine wall {row['wall_s'] / 60:.0f} min (dry and wet runs)")
@@ -223,6 +231,7 @@ def _protocols(args) -> int:
     if args.csv and rows:
         write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions", "wall_s", "regime_dry_wet",
                                    "plateau_rev_dry_wet", "change_pct", "change_sem", "verdict",
+                                   "change_unjudged", "change_unjudged_sem",
                                    "old_change_pct", "old_change_sem", "old_verdict", "reason"])
     return 0
 
