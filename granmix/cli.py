@@ -63,8 +63,8 @@ def _classify(args) -> int:
 def _estimate(args) -> int:
     import dataclasses
     from . import packing
-    from .config import expected_count, unaffordable
-    from .scene import derive, resolving_drum_in_large_d
+    from .config import expected_count
+    from .scene import derive, not_simulated, resolving_drum_in_large_d
     cfg = load(args.config, args.fidelity)
     prof = cfg.profile
     total = 0.0
@@ -78,7 +78,7 @@ def _estimate(args) -> int:
 
     for sim in cfg.sims():
         s, n, est = cost(cfg, sim)
-        skipped = bool(s.unresolved) and (not prof.run_unresolved or unaffordable(cfg.cases[sim], prof))
+        skipped = not_simulated(cfg, s)
         total += 0.0 if skipped else est
         cases = ",".join(c for c, si in cfg.sim_of.items() if si == sim)
         note = "resolved"

@@ -5,6 +5,7 @@ limit that set it, rotation rate, which effects are on). Templates only read it.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.metadata
 from pathlib import Path
@@ -14,7 +15,8 @@ from dataclasses import dataclass, asdict, field
 
 from . import contact, timestep
 from .capillary import BridgeLaw
-from .config import Case, Config, ConfigError, expected_count, max_bridges_per_particle, scene_size, split_run
+from .config import (Case, Config, ConfigError, expected_count, max_bridges_per_particle, scene_size, split_run,
+                     unaffordable)
 
 G = 9.81
 
@@ -137,6 +139,7 @@ def wetting_cosine(theta_i: float, theta_j: float, rule: str) -> float:
     return min(ci, cj) if rule == "min" else 0.5 * (ci + cj)
 
 
+@functools.cache
 def _engine_version() -> str:
     try:
         return importlib.metadata.version("lammps")
@@ -214,10 +217,16 @@ def resolution(cfg: Config, case: Case, drum_radius: float, slab: float) -> str:
         why.append(f"drum {d_large:.0f} large diameters < {a.resolution_min_drum_in_large_d:g}")
     if n_large < a.resolution_min_large_particles:
         why.append(f"about {n_large:.0f} large particles < {a.resolution_min_large_particles}")
-    n = expected_count(drum_radius, case, slab, prof.packing_fraction, prof.size_spread)
-    if not why and prof.affordable_particles and n > prof.affordable_particles:
+    if not why and unaffordable(case, prof):
+        n = expected_count(drum_radius, case, slab, prof.packing_fraction, prof.size_spread)
         why.append(f"about {n:.0f} particles > affordable_particles {prof.affordable_particles} of this profile")
     return "; ".join(why)
+
+
+def not_simulated(cfg: Config, s: Scene) -> bool:
+    """A scene recorded `unresolved` and never built: below the floor (unless the profile runs
+    such scenes as plumbing, run_unresolved), or beyond what the profile affords (always)."""
+    return bool(s.unresolved) and (not cfg.profile.run_unresolved or unaffordable(cfg.cases[s.sim], cfg.profile))
 
 
 def resolving_drum_in_large_d(cfg: Config, case: Case) -> float:

@@ -10,9 +10,9 @@ import os
 import sys
 from pathlib import Path
 
-from granmix.config import ConfigError, load_workflow, parse as parse_config, unaffordable
+from granmix.config import ConfigError, load_workflow, parse as parse_config
 from granmix.packing import PackingError, check_fits
-from granmix.scene import derive
+from granmix.scene import derive, not_simulated
 from granmix import pipeline
 
 SNAPSHOT_ENV = "GRANMIX_CONFIG_SNAPSHOT"
@@ -32,10 +32,8 @@ try:
     for scene in SCENES.values():
         check_fits(scene)
     DIGEST = {sim: s.digest() for sim, s in SCENES.items()}
-    # below the resolution floor: not simulated (unless the profile runs them as plumbing)
-    SKIPPED = {sim: SCENES[sim].unresolved for sim in CFG.sims()
-               if SCENES[sim].unresolved and (not CFG.profile.run_unresolved
-                                              or unaffordable(CFG.cases[sim], CFG.profile))}
+    # unresolved and never built (scene.not_simulated)
+    SKIPPED = {sim: SCENES[sim].unresolved for sim in CFG.sims() if not_simulated(CFG, SCENES[sim])}
 except (ConfigError, PackingError, ValueError) as err:
     sys.stderr.write(f"{err}\n")
     sys.exit(1)
