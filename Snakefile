@@ -14,7 +14,7 @@ rule all:
         "results/report.html",
 
 
-include: "rules/accuracy.smk"
+include: "rules/studies.smk"
 
 
 rule prepare:

@@ -168,3 +168,17 @@ accuracy:
   combos:                         # drum size and cohesion rule together: the study's question
     - {drum_diameter_in_large_d: 20, cohesion_rule: drum}
     - {drum_diameter_in_large_d: 45, cohesion_rule: drum}
+
+# What the DEM's deviations from the paper's model change (`snakemake -j2 switches`,
+# results/switches/): each switch alone on the default protocol (same scene, seeds, window and
+# verdict rule as `all`), on the paper's M pair, an E pair and a 4:1 fines pair. The base is the
+# paper's model: one bridge volume (0.1 % of the largest particle), min-cosine contact angle of an
+# unlike pair, no bridge viscosity. 4a/4d cost more than `default` affords: `unresolved` here,
+# run with a base that affords ~26,500 particles (README: Studies).
+switches:
+  base: default
+  pairs: [[4c, 4i], [5a, 5b], [4a, 4d]]
+  ladder:
+    bridge_volume: [pair]         # each bridge 0.1 % of its own pair's larger particle
+    wetting_rule: [mean]          # an unlike pair wets with the mean of both cosines
+    bridge_viscosity: [true]      # the Nase viscous force on (the liquid's viscosity)

@@ -1,16 +1,19 @@
-"""The fidelity ladder: what each scaling choice costs in time and what it changes.
+"""The studies around a base profile: `accuracy` (what each fidelity knob costs in time and
+what it changes) and `switches` (what each of the DEM's deviations from the paper's model
+changes). One machinery, one rule for verdicts (pipeline.judge).
 
-Every knob of `accuracy.ladder` is varied alone around the `accuracy.base`
-profile; each point runs the dry and wet case of every `accuracy.pairs` entry.
-A point's error is measured against the finest point of its own knob (largest
-drum, deepest slab, stiffest particles, smallest timestep, most revolutions,
-the bridge model); knobs without an order of fineness (cohesion, seed) are measured
-against the base. Another seed changes nothing but the random packing: its
-difference from the base is the noise floor any other error must beat.
-`accuracy.combos` adds points that change several knobs at once (drum size
-together with the cohesion rule answers the study's question); they are
-measured against the base too. Runs whose scene is identical to another
-point's (a dry case under a capillary knob) are simulated once.
+Every knob of a study's `ladder` is varied alone around its `base` profile; each point runs
+the dry and wet case of every `pairs` entry, once per replicate of the point's profile
+(packing seeds, paired by seed as in `all`). A point's error is measured against the finest
+point of its own knob (largest drum, deepest slab, stiffest particles, smallest timestep,
+most revolutions, the bridge model); knobs without an order of fineness (cohesion, seed, the
+model switches) are measured against the base. Another seed changes nothing but the random
+packing: its difference from the base is the noise floor any other error must beat.
+`combos` adds points that change several knobs at once (drum size together with the cohesion
+rule answers the accuracy study's question); they are measured against the base too. Runs
+whose scene is identical to another point's (a dry case under a capillary knob) are simulated
+once; a run the point's profile cannot afford (scene.not_simulated) is never built, and its
+pair is reported `unresolved`.
 """
 from __future__ import annotations
 
@@ -25,7 +28,7 @@ from .config import Config
 from .engine.lammps import GuardTripped
 from .phase import classify_case
 from .pipeline import read_json, write_csv, write_json
-from .scene import derive
+from .scene import derive, not_simulated
 
 # which way is finer for each ordered knob: +1 larger is finer, -1 smaller is finer
 FINER = {"drum_diameter_in_large_d": +1, "min_particles": +1, "slab_depth_in_large_d": +1,
@@ -33,6 +36,7 @@ FINER = {"drum_diameter_in_large_d": +1, "min_particles": +1, "slab_depth_in_lar
          "revolutions": +1, "dumps_per_revolution": +1, "capillary": {"bridge": 1, "table": 0}}
 BASE = "base"
 COMBO = "combo"
+NO_NUMBERS = ("failed", "unresolved")     # rows that carry no measurement
 
 
 @dataclass
@@ -41,48 +45,58 @@ class Point:
     knob: str | None          # None for the base
     value: object
     cfg: Config
+    study: str = "accuracy"   # config.STUDIES: whose pairs it runs
+
+    @property
+    def pairs(self) -> tuple[tuple[str, str], ...]:
+        return self.cfg.studies[self.study].pairs
+
+    def runs(self) -> list[str]:
+        """Every run of the point: each case of its pairs, once per replicate (seed order)."""
+        return list(dict.fromkeys(run for pair in self.pairs for case in pair
+                                  for run in self.cfg.replicates(case)))
 
 
 def _label(v) -> str:
     return format(v, "g") if isinstance(v, (int, float)) and not isinstance(v, bool) else str(v)
 
 
-def points(raw: dict, cfg: Config) -> dict[str, Point]:
-    """Base and ladder points, each a Config whose profile is the base with one knob changed."""
-    acc = cfg.accuracy
-    base_d = {str(k): v for k, v in raw["profiles"].items()}[acc.base]     # parse names keys as strings
+def points(raw: dict, cfg: Config, study: str = "accuracy") -> dict[str, Point]:
+    """Base and ladder points, each a Config whose profile is the base with one knob changed
+    (profiles named '{study}-{point}')."""
+    st = cfg.studies[study]
+    base_d = {str(k): v for k, v in raw["profiles"].items()}[st.base]     # parse names keys as strings
 
     def build(name, over):
         r = copy.deepcopy(raw)
         r["profiles"][name] = dict(base_d) | over
         return config.parse(r, name)
 
-    out = {BASE: Point(BASE, None, None, build(f"accuracy-{BASE}", {}))}
-    for knob, values in acc.ladder.items():
+    out = {BASE: Point(BASE, None, None, build(f"{study}-{BASE}", {}), study)}
+    for knob, values in st.ladder.items():
         for v in values:
             name = f"{knob}-{_label(v)}"
-            out[name] = Point(name, knob, v, build(f"accuracy-{name}", {knob: v}))
-    for combo in acc.combos:
+            out[name] = Point(name, knob, v, build(f"{study}-{name}", {knob: v}), study)
+    for combo in st.combos:
         name = "+".join(f"{k}-{_label(v)}" for k, v in combo.items())
         value = " ".join(f"{k}={_label(v)}" for k, v in combo.items())
-        out[name] = Point(name, COMBO, value, build(f"accuracy-{name}", combo))
+        out[name] = Point(name, COMBO, value, build(f"{study}-{name}", combo), study)
     return out
 
 
-def sims(cfg: Config) -> list[str]:
-    return [c for pair in cfg.accuracy.pairs for c in pair]
-
-
 def scenes(pts: dict[str, Point]) -> dict[tuple[str, str], object]:
-    """(point, sim) -> its Scene, derived once for planning, packing checks and digests."""
-    return {(name, sim): derive(p.cfg, sim) for name, p in pts.items() for sim in sims(p.cfg)}
+    """(point, run) -> its Scene, derived once for planning, packing checks and digests."""
+    return {(name, run): derive(p.cfg, run) for name, p in pts.items() for run in p.runs()}
 
 
 def runs(pts: dict[str, Point], scns: dict | None = None) -> dict[tuple[str, str], tuple[str, str]]:
-    """(point, sim) -> the (point, sim) that really runs it: identical scenes run once."""
+    """(point, run) -> the (point, run) that really runs it: identical scenes run once. Runs
+    the point's profile does not simulate (unresolved, scene.not_simulated) are left out."""
     first: dict[str, tuple[str, str]] = {}
     out = {}
     for key_ps, s in (scns or scenes(pts)).items():
+        if not_simulated(pts[key_ps[0]].cfg, s):
+            continue
         d = s.as_dict() | {"profile": None}               # the profile's name is not physics
         key = json.dumps(d, sort_keys=True, default=str)
         out[key_ps] = first.setdefault(key, key_ps)
@@ -144,47 +158,58 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     scns = scns or scenes(pts)
     base = pts[BASE]
     measure = base.cfg.analysis.verdict_measure
-    sigma = base.cfg.analysis.verdict_sigma
+    nan_numbers = dict.fromkeys(("IS_dry", "IS_dry_sem", "IS_wet", "IS_wet_sem", "change_pct", "change_sem"),
+                                math.nan)
 
-    def result(point, sim):
-        rp, rs = run_map[(point, sim)]
+    def result(point, run):
+        rp, rs = run_map[(point, run)]
         d = sim_dir(root, rp, rs)
         return read_json(d / "is.json"), read_json(d / "run.json")
 
     rows = []
     for name, p in pts.items():
-        for dry, wet in base.cfg.accuracy.pairs:
-            (di, dr), (wi, wr) = result(name, dry), result(name, wet)
+        for dry, wet in p.pairs:
             ph = classify_case(p.cfg.cases[wet])
             wet_scene = scns[(name, wet)]
+            dry_runs, wet_runs = p.cfg.replicates(dry), p.cfg.replicates(wet)
             row = {
                 "point": name, "knob": p.knob or BASE, "value": _label(p.value) if p.knob else "",
-                "pair": f"{dry}/{wet}", "predicted_phase": ph.phase,
-                "n_dry": di["n_particles"], "n_wet": wi["n_particles"],
-                "steps_dry": dr["steps"], "steps_wet": wr["steps"],
-                "wall_s": math.nan if None in (dr["wall_s"], wr["wall_s"]) else dr["wall_s"] + wr["wall_s"],
+                "pair": f"{dry}/{wet}", "predicted_phase": ph.phase, "replicates": min(len(dry_runs), len(wet_runs)),
+                "n_dry": _expected(p, scns[(name, dry)]), "n_wet": _expected(p, wet_scene),
+                "steps_dry": math.nan, "steps_wet": math.nan, "wall_s": math.nan,
                 "cohesion_factor": wet_scene.cohesion_scale,
-                "drum_diameter_mm": 2e3 * wet_scene.drum_radius, "failed": "",
+                "drum_diameter_mm": 2e3 * wet_scene.drum_radius, "failed": "", "reason": "",
+                "observed": "", "regime_dry": "", "regime_wet": "",
             }
-            failed = [f"{sim}: {d['failed']}" for sim, d in ((dry, di), (wet, wi)) if "failed" in d]
-            if failed:
-                rows.append(row | dict.fromkeys(("IS_dry", "IS_dry_sem", "IS_wet", "IS_wet_sem", "change_pct",
-                                                 "change_sem"), math.nan)
-                            | {"observed": "", "verdict": "failed", "regime_dry": "", "regime_wet": "",
-                               "failed": "; ".join(failed)})
+            unresolved = [f"{run}: {scns[(name, run)].unresolved}" for run in dry_runs + wet_runs
+                          if (name, run) not in run_map]
+            if unresolved:
+                rows.append(row | nan_numbers | {"verdict": "unresolved", "reason": "; ".join(unresolved)})
                 continue
-            # the protocol of `all`: no verdict across regimes or off the plateau (the numbers stay,
-            # the error budget below is made of them)
-            v = compare.verdict(di[measure]["mean"], di[measure]["sem"], wi[measure]["mean"],
-                                wi[measure]["sem"], ph.phase, sigma, (di["flow"]["regime"], wi["flow"]["regime"]))
-            if not (di[measure].get("stationary", True) and wi[measure].get("stationary", True)):
-                v |= {"observed": None, "verdict": "not_stationary"}
+            got = {run: result(name, run) for run in dry_runs + wet_runs}
+            failed = [f"{run}: {i['failed']}" for run, (i, _) in got.items() if "failed" in i]
+            if failed:
+                rows.append(row | nan_numbers | {"verdict": "failed", "failed": "; ".join(failed)})
+                continue
+            walls = [r["wall_s"] for _, r in got.values()]
+            dry_reps = [pipeline.replicate_summary(got[run][0]) for run in dry_runs]
+            wet_reps = [pipeline.replicate_summary(got[run][0]) for run in wet_runs]
+            # the protocol of `all` decides the verdict; the numbers stay whatever it says (the
+            # error budget below is made of them)
+            v = pipeline.judge(p.cfg.analysis, dry_reps, wet_reps, ph.phase)
+            change = v["all_measures"].get(measure, {"change_pct": math.nan, "change_sem": math.nan})
+            is_dry = pipeline.replicate_mean({"replicates": dry_reps}, measure)
+            is_wet = pipeline.replicate_mean({"replicates": wet_reps}, measure)
             rows.append(row | {
-                "IS_dry": di[measure]["mean"], "IS_dry_sem": di[measure]["sem"],
-                "IS_wet": wi[measure]["mean"], "IS_wet_sem": wi[measure]["sem"],
-                "change_pct": v["change_pct"], "change_sem": v["change_sem"],
-                "observed": v["observed"], "verdict": v["verdict"],
-                "regime_dry": di["flow"]["regime"], "regime_wet": wi["flow"]["regime"],
+                "n_dry": got[dry][0]["n_particles"], "n_wet": got[wet][0]["n_particles"],
+                "steps_dry": got[dry][1]["steps"], "steps_wet": got[wet][1]["steps"],
+                "wall_s": math.nan if None in walls else sum(walls),
+                "IS_dry": _num(is_dry[0]), "IS_dry_sem": _num(is_dry[1]),
+                "IS_wet": _num(is_wet[0]), "IS_wet_sem": _num(is_wet[1]),
+                "change_pct": _num(change["change_pct"]), "change_sem": _num(change["change_sem"]),
+                "observed": v.get("observed") or "", "verdict": v["verdict"], "reason": v.get("reason", ""),
+                "regime_dry": ",".join(r["flow"]["regime"] for r in dry_reps),
+                "regime_wet": ",".join(r["flow"]["regime"] for r in wet_reps),
             })
     # error against the finest point of each knob that ran, pair by pair
     by = {(r["point"], r["pair"]): r for r in rows}
@@ -192,7 +217,7 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
         ref = _reference(pts, pts[r["point"]].knob, by, r["pair"])
         ref_row = by[(ref.name, r["pair"])]
         r["reference"] = ref.name
-        if "failed" in (r["verdict"], ref_row["verdict"]):
+        if r["verdict"] in NO_NUMBERS or ref_row["verdict"] in NO_NUMBERS:
             r |= dict.fromkeys(("err_change_pct", "err_change_sem", "err_IS_wet_rel", "err_IS_dry_rel"), math.nan)
             continue
         r["err_change_pct"] = abs(r["change_pct"] - ref_row["change_pct"])
@@ -206,12 +231,23 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     return rows
 
 
+def _expected(p: Point, s) -> int:
+    """Particles the scene would hold (before it is packed, or when it is never built)."""
+    prof = p.cfg.profile
+    return round(config.expected_count(s.drum_radius, p.cfg.cases[s.sim], s.slab_depth,
+                                       prof.packing_fraction, prof.size_spread))
+
+
+def _num(v) -> float:
+    return math.nan if v is None else float(v)
+
+
 def _reference(pts: dict[str, Point], knob: str | None, by: dict, pair: str) -> Point:
     """The finest point of the knob whose pair ran (a failed point cannot be a reference)."""
     base = pts[BASE]
     if knob in (None, COMBO):
         return base
-    ran = [q for q in pts.values() if q.knob == knob and by[(q.name, pair)]["verdict"] != "failed"]
+    ran = [q for q in pts.values() if q.knob == knob and by[(q.name, pair)]["verdict"] not in NO_NUMBERS]
     return _finest(knob, ran, base)
 
 
@@ -225,7 +261,7 @@ def base_error_budget(rows, pts) -> list[dict]:
     for pair in dict.fromkeys(r["pair"] for r in rows):
         b = by[(BASE, pair)]
         parts = []
-        if b["verdict"] == "failed":
+        if b["verdict"] in NO_NUMBERS:
             out.append({"pair": pair, "knob": "all (quadrature)", "finest": "", "change_base": math.nan,
                         "change_finest": math.nan, "err": math.nan, "err_sem": math.nan})
             continue
@@ -252,14 +288,16 @@ def answer_right(point_rows) -> bool:
 
 
 def _write_md(rows, pts, path, budget):
-    lines = ["| point | pair | phase | N wet | wall s | IS dry | IS wet | change % | verdict | regime dry/wet | err change % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| point | pair | phase | K | N wet | wall s | IS dry | IS wet | change % | verdict | regime dry/wet | "
+             "err change % |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        if r["verdict"] == "failed":
-            lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['n_wet']} | "
-                         f"{r['wall_s']:.0f} | | | | **failed**: {r['failed']} | | |")
+        if r["verdict"] in NO_NUMBERS:
+            why = r["failed"] or r["reason"]
+            lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['replicates']} | {r['n_wet']} | "
+                         f"{r['wall_s']:.0f} | | | | **{r['verdict']}**: {why} | | |")
             continue
-        lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['n_wet']} | {r['wall_s']:.0f} | "
+        lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['replicates']} | {r['n_wet']} | "
+                     f"{r['wall_s']:.0f} | "
                      f"{r['IS_dry']:.3f} +- {r['IS_dry_sem']:.3f} | {r['IS_wet']:.3f} +- {r['IS_wet_sem']:.3f} | "
                      f"{r['change_pct']:+.1f} +- {r['change_sem']:.1f} | {r['verdict']} | "
                      f"{r['regime_dry']}/{r['regime_wet']} | {r['err_change_pct']:.1f} +- {r['err_change_sem']:.1f} |")

@@ -169,9 +169,15 @@ class Guards:
     checkpoints_per_revolution: float  # restart files written while the drum turns
 
 
+# the studies around a base profile (granmix/accuracy.py): `accuracy` prices each fidelity knob,
+# `switches` shows what each of the DEM's deviations from the paper's model changes
+STUDIES = ("accuracy", "switches")
+
+
 @dataclass(frozen=True)
-class Accuracy:
-    """The fidelity ladder (issue: what accuracy costs): knobs varied one at a time."""
+class Study:
+    """Knobs varied one at a time around a base profile, on dry/wet pairs (README: Studies)."""
+    name: str                              # accuracy | switches: its config section and results folder
     base: str                              # profile the ladder is built around
     pairs: tuple[tuple[str, str], ...]     # (dry case, wet case)
     ladder: dict[str, tuple]               # profile key -> values tried
@@ -196,7 +202,7 @@ class Config:
     analysis: Analysis
     guards: Guards
     cases: dict[str, Case]
-    accuracy: Accuracy | None
+    studies: dict[str, Study]              # the configured ones of STUDIES, by name
     profiles: dict[str, Profile]
     sim_of: dict[str, str] = field(default_factory=dict)
 
@@ -342,7 +348,7 @@ PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_larg
                 "replicates", "run_unresolved", "affordable_particles",
                 "seed"}
 TOP_KEYS = {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
-            "accuracy", "profiles"}
+            "profiles", *STUDIES}
 CAPILLARY_MODELS = ("bridge", "table")
 COHESION_RULES = ("none", "drum")
 CONTACT_STYLES = ("granular", "hertz_history")
@@ -516,45 +522,45 @@ def _knob_value(v: Any, where: str) -> Any:
     raise ConfigError(f"{where} = {_show(v)}: each value must be a number or a name ({PROFILE_NAME_CHARS})")
 
 
-def _accuracy(d, cases: dict, profiles: dict) -> Accuracy | None:
+def _study(name: str, d, cases: dict, profiles: dict) -> Study | None:
     if d is None:
         return None
-    d = _mapping(d, "accuracy")
-    _no_unknown(d, {"base", "pairs", "ladder", "combos"}, "accuracy")
+    d = _mapping(d, name)
+    _no_unknown(d, {"base", "pairs", "ladder", "combos"}, name)
     base = _case_ref(d.get("base"))
     if not isinstance(base, str) or base not in profiles:
-        raise ConfigError(f"config.yaml: accuracy: base = {_show(base)}: no such profile")
+        raise ConfigError(f"config.yaml: {name}: base = {_show(base)}: no such profile")
     pairs = []
-    for k, pr in enumerate(_list(d.get("pairs"), "config.yaml: accuracy: pairs", "[dry case, wet case]")):
+    for k, pr in enumerate(_list(d.get("pairs"), f"config.yaml: {name}: pairs", "[dry case, wet case]")):
         names = [_case_ref(p) for p in pr] if isinstance(pr, list) else None
         if not (names and len(names) == 2 and all(isinstance(p, str) and p in cases for p in names)):
-            raise ConfigError(f"config.yaml: accuracy: pairs[{k}] = {_show(pr)}: must be [dry case, wet case]")
+            raise ConfigError(f"config.yaml: {name}: pairs[{k}] = {_show(pr)}: must be [dry case, wet case]")
         dry, wet = names
         if cases[dry].wet or not cases[wet].wet or cases[wet].dry_partner != dry:
-            raise ConfigError(f"config.yaml: accuracy: pairs[{k}] = {_show(pr)}: the wet case's dry_partner "
+            raise ConfigError(f"config.yaml: {name}: pairs[{k}] = {_show(pr)}: the wet case's dry_partner "
                               "must be the dry case")
         pairs.append((dry, wet))
     if not pairs:
-        raise ConfigError("config.yaml: accuracy: pairs: give at least one [dry case, wet case]")
+        raise ConfigError(f"config.yaml: {name}: pairs: give at least one [dry case, wet case]")
     ladder = {}
-    for key, values in _mapping(d.get("ladder", {}), "accuracy: ladder").items():
+    for key, values in _mapping(d.get("ladder", {}), f"{name}: ladder").items():
         if key not in PROFILE_KEYS:                 # seed too: another seed measures the noise floor
-            raise ConfigError(f"config.yaml: accuracy: ladder: {_key(key)}: not a profile knob")
+            raise ConfigError(f"config.yaml: {name}: ladder: {_key(key)}: not a profile knob")
         if not isinstance(values, list) or not values:
-            raise ConfigError(f"config.yaml: accuracy: ladder: {key} = {_show(values)}: must be a list of values")
+            raise ConfigError(f"config.yaml: {name}: ladder: {key} = {_show(values)}: must be a list of values")
         # each value is validated when its profile is built (accuracy.points)
-        ladder[key] = tuple(_knob_value(v, f"config.yaml: accuracy: ladder: {key}") for v in values)
+        ladder[key] = tuple(_knob_value(v, f"config.yaml: {name}: ladder: {key}") for v in values)
     combos = []
-    for k, combo in enumerate(_list(d.get("combos"), "config.yaml: accuracy: combos", "mappings")):
+    for k, combo in enumerate(_list(d.get("combos"), f"config.yaml: {name}: combos", "mappings")):
         if not isinstance(combo, dict) or len(combo) < 2:
-            raise ConfigError(f"config.yaml: accuracy: combos[{k}] = {_show(combo)}: must map two or more "
+            raise ConfigError(f"config.yaml: {name}: combos[{k}] = {_show(combo)}: must map two or more "
                               "profile knobs to values")
         for key, v in combo.items():
             if key not in PROFILE_KEYS or key in ("seed",):
-                raise ConfigError(f"config.yaml: accuracy: combos[{k}]: {_key(key)}: not a profile knob")
-            _knob_value(v, f"config.yaml: accuracy: combos[{k}]: {key}")
+                raise ConfigError(f"config.yaml: {name}: combos[{k}]: {_key(key)}: not a profile knob")
+            _knob_value(v, f"config.yaml: {name}: combos[{k}]: {key}")
         combos.append(dict(combo))
-    return Accuracy(base, tuple(pairs), ladder, tuple(combos))
+    return Study(name, base, tuple(pairs), ladder, tuple(combos))
 
 
 def parse(raw: dict, fidelity: str | None = None) -> Config:
@@ -636,8 +642,8 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     fid = _name(fid, f"config.yaml: fidelity = {_show(fid)}", "profile name", PROFILE_NAME_RE, PROFILE_NAME_CHARS)
     if fid not in profiles:
         raise ConfigError(f"config.yaml: fidelity = {fid!r}: no such profile (have: {', '.join(profiles)})")
-    accuracy = _accuracy(raw.get("accuracy"), cases, profiles)
-    cfg = Config(fid, experiment, contact, analysis, guards, cases, accuracy, profiles)
+    studies = {n: st for n in STUDIES if (st := _study(n, raw.get(n), cases, profiles)) is not None}
+    cfg = Config(fid, experiment, contact, analysis, guards, cases, studies, profiles)
     first: dict[tuple, str] = {}
     for n, c in cases.items():
         cfg.sim_of[n] = first.setdefault(c.physics_key(), n)

@@ -489,15 +489,19 @@ def case_is(cfg: Config, case: str, run_is: list, out, unresolved: str = "") -> 
                          "replicates": [], "wall_s": 0.0})
         return
     reps = [read_json(f) for f in run_is]
-    summary = [{"run": r.get("run", r["sim"]), "seed": r.get("seed"), "n_particles": r["n_particles"],
-                "wall_s": r["wall_s"], "revolutions": r.get("revolutions"),
-                "plateau_revolution": r.get("plateau_revolution"), "flow": {"regime": r["flow"]["regime"]}}
-               | {m: {k: r[m].get(k) for k in ("mean", "sem", "stationary", "reason")}
-                  for m in IS_MEASURES if m in r}
-               for r in reps]
+    summary = [replicate_summary(r) for r in reps]
     write_json(out, reps[0] | {"case": case, "shares_simulation_of": cfg.sim_of[case], "replicates": summary,
                                "wall_s_all_replicates": sum(r["wall_s"] for r in reps),
                                "unresolved": unresolved})
+
+
+def replicate_summary(r: dict) -> dict:
+    """What a verdict needs of one run's is.json: its window statistics per measure and its regime."""
+    return ({"run": r.get("run", r["sim"]), "seed": r.get("seed"), "n_particles": r["n_particles"],
+             "wall_s": r["wall_s"], "revolutions": r.get("revolutions"),
+             "plateau_revolution": r.get("plateau_revolution"), "flow": {"regime": r["flow"]["regime"]}}
+            | {m: {k: r[m].get(k) for k in ("mean", "sem", "stationary", "reason")}
+               for m in IS_MEASURES if m in r})
 
 
 def phase_json(cfg: Config, case: str, out) -> None:
@@ -510,23 +514,15 @@ def phase_json(cfg: Config, case: str, out) -> None:
                 | cl.as_dict())
 
 
-def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
-    """The verdict of a wet case against its dry partner, replicates paired by seed.
-
-    No verdict from a window that never reached its plateau (not_stationary), nor from a
-    pair of replicates that flow differently (regime_mismatch); otherwise the change % over
-    the paired replicates and its uncertainty (stats.paired_change) decide."""
-    key = cfg.analysis.verdict_measure
-    w, d, ph = read_json(wet_is), read_json(dry_is), read_json(phase_file)
-    res = {"case": case, "dry_partner": cfg.cases[case].dry_partner, "measure": key,
-           "predicted_phase": ph["phase"]}
-    small = [f"{side}: {j['unresolved']}" for side, j in (("dry", d), ("wet", w)) if j.get("unresolved")]
-    if small and not (w.get("replicates") and d.get("replicates")):      # not simulated at all
-        write_json(out, res | {"replicates": 0, "change_pct": None, "change_sem": None,
-                               "verdict": "unresolved", "reason": "; ".join(small)})
-        return
-    wr, dr = w.get("replicates") or [w], d.get("replicates") or [d]
-    res["replicates"] = min(len(wr), len(dr))
+def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted: str | None) -> dict:
+    """The verdict of one wet/dry pair from its replicate summaries (replicate_summary), paired
+    by seed: no verdict off the plateau (not_stationary) or across flow regimes
+    (regime_mismatch); otherwise the paired change % and its uncertainty decide. Every
+    measure's paired change is kept under all_measures, verdict or not. Shared by `check`
+    and the studies (accuracy.build), so both judge by one rule."""
+    key = analysis.verdict_measure
+    wr, dr = wet_reps, dry_reps
+    res = {"replicates": min(len(wr), len(dr))}
     pairs = list(zip(dr, wr))
     moving = [f"{side} replicate {k + 1}: {j[key].get('reason')}"
               for k, pr in enumerate(pairs) for side, j in zip(("dry", "wet"), pr)
@@ -548,8 +544,8 @@ def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
     else:
         pc = stats.paired_change([a[key]["mean"] for a, _ in pairs], [b[key]["mean"] for _, b in pairs],
                                  [a[key]["sem"] for a, _ in pairs], [b[key]["sem"] for _, b in pairs])
-        res |= compare.verdict_from_change(pc["change_pct"], pc["change_sem"], ph["phase"],
-                                           cfg.analysis.verdict_sigma) | {
+        res |= compare.verdict_from_change(pc["change_pct"], pc["change_sem"], phase_predicted,
+                                           analysis.verdict_sigma) | {
             "sem_source": pc["sem_source"], "per_seed_change_pct": pc["per_seed_change_pct"],
             "replicate_spread": pc["replicate_spread"]}
     res["all_measures"] = {}
@@ -560,8 +556,25 @@ def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
         except (KeyError, ValueError, TypeError):
             continue                               # undefined for this measure
         res["all_measures"][m] = {"change_pct": pc["change_pct"], "change_sem": pc["change_sem"]}
-    res["regime"] = {"dry": d["flow"]["regime"], "wet": w["flow"]["regime"],
+    res["regime"] = {"dry": dr[0]["flow"]["regime"], "wet": wr[0]["flow"]["regime"],
                      "per_replicate": [[a["flow"]["regime"], b["flow"]["regime"]] for a, b in pairs]}
+    return res
+
+
+def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
+    """check.json of a wet case against its dry partner (judge), or why it has no verdict
+    (unresolved: below the resolution floor)."""
+    key = cfg.analysis.verdict_measure
+    w, d, ph = read_json(wet_is), read_json(dry_is), read_json(phase_file)
+    res = {"case": case, "dry_partner": cfg.cases[case].dry_partner, "measure": key,
+           "predicted_phase": ph["phase"]}
+    small = [f"{side}: {j['unresolved']}" for side, j in (("dry", d), ("wet", w)) if j.get("unresolved")]
+    if small and not (w.get("replicates") and d.get("replicates")):      # not simulated at all
+        write_json(out, res | {"replicates": 0, "change_pct": None, "change_sem": None,
+                               "verdict": "unresolved", "reason": "; ".join(small)})
+        return
+    wr, dr = w.get("replicates") or [w], d.get("replicates") or [d]
+    res |= judge(cfg.analysis, dr, wr, ph["phase"])
     if small:                     # simulated as plumbing below the floor: numbers, no verdict
         res |= {"verdict_if_resolved": res["verdict"], "verdict": "unresolved", "reason": "; ".join(small)}
     write_json(out, res)

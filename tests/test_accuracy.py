@@ -58,7 +58,7 @@ def test_another_seed_is_measured_against_the_base_and_shown_as_the_noise_floor(
     rows = [_row("base", "base", -10.0, 3.0) | {"err_change_pct": 0.0, "err_change_sem": 0.0},
             _row("seed-2", "seed", -4.0, 4.0) | {"err_change_pct": 6.0, "err_change_sem": 5.0}]
     for r in rows:
-        r |= {"predicted_phase": "M", "n_wet": 1, "wall_s": 1.0, "IS_dry": 0.1, "IS_dry_sem": 0.01,
+        r |= {"predicted_phase": "M", "replicates": 1, "n_wet": 1, "wall_s": 1.0, "IS_dry": 0.1, "IS_dry_sem": 0.01,
               "IS_wet": 0.1, "IS_wet_sem": 0.01, "verdict": "inconclusive", "regime_dry": "rolling",
               "regime_wet": "rolling"}
     accuracy._write_md(rows, pts, tmp_path / "l.md", accuracy.base_error_budget(rows, pts))
@@ -67,10 +67,12 @@ def test_another_seed_is_measured_against_the_base_and_shown_as_the_noise_floor(
     assert accuracy.base_error_budget(rows, pts)[0]["knob"] == "all (quadrature)"   # seed is no error
 
 
-def _fake_result(d, IS, sem, n=100, steps=1000, wall=10.0):
+def _fake_result(d, IS, sem, n=100, steps=1000, wall=10.0, stationary=True, regime="rolling"):
     d.mkdir(parents=True, exist_ok=True)
-    (d / "is.json").write_text(json.dumps({"n_particles": n, "IS_radial": {"mean": IS, "sem": sem},
-                                           "flow": {"regime": "rolling"}}))
+    (d / "is.json").write_text(json.dumps({
+        "sim": d.name, "n_particles": n, "wall_s": wall, "flow": {"regime": regime},
+        "IS_radial": {"mean": IS, "sem": sem, "stationary": stationary,
+                      "reason": "plateau" if stationary else "not levelled off"}}))
     (d / "run.json").write_text(json.dumps({"n_particles": n, "steps": steps, "wall_s": wall}))
 
 
@@ -109,6 +111,79 @@ def test_a_guard_trip_is_recorded_as_a_failed_point_not_a_crash(raw, tmp_path, m
     assert by["youngs_modulus_Pa-2e+06"]["reference"] == "youngs_modulus_Pa-2e+06"
     assert by["base"]["err_change_pct"] == 0.0                      # 2e6 and base give the same change
     assert "**failed**: 4i: simulation 4i: guard max_overlap tripped at step 55798" in (tmp_path / "l.md").read_text()
+
+
+def test_switch_study_pairs_replicates_by_seed_and_judges_as_all(raw, tmp_path):
+    """A study on a base with 2 seeds runs every case twice and pairs dry and wet by seed: the
+    change is the mean of the per-seed changes (closed form below), its sem the larger of the
+    between-seed error and the propagated in-run sems, and the verdict follows check's rule."""
+    raw["profiles"]["smoke"]["replicates"] = 2
+    raw["switches"] = {"base": "smoke", "pairs": [["4c", "4i"]], "ladder": {"wetting_rule": ["mean"]}}
+    raw["analysis"]["verdict_measure"] = "IS_radial"
+    cfg = config.parse(raw)
+    assert "switches" in cfg.studies
+    pts = accuracy.points(raw, cfg, "switches")
+    assert pts["wetting_rule-mean"].cfg.fidelity == "switches-wetting_rule-mean"
+    runs = accuracy.runs(pts)
+    assert set(runs) == {(p, r) for p in pts for r in ("4c", "4c+r2", "4i", "4i+r2")}
+    assert runs[("wetting_rule-mean", "4c+r2")] == ("base", "4c+r2")     # dry: the switch is not seen
+    assert runs[("wetting_rule-mean", "4i+r2")] == ("wetting_rule-mean", "4i+r2")
+    values = {("base", "4c"): 0.20, ("base", "4c+r2"): 0.25, ("base", "4i"): 0.10, ("base", "4i+r2"): 0.15,
+              ("wetting_rule-mean", "4i"): 0.30, ("wetting_rule-mean", "4i+r2"): 0.25}
+    for (point, run), v in values.items():
+        _fake_result(accuracy.sim_dir(tmp_path, point, run), v, 0.001)
+    rows = accuracy.build(pts, runs, tmp_path, tmp_path / "l.csv", tmp_path / "l.md", tmp_path / "l.png")
+    by = {r["point"]: r for r in rows}
+    c1, c2 = (0.20 - 0.10) / 0.20 * 100, (0.25 - 0.15) / 0.25 * 100          # 50 %, 40 %
+    base = by["base"]
+    assert base["replicates"] == 2 and base["change_pct"] == pytest.approx((c1 + c2) / 2)
+    assert base["change_sem"] == pytest.approx(abs(c1 - c2) / 2)          # std(ddof=1)/sqrt(2) of two values
+    assert base["IS_dry"] == pytest.approx(0.225) and base["verdict"] == "agree"   # 4i is M: more mixed wet
+    assert base["regime_dry"] == "rolling,rolling" and base["wall_s"] == pytest.approx(40.0)
+    mean = by["wetting_rule-mean"]
+    c1, c2 = (0.20 - 0.30) / 0.20 * 100, (0.25 - 0.25) / 0.25 * 100          # -50 %, 0 %
+    assert mean["change_pct"] == pytest.approx((c1 + c2) / 2) and mean["reference"] == "base"
+    assert mean["verdict"] == "inconclusive"           # -25 +- 25: within 2 sigma of 0 is not claimed
+    assert mean["err_change_pct"] == pytest.approx(45.0 + 25.0)
+    assert "| wetting_rule-mean | 4c/4i | M | 2 |" in (tmp_path / "l.md").read_text()
+
+
+def test_study_keeps_the_numbers_but_not_the_verdict_off_the_plateau(raw, tmp_path):
+    raw["switches"] = {"base": "smoke", "pairs": [["4c", "4i"]], "ladder": {"bridge_volume": ["pair"]}}
+    raw["analysis"]["verdict_measure"] = "IS_radial"
+    pts = accuracy.points(raw, config.parse(raw), "switches")
+    runs = accuracy.runs(pts)
+    for point, run in set(runs.values()):
+        _fake_result(accuracy.sim_dir(tmp_path, point, run), 0.2 if run == "4c" else 0.1, 0.001,
+                     stationary=not (point == "bridge_volume-pair"),
+                     regime="slumping" if run == "4i" and point == "base" else "rolling")
+    by = {r["point"]: r for r in accuracy.build(pts, runs, tmp_path, tmp_path / "l.csv", tmp_path / "l.md",
+                                                 tmp_path / "l.png")}
+    assert by["base"]["verdict"] == "regime_mismatch" and by["base"]["change_pct"] == pytest.approx(50.0)
+    assert by["base"]["regime_wet"] == "slumping"
+    assert by["bridge_volume-pair"]["verdict"] == "not_stationary"
+    assert by["bridge_volume-pair"]["change_pct"] == pytest.approx(50.0)
+    assert "not levelled off" in by["bridge_volume-pair"]["reason"]
+
+
+def test_a_pair_the_base_cannot_afford_is_unresolved_and_never_built(raw, tmp_path):
+    raw["profiles"]["smoke"]["affordable_particles"] = 100     # smoke runs unresolved scenes, but not these
+    raw["switches"] = {"base": "smoke", "pairs": [["4c", "4i"]], "ladder": {"bridge_viscosity": [True]}}
+    pts = accuracy.points(raw, config.parse(raw), "switches")
+    scns = accuracy.scenes(pts)
+    assert len(scns) == 4 and accuracy.runs(pts, scns) == {}
+    rows = accuracy.build(pts, {}, tmp_path, tmp_path / "l.csv", tmp_path / "l.md", tmp_path / "l.png", scns)
+    assert [r["verdict"] for r in rows] == ["unresolved", "unresolved"]
+    assert rows[0]["reason"] == "; ".join(f"{run}: {scns[('base', run)].unresolved}" for run in ("4c", "4i"))
+    assert rows[0]["reason"].count("large diameters < 30") == 2 and rows[0]["n_wet"] > 100
+    assert "**unresolved**: 4c:" in (tmp_path / "l.md").read_text()
+
+
+@pytest.mark.parametrize("study", ["accuracy", "switches"])
+def test_a_bad_study_section_names_its_section(raw, study):
+    raw[study] = {"base": "nope", "pairs": [["4c", "4i"]]}
+    with pytest.raises(config.ConfigError, match=f"^config.yaml: {study}: base = 'nope': no such profile$"):
+        config.parse(raw)
 
 
 def test_identical_scenes_run_once(raw):

@@ -226,7 +226,7 @@ def _timed(request):
 # the invariants
 
 HEAD = re.compile(r"(case \S+|profile \S+|liquid \S+|cases|profiles|liquids|experiment|contact|analysis|"
-                  r"guards|accuracy|top level|fidelity = .+|line \d+|not valid YAML|cannot read)(: |$)")
+                  r"guards|accuracy|switches|top level|fidelity = .+|line \d+|not valid YAML|cannot read)(: |$)")
 FORBIDDEN = set("\n\r\t $`'\";{}()/\\#%&|<>*?!~^=,:@[]") | {"\x00", "\u2028"}
 
 
@@ -326,9 +326,9 @@ def _accepted(route: str, cfg: config.Config) -> None:
     assert 0 <= k.poisson <= 0.49 and 0.01 <= k.restitution <= 1 and 0 <= k.friction <= 2 and 0 <= k.wall_friction <= 2
     assert 2 <= a.radial_bins <= 100 and 2 <= a.sector_bins <= 360 and a.verdict_measure.startswith("IS_")
     assert 0.001 <= g.max_overlap_fraction <= 0.5 and type(g.checks_per_revolution) is int
-    if cfg.accuracy is not None:
-        assert cfg.accuracy.base in cfg.profiles
-        for dry, wet in cfg.accuracy.pairs:
+    for study in cfg.studies.values():
+        assert study.base in cfg.profiles
+        for dry, wet in study.pairs:
             assert cfg.cases[wet].dry_partner == dry
 
 

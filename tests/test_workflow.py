@@ -49,8 +49,8 @@ def test_accuracy_target_plans_each_distinct_run_once(cfg):
     jobs = _plan("accuracy")
     n = len(set(runs.values()))
     assert n < len(runs)                                   # dry runs shared across capillary knobs
-    assert jobs == {"accuracy_prepare": n, "accuracy_simulate": n, "accuracy_measure": n, "accuracy": 1}
-    assert "accuracy_simulate" not in _plan("all")
+    assert jobs == {"study_prepare": n, "study_simulate": n, "study_measure": n, "accuracy": 1}
+    assert "study_simulate" not in _plan("all")
 
 
 def test_replicates_multiply_the_simulations_not_the_cases(tmp_path):

@@ -1,0 +1,93 @@
+# The studies around a base profile (granmix/accuracy.py): `snakemake -j2 accuracy` (the
+# fidelity ladder) and `snakemake -j2 switches` (the paper's deviations, each alone).
+from granmix import accuracy
+from granmix.config import STUDIES
+
+wildcard_constraints:
+    study="|".join(STUDIES),
+
+STUDY_POINTS, STUDY_SCENES, STUDY_RUNS = {}, {}, {}
+try:
+    for _name in CFG.studies:
+        STUDY_POINTS[_name] = accuracy.points(RAW, CFG, _name)
+        STUDY_SCENES[_name] = accuracy.scenes(STUDY_POINTS[_name])
+        STUDY_RUNS[_name] = accuracy.runs(STUDY_POINTS[_name], STUDY_SCENES[_name])
+        for _key in STUDY_RUNS[_name]:          # every scene that is built must fit its drum
+            check_fits(STUDY_SCENES[_name][_key])
+except (ConfigError, PackingError, ValueError) as err:
+    sys.stderr.write(f"{err}\n")
+    sys.exit(1)
+
+
+def study_targets(study):
+    """is.json of every run the study really simulates (shared scenes once)."""
+    return [f"results/{study}/{p}/sims/{s}/is.json" for p, s in sorted(set(STUDY_RUNS.get(study, {}).values()))]
+
+
+def study_dir(w):
+    return str(Path("results") / w.study / w.point / "sims" / w.sim)
+
+
+def study_build(study, output):
+    if study not in STUDY_POINTS:
+        raise ConfigError(f"config.yaml: {study}: no such section; the `{study}` target needs one")
+    accuracy.build(STUDY_POINTS[study], STUDY_RUNS[study], Path("results") / study, Path(output.csv),
+                   Path(output.md), Path(output.png), STUDY_SCENES[study])
+
+
+rule accuracy:
+    input:
+        study_targets("accuracy"),
+    output:
+        csv="results/accuracy/ladder.csv",
+        md="results/accuracy/ladder.md",
+        png="results/accuracy/pareto.png",
+    run:
+        study_build("accuracy", output)
+
+
+rule switches:
+    input:
+        study_targets("switches"),
+    output:
+        csv="results/switches/ladder.csv",
+        md="results/switches/ladder.md",
+        png="results/switches/pareto.png",
+    run:
+        study_build("switches", output)
+
+
+rule study_prepare:
+    output:
+        deck="results/{study}/{point}/sims/{sim}/in.lammps",
+        data="results/{study}/{point}/sims/{sim}/data.init",
+        scene="results/{study}/{point}/sims/{sim}/scene.json",
+    params:
+        digest=lambda w: STUDY_SCENES[w.study][(w.point, w.sim)].digest(),
+    run:
+        pipeline.prepare(STUDY_POINTS[wildcards.study][wildcards.point].cfg, wildcards.sim, study_dir(wildcards))
+
+
+rule study_simulate:
+    output:
+        dump="results/{study}/{point}/sims/{sim}/dump.txt",
+        run="results/{study}/{point}/sims/{sim}/run.json",
+    input:
+        rules.study_prepare.output,
+    threads: lambda w: STUDY_SCENES[w.study][(w.point, w.sim)].mpi_ranks
+    run:
+        accuracy.simulate_or_record(study_dir(wildcards),
+                                    label=f"{wildcards.study} {wildcards.point} {wildcards.sim}", ranks=threads)
+
+
+rule study_measure:
+    priority: 50
+    output:
+        "results/{study}/{point}/sims/{sim}/is.json",
+    input:
+        rules.study_simulate.output,
+    params:
+        settings=ANALYSIS,
+    run:
+        accuracy.measure_or_record(STUDY_POINTS[wildcards.study][wildcards.point].cfg, study_dir(wildcards),
+                                   output[0])
