@@ -103,6 +103,23 @@ profiles:
     capillary: bridge             # bridge (hysteretic plugin) | table (distance-only)
     replicates: 2
     seed: 1
+  long:                         # default run 12 revolutions: the base of the cohesion study (README: Studies);
+    drum_diameter_in_large_d: 30  # raising revolutions again continues its runs
+    min_particles: 0
+    affordable_particles: 6000
+    slab_depth_in_large_d: 2.2
+    youngs_modulus_Pa: 1.0e6
+    timestep_fraction: 0.25
+    revolutions: 12.0
+    froude: 0.01
+    dumps_per_revolution: 20
+    settle_s: 0.25
+    packing_fraction: 0.55
+    size_spread: 0.05
+    cohesion_scale: 1.0
+    capillary: bridge
+    replicates: 2
+    seed: 1
   overnight:                    # resolves every case of Table I on 2 cores overnight: default with nothing
     drum_diameter_in_large_d: 30  # left unresolved (4a-4j at the floor: ~26,000 particles each), one
     min_particles: 0              # packing seed per case to fit the night; `estimate` prints its cost
@@ -182,3 +199,13 @@ switches:
     bridge_volume: [pair]         # each bridge 0.1 % of its own pair's larger particle
     wetting_rule: [mean]          # an unlike pair wets with the mean of both cosines
     bridge_viscosity: [true]      # the Nase viscous force on (the liquid's viscosity)
+
+# Full cohesion against the scaling rule (`snakemake -j2 cohesion`, results/cohesion/), on the
+# M and E pairs at 12 revolutions. The rule is chosen by the flow alone, never by IS or a
+# verdict (README: Studies, fixed before the runs): the primary is the one whose wet beds roll
+# like their dry partners, as the experiment's did; both columns are reported.
+cohesion:
+  base: long
+  pairs: [[4c, 4i], [5a, 5b]]
+  ladder:
+    cohesion_rule: [drum]         # surface tension x D_sim / D_experiment: keeps Bo_g d / D

@@ -170,8 +170,9 @@ class Guards:
 
 
 # the studies around a base profile (granmix/accuracy.py): `accuracy` prices each fidelity knob,
-# `switches` shows what each of the DEM's deviations from the paper's model changes
-STUDIES = ("accuracy", "switches")
+# `switches` shows what each of the DEM's deviations from the paper's model changes, `cohesion`
+# sets full cohesion against the scaling rule (README: Studies)
+STUDIES = ("accuracy", "switches", "cohesion")
 
 
 @dataclass(frozen=True)

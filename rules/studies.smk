@@ -1,5 +1,6 @@
 # The studies around a base profile (granmix/accuracy.py): `snakemake -j2 accuracy` (the
-# fidelity ladder) and `snakemake -j2 switches` (the paper's deviations, each alone).
+# fidelity ladder), `snakemake -j2 switches` (the paper's deviations, each alone) and
+# `snakemake -j2 cohesion` (full cohesion against the scaling rule, judged on the flow regime).
 from granmix import accuracy
 from granmix.config import STUDIES
 
@@ -21,6 +22,8 @@ except (ConfigError, PackingError, ValueError) as err:
 
 def study_targets(study):
     """is.json of every run the study really simulates (shared scenes once)."""
+    if study not in STUDY_POINTS:
+        raise ConfigError(f"config.yaml: {study}: no such section; the `{study}` target needs one")
     return [f"results/{study}/{p}/sims/{s}/is.json" for p, s in sorted(set(STUDY_RUNS.get(study, {}).values()))]
 
 
@@ -29,32 +32,34 @@ def study_dir(w):
 
 
 def study_build(study, output):
-    if study not in STUDY_POINTS:
-        raise ConfigError(f"config.yaml: {study}: no such section; the `{study}` target needs one")
     accuracy.build(STUDY_POINTS[study], STUDY_RUNS[study], Path("results") / study, Path(output.csv),
                    Path(output.md), Path(output.png), STUDY_SCENES[study])
 
 
+rule study_table:
+    input:
+        lambda w: study_targets(w.study),
+    output:
+        csv="results/{study}/ladder.csv",
+        md="results/{study}/ladder.md",
+        png="results/{study}/pareto.png",
+    run:
+        study_build(wildcards.study, output)
+
+
 rule accuracy:
     input:
-        study_targets("accuracy"),
-    output:
-        csv="results/accuracy/ladder.csv",
-        md="results/accuracy/ladder.md",
-        png="results/accuracy/pareto.png",
-    run:
-        study_build("accuracy", output)
+        rules.study_table.output.csv.format(study="accuracy"),
 
 
 rule switches:
     input:
-        study_targets("switches"),
-    output:
-        csv="results/switches/ladder.csv",
-        md="results/switches/ladder.md",
-        png="results/switches/pareto.png",
-    run:
-        study_build("switches", output)
+        rules.study_table.output.csv.format(study="switches"),
+
+
+rule cohesion:
+    input:
+        rules.study_table.output.csv.format(study="cohesion"),
 
 
 rule study_prepare:

@@ -179,7 +179,7 @@ def test_a_pair_the_base_cannot_afford_is_unresolved_and_never_built(raw, tmp_pa
     assert "**unresolved**: 4c:" in (tmp_path / "l.md").read_text()
 
 
-@pytest.mark.parametrize("study", ["accuracy", "switches"])
+@pytest.mark.parametrize("study", config.STUDIES)
 def test_a_bad_study_section_names_its_section(raw, study):
     raw[study] = {"base": "nope", "pairs": [["4c", "4i"]]}
     with pytest.raises(config.ConfigError, match=f"^config.yaml: {study}: base = 'nope': no such profile$"):
