@@ -243,6 +243,27 @@ def _unlock(args) -> int:
     return 0
 
 
+def _report(args) -> int:
+    """summary.csv and report.html again from a results tree of kept JSON (a run's own results/,
+    or one committed under docs/results/ without its dumps): a final-state picture whose frames
+    were not kept says so instead of being drawn."""
+    from pathlib import Path
+    from . import pipeline, report
+    cfg = load(args.config, args.fidelity)
+    res = Path(args.results)
+    missing = [str(res / c / f) for c in cfg.cases for f in ("is.json", "phase.json")
+               if not (res / c / f).is_file()] + [str(res / c / "check.json") for c in cfg.wet_cases()
+                                                   if not (res / c / "check.json").is_file()]
+    if missing:
+        print(f"{res}: not every case is finished ({len(missing)} files missing, first {missing[0]}); "
+              "run snakemake all first", file=sys.stderr)
+        return 2
+    pipeline.summary(cfg, res, res / "summary.csv")
+    report.build(cfg, res, res / "summary.csv", res / "report.html")
+    print(f"{res / 'summary.csv'}\n{res / 'report.html'}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = _Parser(prog="python -m granmix")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -271,11 +292,16 @@ def main(argv=None) -> int:
     pr.add_argument("--fidelity", default=None)
     pr.add_argument("--results", default="results")
     pr.add_argument("--csv", default=None)
+    rp = sub.add_parser("report", help="summary.csv and report.html again from a results tree of kept JSON")
+    rp.add_argument("--config", default="config.yaml")
+    rp.add_argument("--fidelity", default=None)
+    rp.add_argument("--results", default="results")
     sub.add_parser("unlock", help="remove the snakemake lock a killed run left (only if none is alive here)")
     args = ap.parse_args(argv)
     try:
         return {"classify": _classify, "estimate": _estimate, "status": _status,
-                "unlock": _unlock, "floor": _floor, "protocols": _protocols}[args.cmd](args)
+                "unlock": _unlock, "floor": _floor, "protocols": _protocols,
+                "report": _report}[args.cmd](args)
     except ConfigError as err:
         print(err, file=sys.stderr)
         return 2

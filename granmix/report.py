@@ -178,6 +178,12 @@ def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
                 row[2 * k].text(0.5, 0.5, f"{case}: unresolved\n{isj.get('unresolved', '')}", ha="center",
                                 va="center", fontsize=7, wrap=True, transform=row[2 * k].transAxes)
                 continue
+            if not (sim_dir / "dump.txt").is_file():       # a results tree of kept JSON, no frames
+                for ax in row[2 * k: 2 * k + 2]:
+                    ax.set_axis_off()
+                row[2 * k].text(0.5, 0.5, f"{case}: final frame not kept\n(results without dumps)", ha="center",
+                                va="center", fontsize=7, transform=row[2 * k].transAxes)
+                continue
             scene = _read(sim_dir / "scene.json")
             f = _last_frame(sim_dir)
             m = isj[cfg.analysis.verdict_measure]

@@ -110,9 +110,10 @@ class Scene:
         return self._hash(())
 
     def lineage(self) -> str:
-        """The digest without the run length: two scenes of one lineage are the same physics
-        from the same start, one run longer; the longer continues the shorter's final state."""
-        return self._hash(("revolutions", "rotate_steps"))
+        """The digest without the run length and the profile's name: two scenes of one lineage
+        are the same physics from the same start, one run longer; the longer continues the
+        shorter's final state (also when another profile asks for it, e.g. a study's base)."""
+        return self._hash(("revolutions", "rotate_steps", "profile"))
 
     def _hash(self, leave_out: tuple[str, ...]) -> str:
         physics = self.as_dict()

@@ -192,6 +192,9 @@ def test_lineage_is_the_digest_without_the_run_length(raw):
     longer = scene.derive(config.parse(raw, "smoke"), "4i")
     assert longer.rotate_steps > base.rotate_steps and longer.settle_steps == base.settle_steps
     assert longer.digest() != base.digest() and longer.lineage() == base.lineage()
+    raw["profiles"]["smoke_longer"] = dict(raw["profiles"]["smoke"])    # another name, same physics
+    renamed = scene.derive(config.parse(raw, "smoke_longer"), "4i")
+    assert renamed.profile != longer.profile and renamed.lineage() == longer.lineage()
     raw["profiles"]["smoke"]["seed"] = 2
     other = scene.derive(config.parse(raw, "smoke"), "4i")
     assert other.lineage() != base.lineage()
