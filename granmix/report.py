@@ -246,7 +246,8 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
         made.append(figdir / name)
     rows = list(csv.DictReader(summary_csv.open()))
     cols = ["case", "alpha", "beta", "lambda", "Re1", "Re2", "predicted_phase", "IS_dry", "IS_dry_sem",
-            "IS_mean", "IS_sem", "change_pct", "change_sem", "verdict", "regime", "replicates", "cohesion_scale",
+            "IS_mean", "IS_sem", "change_pct", "change_sem", "verdict", "unjudged_change_pct",
+            "unjudged_change_sem", "regime", "replicates", "cohesion_scale",
             "n_particles", "wall_s"]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(c, '')))}</td>" for c in cols) + "</tr>"
@@ -257,7 +258,9 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
              f"Profile <b>{html.escape(profile)}</b>; verdicts on <b>{cfg.analysis.verdict_measure}</b>, "
              f"inconclusive unless dry and wet differ by more than {cfg.analysis.verdict_sigma:g} combined "
              f"standard errors of the change paired by packing seed. IS column: the case's own asymptotic IS "
-             f"(wet: IS_wet). cohesion_scale: the surface tension's factor (1 = the paper's material).</p>",
+             f"(wet: IS_wet). unjudged_change: the paired change of a case without a verdict (not_stationary, "
+             f"regime_mismatch), shown for what it is and never judged. cohesion_scale: the surface tension's "
+             f"factor (1 = the paper's material).</p>",
              "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>"]
     for name, (_, caption) in FIGURES.items():
         data = base64.b64encode((figdir / name).read_bytes()).decode()
