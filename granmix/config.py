@@ -126,7 +126,8 @@ class Profile:
     size_spread: float
     cohesion_scale: float
     cohesion_rule: str        # "none", or "drum": also x D_sim / D_experiment (keeps Bo_g d / D)
-    contact_style: str        # "granular" (Hertz-Mindlin, the default) or "hertz_history" (dry only)
+    contact_style: str        # "granular" (pair granular, the default), "granmix" (the plugin's fused
+                              # contact + bridge kernel, same law) or "hertz_history" (dry only)
     capillary: str
     seed: int
     mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
@@ -352,7 +353,7 @@ TOP_KEYS = {"fidelity", "experiment", "liquids", "contact", "cases", "analysis",
             "profiles", *STUDIES}
 CAPILLARY_MODELS = ("bridge", "table")
 COHESION_RULES = ("none", "drum")
-CONTACT_STYLES = ("granular", "hertz_history")
+CONTACT_STYLES = ("granular", "granmix", "hertz_history")
 BRIDGE_VOLUMES = ("system", "pair")
 WETTING_RULES = ("min", "mean")
 

@@ -52,6 +52,32 @@ def _hertz_history_args(s: Scene, friction: float) -> str:
     return (f"{h['kn']:.6g} {h['kt']:.6g} {h['gamma_n']:.6g} {h['gamma_t']:.6g} {friction:.6g} 1")
 
 
+def granmix_style(s: Scene) -> str:
+    """pair_style arguments of granmix/contact: slots, and the bridge model of a wet scene."""
+    args = f"granmix/contact {s.contact_slots}"
+    if s.capillary == "bridge":
+        args += f" bridge {s.gamma:.10g}"
+        if s.viscosity > 0:
+            args += f" viscosity {s.viscosity:.6g} {s.viscous_min_gap:.6g}"
+        if s.bridge_volume_radius > 0:
+            args += f" volume_radius {s.bridge_volume_radius:.10g}"
+    return args
+
+
+def granmix_coeffs(s: Scene) -> list[str]:
+    """pair_coeff lines of granmix/contact: Hertz-Mindlin material per type pair, and the
+    wetting cosine of each pair's bridge."""
+    cos = {(b.i, b.j): b.law.cos_theta for b in s.bridges}
+    lines = []
+    for i, j in ((1, 1), (1, 2), (2, 2)):
+        line = (f"pair_coeff      {i} {j} {s.youngs_modulus:.6g} {s.restitution:.6g} {s.poisson:.6g} "
+                f"{s.friction:.6g}")
+        if s.capillary == "bridge":
+            line += f" {cos[(i, j)]:.10g}"
+        lines.append(line)
+    return lines
+
+
 def dry_pair_style(s: Scene) -> tuple[str, str]:
     """(pair_style arguments, pair_coeff * * arguments) of a dry deck."""
     if s.contact_style == "hertz_history":
@@ -80,7 +106,8 @@ def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None =
     """The deck of a fresh run, or (resume) the one that continues from `-var checkpoint FILE`."""
     return _env().get_template("drum.lammps.j2").render(
         s=s, contact=lambda mu: contact_args(s, mu), wall=lambda mu: wall_args(s, mu),
-        dry_pair=dry_pair_style(s), cutoffs=cutoffs or {}, plugin=plugin_path and quoted_path(plugin_path),
+        dry_pair=dry_pair_style(s), granmix_style=granmix_style(s), granmix_coeffs=granmix_coeffs(s),
+        cutoffs=cutoffs or {}, plugin=plugin_path and quoted_path(plugin_path),
         resume=resume)
 
 
@@ -92,7 +119,7 @@ def write(s: Scene, outdir: str | Path) -> dict:
     if s.capillary == "table":
         text, cutoffs = capillary_tables(s)
         (out / "capillary.table").write_text(text)
-    elif s.capillary == "bridge":
+    if s.capillary == "bridge" or s.contact_style == "granmix":
         plugin_path = str(plugin.build())
     pk = packing.build(s)
     packing.write_data(pk, s, out / "data.init")

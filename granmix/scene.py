@@ -64,6 +64,7 @@ class Scene:
     viscosity: float = 0.0               # Pa s; > 0 only when the bridge model adds the viscous force
     viscous_min_gap: float = 0.0         # m, regularisation of 6 pi mu R*^2 v_n / S
     max_bridges: int = 0                 # partner slots per atom for the bridge model
+    contact_slots: int = 0               # contact_style granmix: slots per atom for contacts and bridges
     bridge_volume_radius: float = 0.0    # m: every bridge holds 0.1 % of this sphere; 0 = of its pair's larger
     wetting_rule: str = "min"            # cos(theta) of an unlike pair (scene.wetting_cosine)
     unresolved: str = ""                 # why the scene is below the resolution floor ("" = resolved)
@@ -121,7 +122,7 @@ class Scene:
         for key in leave_out:
             physics.pop(key)
         h = hashlib.sha256(json.dumps(physics, sort_keys=True).encode())
-        for f in _engine_inputs(self.capillary == "bridge"):
+        for f in _engine_inputs(self.capillary == "bridge" or self.contact_style == "granmix"):
             h.update(f.name.encode() + f.read_bytes())
         h.update(_engine_version().encode())   # another engine build: another trajectory
         return h.hexdigest()[:16]
@@ -148,12 +149,13 @@ def _engine_version() -> str:
         return "unknown"
 
 
-def _engine_inputs(bridge: bool) -> list[Path]:
+def _engine_inputs(plugin: bool) -> list[Path]:
     """The code whose output reaches the engine: the deck template and its renderer (number
-    formats, contact arguments), the packing, the capillary table and, for bridge decks, the plugin."""
+    formats, contact arguments), the packing, the capillary table and, for decks that load it
+    (bridges, or the granmix contact style), the plugin."""
     files = sorted((_PKG.parent / "templates").glob("*.j2")) + [
         _PKG / name for name in ("packing.py", "deck.py", "capillary.py", "contact.py")]
-    if bridge:
+    if plugin:
         src = _PKG / "engine" / "lammps_plugin"
         files += sorted(src.glob("*.cpp")) + sorted(src.glob("*.h"))
     return files
@@ -278,6 +280,9 @@ def derive(cfg: Config, run: str) -> Scene:
                           "only dry cases (the bridge plugin is paired with pair granular)")
     model = case.capillary_model(prof)
     bridge = model == "bridge"
+    if prof.contact_style == "granmix" and model == "table":
+        raise ConfigError(f"config.yaml: case {sim}: profile {prof.name}: contact_style = 'granmix' computes "
+                          "its bridges itself: use capillary: bridge, or contact_style: granular with the table")
     viscosity = case.liquid.viscosity if bridge and prof.bridge_viscosity else 0.0
     viscous_min_gap = 0.01 * r_small if viscosity > 0 else 0.0
 
@@ -320,6 +325,8 @@ def derive(cfg: Config, run: str) -> Scene:
         wetting_rule=prof.wetting_rule if case.wet else "min",
         unresolved=resolution(cfg, case, drum_radius, slab),
         max_bridges=max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread) if bridge else 0,
+        contact_slots=(max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread)
+                       if prof.contact_style == "granmix" else 0),
         guard_every=max(1, round(steps_per_rev / gd.checks_per_revolution)),
         ke_limit=gd.energy_factor * bed_mass * G * 2.0 * drum_radius,
         max_overlap_fraction=gd.max_overlap_fraction,

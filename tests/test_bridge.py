@@ -17,12 +17,29 @@ COS = {1: math.cos(math.radians(20)), 2: math.cos(math.radians(60))}
 V_APPROACH = 0.01        # m/s
 
 
-def _bridge_styles(plugin_path, style_args=""):
-    lines = [f"fix bridges all property/atom i2_bridge 8 ghost no", f"plugin load {plugin_path}",
-             f"pair_style granmix/bridge {GAMMA} 8 {style_args}".rstrip()]
-    for i, j in ((1, 1), (1, 2), (2, 2)):
-        lines.append(f"pair_coeff {i} {j} {min(COS[i], COS[j]):.10g}")
+PAIR = {"bridge": "granmix/bridge", "fused": "granmix/contact"}
+
+
+def _bridge_styles(plugin_path, style_args="", style="bridge"):
+    """granmix/bridge alone, or the fused granmix/contact (its contact law only acts on
+    overlap; these decks move the spheres and read the force)."""
+    if style == "fused":
+        lines = ["fix contacts all property/atom i2_contact 8 d2_shear 24 ghost no", f"plugin load {plugin_path}",
+                 f"pair_style granmix/contact 8 bridge {GAMMA} {style_args}".rstrip()]
+        for i, j in ((1, 1), (1, 2), (2, 2)):
+            lines.append(f"pair_coeff {i} {j} 1e6 0.5 0.3 0.5 {min(COS[i], COS[j]):.10g}")
+    else:
+        lines = [f"fix bridges all property/atom i2_bridge 8 ghost no", f"plugin load {plugin_path}",
+                 f"pair_style granmix/bridge {GAMMA} 8 {style_args}".rstrip()]
+        for i, j in ((1, 1), (1, 2), (2, 2)):
+            lines.append(f"pair_coeff {i} {j} {min(COS[i], COS[j]):.10g}")
     return "\n".join(lines) + "\nneighbor 0.0002 bin\nneigh_modify delay 0 every 1 check yes\n"
+
+
+@pytest.fixture(params=list(PAIR))
+def style(request):
+    """Every closed-form bridge check runs on granmix/bridge and on the fused granmix/contact."""
+    return request.param
 
 
 @pytest.fixture(scope="module")
@@ -30,15 +47,15 @@ def plugin_path():
     return plugin.build()
 
 
-def _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt, style_args=""):
+def _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt, style_args="", style="bridge"):
     ri, rj = R[ti], R[tj]
     return two_body_box(2) + f"""create_atoms {ti} single 0 0 0
 create_atoms {tj} single {ri + rj + s0:.12g} 0 0
 set atom 1 diameter {2 * ri:.12g} density 2500
 set atom 2 diameter {2 * rj:.12g} density 2500
-{_bridge_styles(plugin_path, style_args)}
+{_bridge_styles(plugin_path, style_args, style)}
 timestep {dt}
-compute cap all pair granmix/bridge
+compute cap all pair {PAIR[style]}
 variable S equal "sqrt((x[2]-x[1])^2+(y[2]-y[1])^2+(z[2]-z[1])^2) - {ri + rj:.12g}"
 variable F equal fx[1]
 group a1 id 1
@@ -57,7 +74,7 @@ run {steps_out}
 
 @pytest.mark.parametrize("ti,tj,volume_radius", [(1, 1, None), (1, 2, None), (2, 2, None),
                                                    (1, 1, 1.0e-3), (1, 2, 1.0e-3)])
-def test_two_spheres_force_separation(tmp_path, plugin_path, ti, tj, volume_radius):
+def test_two_spheres_force_separation(tmp_path, plugin_path, ti, tj, volume_radius, style):
     """Willett force until Lian rupture; with `volume_radius` (the paper's one volume for every
     bridge, 0.1 % of a 1 mm sphere here) a fines pair holds that volume, not its own."""
     law = BridgeLaw(R[ti], R[tj], GAMMA, min(COS[ti], COS[tj]), volume_radius)
@@ -66,7 +83,7 @@ def test_two_spheres_force_separation(tmp_path, plugin_path, ti, tj, volume_radi
     steps_out = int(round(2 * law.rupture_distance / (V_APPROACH * dt)))
     keyword = f"volume_radius {volume_radius}" if volume_radius else ""
     (tmp_path / "in.two").write_text(_two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt,
-                                                      style_args=keyword))
+                                                      style_args=keyword, style=style))
     lammps.run(tmp_path / "in.two", tmp_path, label="two spheres")
     app = np.loadtxt(tmp_path / "approach.txt")
     ret = np.loadtxt(tmp_path / "retreat.txt")
@@ -82,7 +99,7 @@ def test_two_spheres_force_separation(tmp_path, plugin_path, ti, tj, volume_radi
     assert beyond.sum() > 50 and np.all(F[beyond] == 0.0) and np.all(ret[beyond, 2] == 0)
 
 
-def test_viscous_bridge_force_adds_reynolds_lubrication(tmp_path, plugin_path):
+def test_viscous_bridge_force_adds_reynolds_lubrication(tmp_path, plugin_path, style):
     """Retreat at constant speed: F = Willett + 6 pi mu R*^2 v / max(S, s_min), zero past rupture."""
     ti, tj, mu = 1, 2, 0.05
     ri, rj = R[ti], R[tj]
@@ -92,7 +109,7 @@ def test_viscous_bridge_force_adds_reynolds_lubrication(tmp_path, plugin_path):
     steps_in = int(round((s0 + 1e-7) / (V_APPROACH * dt)))
     steps_out = int(round(2 * law.rupture_distance / (V_APPROACH * dt)))
     deck = _two_sphere_deck(plugin_path, ti, tj, s0, steps_in, steps_out, dt,
-                            style_args=f"viscosity {mu} {smin:.10g}")
+                            style_args=f"viscosity {mu} {smin:.10g}", style=style)
     (tmp_path / "in.two").write_text(deck)
     lammps.run(tmp_path / "in.two", tmp_path, label="viscous two spheres")
     app = np.loadtxt(tmp_path / "approach.txt")
@@ -109,7 +126,7 @@ def test_viscous_bridge_force_adds_reynolds_lubrication(tmp_path, plugin_path):
     assert beyond.sum() > 50 and np.all(F[beyond] == 0.0)
 
 
-def test_rupture_removes_the_work_of_the_bridge(tmp_path, plugin_path):
+def test_rupture_removes_the_work_of_the_bridge(tmp_path, plugin_path, style):
     """Two free spheres flying apart: KE lost = closed-form work from contact to rupture."""
     ri, rj = R[1], R[2]
     law = BridgeLaw(ri, rj, GAMMA, min(COS[1], COS[2]))
@@ -120,9 +137,9 @@ def test_rupture_removes_the_work_of_the_bridge(tmp_path, plugin_path):
 create_atoms 2 single {ri + rj - 1e-9:.12g} 0 0
 set atom 1 diameter {2 * ri:.12g} density 2500
 set atom 2 diameter {2 * rj:.12g} density 2500
-{_bridge_styles(plugin_path)}
+{_bridge_styles(plugin_path, style=style)}
 timestep 1e-7
-compute cap all pair granmix/bridge
+compute cap all pair {PAIR[style]}
 velocity all set 0 0 0
 group a1 id 1
 group a2 id 2
@@ -241,7 +258,7 @@ print "CONTINUED $(c_bridges[1]) $(ke:%.10g)"
     assert ke2 == pytest.approx(ke1, rel=0.05)
 
 
-def test_bridge_in_a_thin_periodic_slab(tmp_path, plugin_path):
+def test_bridge_in_a_thin_periodic_slab(tmp_path, plugin_path, style):
     """A pair stacked along a periodic axis also meets its far image in the neighbour list:
     only the nearest image carries the bridge, the far one must not rupture it."""
     r = 1.0e-3
@@ -260,10 +277,10 @@ create_box 2 box
 create_atoms 1 single 0 0 0.0002
 create_atoms 1 single 0 0 {0.0002 + 2 * r - 1e-9:.12g}
 set atom * diameter {2 * r} density 2500
-{_bridge_styles(plugin_path)}
+{_bridge_styles(plugin_path, style=style)}
 neighbor 0.0005 bin
 timestep {dt}
-compute cap all pair granmix/bridge
+compute cap all pair {PAIR[style]}
 variable S equal "z[2] - z[1] - {2 * r}"
 variable F equal fz[1]
 group a1 id 1

@@ -107,7 +107,8 @@ def test_resume_deck_continues_instead_of_restarting(cfg):
 def test_hertz_history_deck_uses_the_old_style_everywhere(raw):
     raw["profiles"]["default"]["contact_style"] = "hertz_history"
     raw["cases"] = {"3a": raw["cases"]["3a"], "3b": raw["cases"]["3b"]}
-    raw.pop("accuracy")
+    for study in config.STUDIES:
+        raw.pop(study, None)                        # their pairs name cases this config drops
     cfg = config.parse(raw, "default")
     text = _render(cfg, "3a")
     assert re.search(r"^pair_style +gran/hertz/history \S+ \S+ \S+ \S+ 0.4 1$", text, re.M)
@@ -115,6 +116,36 @@ def test_hertz_history_deck_uses_the_old_style_everywhere(raw):
     assert "granular" not in text and "hertz/material" not in text
     with pytest.raises(config.ConfigError, match="case 3b: .*contact_style = 'hertz_history': only dry cases"):
         scene.derive(cfg, "3b")
+
+
+def test_granmix_contact_style_deck_has_one_pair_style_and_its_state(raw):
+    """contact_style granmix: one pair style for contact and bridge, the per-atom state it
+    keeps (partners and tangential displacements) declared in the fresh and the resume deck,
+    no bridge keyword, bridge fix or bridge compute in a dry deck; the table is refused."""
+    raw["profiles"]["default"]["contact_style"] = "granmix"
+    cfg = config.parse(raw, "default")
+    for sim, wet in (("4c", False), ("4i", True)):
+        s = scene.derive(cfg, sim)
+        assert s.contact_slots == config.max_bridges_per_particle(s.radius, s.size_spread)
+        for resume in (False, True):
+            text = _render(cfg, sim, resume)
+            cmds = _commands(text)
+            assert f"fix             contacts all property/atom i2_contact {s.contact_slots} d2_shear " \
+                   f"{3 * s.contact_slots} ghost no" in text
+            assert "i2_bridge" not in text and "granular" not in cmds and "hybrid" not in text
+            assert ("read_restart" in cmds) == resume and cmds.index("plugin") < cmds.index(
+                "read_restart" if resume else "pair_coeff")
+            assert ("pair_style" in cmds) == (not resume)      # a restart keeps the style and settings
+            coeffs = re.findall(r"^pair_coeff +(\d) (\d) (.*)$", text, re.M)
+            assert [(i, j) for i, j, _ in coeffs] == [("1", "1"), ("1", "2"), ("2", "2")]
+            assert all(len(c.split()) == (5 if wet else 4) for _, _, c in coeffs)
+            assert ("compute         bridges all pair granmix/contact" in text) == wet
+        fresh = _render(cfg, sim)
+        style = re.search(r"^pair_style +granmix/contact (.*)$", fresh, re.M).group(1).split()
+        assert style[0] == str(s.contact_slots) and ("bridge" in style) == wet
+    raw["profiles"]["default"]["capillary"] = "table"
+    with pytest.raises(config.ConfigError, match="case 4i: .*contact_style = 'granmix' computes its bridges"):
+        scene.derive(config.parse(raw, "default"), "4i")
 
 
 def test_multi_rank_deck_tiles_by_rcb_serial_deck_does_not(raw, cfg):

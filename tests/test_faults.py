@@ -370,10 +370,12 @@ def _stop_with_forces(deck: Path, out: Path, stop: str) -> None:
                                 "run 0 post no\n", 1))
 
 
-@pytest.mark.parametrize("case,capillary,ranks", [("4c", None, 1), ("4c", None, 2), ("4i", "bridge", 1),
-                                                  ("4i", "bridge", 2), ("4i", "table", 1)])
+@pytest.mark.parametrize("case,capillary,ranks,contact_style", [
+    ("4c", None, 1, "granular"), ("4c", None, 2, "granular"), ("4i", "bridge", 1, "granular"),
+    ("4i", "bridge", 2, "granular"), ("4i", "table", 1, "granular"),
+    ("4c", None, 1, "granmix"), ("4i", "bridge", 2, "granmix")])
 def test_resumed_run_has_the_force_field_of_the_uninterrupted_one(tmp_path, raw_config, case, capillary,
-                                                                  ranks):
+                                                                  ranks, contact_style):
     """From the same checkpoint state, the resumed deck must compute the forces the running one
     does: contacts with their tangential history, bridges with their partners, the same cutoffs
     (a dry restart once ran with a zero cutoff: no contacts at all, overlaps to 200 %). Both
@@ -383,6 +385,7 @@ def test_resumed_run_has_the_force_field_of_the_uninterrupted_one(tmp_path, raw_
     raw = json.loads(json.dumps(raw_config))
     if capillary:
         raw["profiles"]["smoke"]["capillary"] = capillary
+    raw["profiles"]["smoke"]["contact_style"] = contact_style     # granmix: the fused plugin kernel
     cfg = smoke(raw)
     full, res = tmp_path / "full", tmp_path / "resumed"
     pipeline.prepare(cfg, case, full)

@@ -33,7 +33,8 @@ def _config(raw_config, name, spec):
     raw["cases"] = {"dry": {"R1_mm": r1, "R2_mm": r2, "rho1_g_cm3": rho1, "rho2_g_cm3": rho2},
                     name: {"R1_mm": r1, "R2_mm": r2, "rho1_g_cm3": rho1, "rho2_g_cm3": rho2,
                            "theta1_deg": th1, "theta2_deg": th2, "liquid": "water", "dry_partner": "dry"}}
-    raw.pop("accuracy", None)                      # its pairs name cases this config drops
+    for study in config.STUDIES:
+        raw.pop(study, None)                       # their pairs name cases this config drops
     prof = raw["profiles"]["smoke"]
     prof.update({"revolutions": 0.1, "settle_s": 0.06, "dumps_per_revolution": 100} | over)
     return config.parse(raw, "smoke")

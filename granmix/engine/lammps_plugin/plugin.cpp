@@ -1,8 +1,9 @@
-/* Registers pair style granmix/bridge with LAMMPS' `plugin load`.
+/* Registers pair styles granmix/bridge and granmix/contact with LAMMPS' `plugin load`.
    The wheel ships no lammpsplugin.h; this is its documented C interface. */
 
 #include "lammps.h"
 #include "pair_granmix_bridge.h"
+#include "pair_granmix_contact.h"
 
 extern "C" {
 typedef void *(lammpsplugin_factory1)(void *);
@@ -26,6 +27,7 @@ void lammpsplugin_init(void *, void *, void *);
 using namespace LAMMPS_NS;
 
 static Pair *bridge_creator(LAMMPS *lmp) { return new PairGranmixBridge(lmp); }
+static Pair *contact_creator(LAMMPS *lmp) { return new PairGranmixContact(lmp); }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
@@ -38,5 +40,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.author = "granmix";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &bridge_creator;
   plugin.handle = handle;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "granmix/contact";
+  plugin.info = "granmix Hertz-Mindlin contact with the hysteretic liquid bridge in one pair loop";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &contact_creator;
   (*register_plugin)(&plugin, lmp);
 }

@@ -1,0 +1,585 @@
+/* granmix: Hertz-Mindlin contact and liquid bridge in one pair loop, see pair_granmix_contact.h */
+
+#include "pair_granmix_contact.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "neigh_list.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+#include <mpi.h>
+
+using namespace LAMMPS_NS;
+
+static constexpr double MY_PI = 3.14159265358979323846;
+
+// damping prefactor of the restitution coefficient e for a Hertz contact: eta_n = d sqrt(m* k_n a)
+static double restitution_damping(double e)
+{
+  if (e >= 1.0) return 0.0;
+  const double l = std::log(e);
+  return -std::sqrt(5.0) * l / std::sqrt(MY_PI * MY_PI + l * l);
+}
+
+// integral of 1/(1 + 2.1 k S + 10 k^2 S^2) dS from S to s_rup (closed form)
+static double willett_work_factor(double k, double S, double s_rup)
+{
+  const double a = 10.0 * k * k, b = 2.1 * k;
+  const double q = std::sqrt(4.0 * a - b * b);
+  return 2.0 / q * (std::atan((2.0 * a * s_rup + b) / q) - std::atan((2.0 * a * S + b) / q));
+}
+
+// Lian: s_rup = (1 + theta/2) V^(1/3) with V = vfrac 4 pi / 3 rmax^3, i.e. this times rmax
+static double rupture_coefficient(double cos_theta, double vf)
+{
+  return (1.0 + 0.5 * std::acos(cos_theta)) * std::cbrt(vf * 4.0 / 3.0 * MY_PI);
+}
+
+PairGranmixContact::PairGranmixContact(LAMMPS *lmp) : Pair(lmp)
+{
+  single_enable = 0;
+  restartinfo = 1;
+  no_virial_fdotr_compute = 1;
+  finitecutflag = 1;
+  max_partners = 0;
+  wet = 0;
+  gamma = mu = smin = rvol = 0.0;
+  partner_index = shear_index = -1;
+  size_list = 1;
+  youngs = restitution = poisson = friction = costh = vfrac = nullptr;
+  kn = kt = damp = srup_coef = f0_coef = v_coef = k_coef = nullptr;
+  maxrad = nullptr;
+  slot_i = slot_j = nullptr;
+  slot_max = 0;
+  slot_build = -1;
+  n_formed = n_broken = e_ruptured = 0.0;
+  nextra = 4;
+  pvector = new double[nextra];
+  for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
+}
+
+PairGranmixContact::~PairGranmixContact()
+{
+  delete[] pvector;
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(cutsq);
+    for (double **a : {youngs, restitution, poisson, friction, costh, vfrac, kn, kt, damp, srup_coef,
+                       f0_coef, v_coef, k_coef})
+      memory->destroy(a);
+  }
+  delete[] maxrad;
+  memory->destroy(slot_i);
+  memory->destroy(slot_j);
+}
+
+void PairGranmixContact::allocate()
+{
+  allocated = 1;
+  const int n = atom->ntypes + 1;
+  memory->create(setflag, n, n, "pair:setflag");
+  memory->create(cutsq, n, n, "pair:cutsq");
+  for (double ***a : {&youngs, &restitution, &poisson, &friction, &costh, &vfrac, &kn, &kt, &damp,
+                      &srup_coef, &f0_coef, &v_coef, &k_coef})
+    memory->create(*a, n, n, "pair:granmix_contact");
+  for (int i = 0; i < n; i++)
+    for (int j = 0; j < n; j++) {
+      setflag[i][j] = 0;
+      costh[i][j] = 1.0;
+      vfrac[i][j] = 1.0e-3;
+    }
+  maxrad = new double[n];
+}
+
+void PairGranmixContact::settings(int narg, char **arg)
+{
+  if (narg < 1)
+    error->all(FLERR, "Illegal pair_style granmix/contact command: max_partners "
+                      "[bridge gamma [viscosity mu s_min] [volume_radius R]]");
+  max_partners = utils::inumeric(FLERR, arg[0], false, lmp);
+  if (max_partners < 1) error->all(FLERR, "pair granmix/contact: max_partners must be >= 1");
+  wet = 0;
+  gamma = mu = smin = rvol = 0.0;
+  int k = 1;
+  if (k < narg && strcmp(arg[k], "bridge") == 0) {
+    if (k + 1 >= narg) error->all(FLERR, "pair granmix/contact: bridge needs the surface tension");
+    wet = 1;
+    gamma = utils::numeric(FLERR, arg[k + 1], false, lmp);
+    if (gamma <= 0.0) error->all(FLERR, "pair granmix/contact: surface tension must be > 0");
+    k += 2;
+  }
+  while (k < narg) {
+    if (wet && strcmp(arg[k], "viscosity") == 0 && k + 2 < narg) {
+      mu = utils::numeric(FLERR, arg[k + 1], false, lmp);
+      smin = utils::numeric(FLERR, arg[k + 2], false, lmp);
+      if (mu < 0.0 || smin <= 0.0) error->all(FLERR, "pair granmix/contact: need mu >= 0, s_min > 0");
+      k += 3;
+    } else if (wet && strcmp(arg[k], "volume_radius") == 0 && k + 1 < narg) {
+      rvol = utils::numeric(FLERR, arg[k + 1], false, lmp);
+      if (rvol <= 0.0) error->all(FLERR, "pair granmix/contact: volume_radius must be > 0");
+      k += 2;
+    } else {
+      error->all(FLERR, "pair granmix/contact: unknown keyword or missing value: {}", arg[k]);
+    }
+  }
+}
+
+void PairGranmixContact::coeff(int narg, char **arg)
+{
+  const int nbridge = wet ? 1 : 0;
+  if (narg < 6 + nbridge || narg > 6 + 2 * nbridge)
+    error->all(FLERR, wet ? "Incorrect args for pair coefficients: I J E restitution poisson friction "
+                            "cos_theta [volume_fraction]"
+                          : "Incorrect args for pair coefficients: I J E restitution poisson friction");
+  if (!allocated) allocate();
+  int ilo, ihi, jlo, jhi;
+  utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
+  utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
+  const double E = utils::numeric(FLERR, arg[2], false, lmp);
+  const double e = utils::numeric(FLERR, arg[3], false, lmp);
+  const double nu = utils::numeric(FLERR, arg[4], false, lmp);
+  const double f = utils::numeric(FLERR, arg[5], false, lmp);
+  const double c = wet ? utils::numeric(FLERR, arg[6], false, lmp) : 1.0;
+  const double vf = (narg == 8) ? utils::numeric(FLERR, arg[7], false, lmp) : 1.0e-3;
+  if (E <= 0.0) error->all(FLERR, "pair granmix/contact: Young's modulus must be > 0");
+  if (e <= 0.0 || e > 1.0) error->all(FLERR, "pair granmix/contact: restitution must be in (0, 1]");
+  if (nu < 0.0 || nu >= 0.5) error->all(FLERR, "pair granmix/contact: poisson must be in [0, 0.5)");
+  if (f < 0.0) error->all(FLERR, "pair granmix/contact: friction must be >= 0");
+  if (c <= 0.0 || c > 1.0) error->all(FLERR, "pair granmix/contact: cos_theta must be in (0, 1]");
+  if (vf <= 0.0) error->all(FLERR, "pair granmix/contact: volume_fraction must be > 0");
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++)
+    for (int j = MAX(jlo, i); j <= jhi; j++) {
+      youngs[i][j] = E;
+      restitution[i][j] = e;
+      poisson[i][j] = nu;
+      friction[i][j] = f;
+      costh[i][j] = c;
+      vfrac[i][j] = vf;
+      setflag[i][j] = 1;
+      count++;
+    }
+  if (count == 0) error->all(FLERR, "Incorrect args for pair coefficients");
+}
+
+void PairGranmixContact::init_style()
+{
+  if (!atom->radius_flag || !atom->rmass_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR, "pair granmix/contact requires atom style sphere");
+  if (force->newton_pair) error->all(FLERR, "pair granmix/contact requires newton pair off");
+  if (domain->triclinic) error->all(FLERR, "pair granmix/contact requires an orthogonal box");
+  if (comm->ghost_velocity == 0)
+    error->all(FLERR, "pair granmix/contact requires ghost velocities: comm_modify vel yes");
+  int flag, cols;
+  partner_index = atom->find_custom("contact", flag, cols);
+  if (partner_index < 0 || flag != 0 || cols < max_partners)
+    error->all(FLERR, "pair granmix/contact requires fix property/atom i2_contact K d2_shear 3K ghost no "
+                      "with K >= max_partners");
+  shear_index = atom->find_custom("shear", flag, cols);
+  if (shear_index < 0 || flag != 1 || cols < 3 * max_partners)
+    error->all(FLERR, "pair granmix/contact requires fix property/atom i2_contact K d2_shear 3K ghost no "
+                      "with K >= max_partners");
+
+  // largest radius per type sets the cutoff (as the granular styles do)
+  const int n = atom->ntypes + 1;
+  double *local = new double[n];
+  for (int t = 0; t < n; t++) local[t] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    local[atom->type[i]] = MAX(local[atom->type[i]], atom->radius[i]);
+  MPI_Allreduce(local, maxrad, n, MPI_DOUBLE, MPI_MAX, world);
+  delete[] local;
+
+  // a size list (pairs within r_i + r_j + skin) reaches every bridge until rupture only if
+  // the skin covers the longest rupture distance; otherwise a plain list with that cutoff
+  double s_rup_max = 0.0;
+  if (wet)
+    for (int i = 1; i < n; i++)
+      for (int j = i; j < n; j++)
+        if (setflag[i][j])
+          s_rup_max = MAX(s_rup_max, rupture_coefficient(costh[i][j], vfrac[i][j]) *
+                                         volume_radius(maxrad[i], maxrad[j]));
+  size_list = neighbor->skin >= s_rup_max;
+  if (size_list)
+    neighbor->add_request(this, NeighConst::REQ_SIZE);
+  else
+    neighbor->add_request(this);
+  slot_build = -1;
+}
+
+double PairGranmixContact::init_one(int i, int j)
+{
+  if (setflag[i][j] == 0) error->all(FLERR, "All pair granmix/contact coeffs are not set");
+  for (double **a : {youngs, restitution, poisson, friction, costh, vfrac}) a[j][i] = a[i][j];
+  const double E = youngs[i][j], nu = poisson[i][j];
+  kn[i][j] = kn[j][i] = 4.0 / 3.0 * E / (2.0 * (1.0 - nu * nu));     // 4/3 E*, E* of two equal materials
+  kt[i][j] = kt[j][i] = 8.0 * E / (4.0 * (2.0 - nu) * (1.0 + nu));   // 8 G*
+  damp[i][j] = damp[j][i] = restitution_damping(restitution[i][j]);
+  srup_coef[i][j] = srup_coef[j][i] = rupture_coefficient(costh[i][j], vfrac[i][j]);
+  f0_coef[i][j] = f0_coef[j][i] = 2.0 * MY_PI * gamma * costh[i][j];
+  v_coef[i][j] = v_coef[j][i] = vfrac[i][j] * 4.0 / 3.0 * MY_PI;
+  k_coef[i][j] = k_coef[j][i] = 0.5 * std::sqrt(2.0 / v_coef[i][j]);
+  if (!wet || size_list) return maxrad[i] + maxrad[j];
+  return maxrad[i] + maxrad[j] + srup_coef[i][j] * volume_radius(maxrad[i], maxrad[j]);
+}
+
+// Slots are not compacted: a partner keeps its slot (0 = free) until its contact or bridge
+// ends, so the slot of a neighbour-list entry stays valid between list builds.
+int PairGranmixContact::find_partner(const int *list, tagint t) const
+{
+  for (int k = 0; k < max_partners; k++)
+    if (list[k] == t) return k;
+  return -1;
+}
+
+int PairGranmixContact::new_slot(int *list, double *shear, tagint t) const
+{
+  for (int k = 0; k < max_partners; k++)
+    if (list[k] == 0) {
+      list[k] = t;
+      shear[3 * k] = shear[3 * k + 1] = shear[3 * k + 2] = 0.0;
+      return k;
+    }
+  return -1;
+}
+
+// After each neighbour-list build (and when the list changed size): the slot of every entry's
+// partner in both partner lists, so the pair loop finds its history without a search.
+void PairGranmixContact::map_slots()
+{
+  int **partners = atom->iarray[partner_index];
+  tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  int total = 0;
+  for (int ii = 0; ii < list->inum; ii++) total += list->numneigh[list->ilist[ii]];
+  if (total > slot_max) {
+    slot_max = total + total / 4 + 16;
+    memory->destroy(slot_i);
+    memory->destroy(slot_j);
+    memory->create(slot_i, slot_max, "pair:slot_i");
+    memory->create(slot_j, slot_max, "pair:slot_j");
+  }
+  int e = 0;
+  for (int ii = 0; ii < list->inum; ii++) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    for (int jj = 0; jj < list->numneigh[i]; jj++, e++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      slot_i[e] = find_partner(partners[i], tag[j]);
+      slot_j[e] = j < nlocal ? find_partner(partners[j], tag[i]) : -1;
+    }
+  }
+  slot_build = neighbor->ncalls;
+}
+
+// More partners than the geometry allows: spheres are being driven into each other (a run
+// going unstable) or max_partners is too small. Either way the run must stop, naming the step.
+void PairGranmixContact::overflow(tagint atom_id) const
+{
+  error->one(FLERR, "pair granmix/contact: atom {} has more than {} contacts and bridges at step {}: "
+             "spheres are driven into each other (unstable timestep?) or max_partners is too small",
+             atom_id, max_partners, update->ntimestep);
+}
+
+void PairGranmixContact::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+  if (slot_build != neighbor->ncalls) map_slots();
+
+  double **x = atom->x, **v = atom->v, **f = atom->f, **omega = atom->omega, **torque = atom->torque;
+  double *radius = atom->radius, *rmass = atom->rmass;
+  int *type = atom->type;
+  tagint *tag = atom->tag;
+  const int nlocal = atom->nlocal;
+  int **partners = atom->iarray[partner_index];
+  double **shear = atom->darray[shear_index];
+  const double dt = update->dt;
+  const bool history_update = update->setupflag == 0;
+
+  // partners are atom IDs: in a thin periodic slab a pair also meets far images of j in the
+  // list; only the nearest image (within half a period on every periodic axis) is the contact
+  const double hx = domain->xperiodic ? domain->prd_half[0] : INFINITY;
+  const double hy = domain->yperiodic ? domain->prd_half[1] : INFINITY;
+  const double hz = domain->zperiodic ? domain->prd_half[2] : INFINITY;
+
+  const int inum = list->inum;
+  int *ilist = list->ilist, *numneigh = list->numneigh, **firstneigh = list->firstneigh;
+  double n_active = 0.0;
+  int e = 0;        // running index of the neighbour-list entry (slot_i, slot_j)
+
+  for (int ii = 0; ii < inum; ii++) {
+    const int i = ilist[ii];
+    const int itype = type[i];
+    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
+    const double ri = radius[i], mi = rmass[i];
+    int *pi = partners[i];
+    double *si = shear[i];
+    const int *jlist = firstneigh[i];
+    const int jnum = numneigh[i];
+    double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
+    for (int jj = 0; jj < jnum; jj++, e++) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      const double rj = radius[j];
+      const double radsum = ri + rj;
+      const bool touching = rsq < radsum * radsum;
+      const tagint tj = tag[j];
+      int ki = slot_i[e];
+      if (ki >= 0 && pi[ki] != tj) ki = slot_i[e] = find_partner(pi, tj);    // a slot freed since
+      if (ki < 0 && !touching) continue;       // apart, no bridge: the common, cheap case
+      if (ki >= 0 && (std::fabs(dx) > hx || std::fabs(dy) > hy || std::fabs(dz) > hz))
+        continue;                              // a far periodic image of a partner
+      const bool jlocal = j < nlocal;
+      int *pj = jlocal ? partners[j] : nullptr;
+      double *sj = jlocal ? shear[j] : nullptr;
+      int kj = -1;
+      if (ki < 0) {                            // surfaces touch: a contact (and bridge) starts
+        ki = slot_i[e] = new_slot(pi, si, tj);
+        if (ki < 0) overflow(tag[i]);
+        if (jlocal) {
+          kj = slot_j[e] = new_slot(pj, sj, tag[i]);
+          if (kj < 0) overflow(tj);
+        }
+        if (wet) n_formed += jlocal ? 1.0 : 0.5;
+      } else if (jlocal) {
+        kj = slot_j[e];
+        if (kj < 0 || pj[kj] != tag[i]) kj = slot_j[e] = find_partner(pj, tag[i]);
+      }
+      const int jtype = type[j];
+      double *xii = si + 3 * ki;               // tangential displacement of i relative to j
+      double *xij = kj >= 0 ? sj + 3 * kj : nullptr;
+
+      if (!touching && !wet) {                 // the contact ended: its slot is freed
+        pi[ki] = 0;
+        slot_i[e] = -1;
+        if (kj >= 0) {
+          pj[kj] = 0;
+          slot_j[e] = -1;
+        }
+        continue;
+      }
+
+      const double r = std::sqrt(rsq);
+      const double rinv = 1.0 / r;
+      const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;
+      double fx = 0.0, fy = 0.0, fz = 0.0;     // force on i
+      double tx = 0.0, ty = 0.0, tz = 0.0;     // n x F_t
+      double li = 0.0, lj = 0.0;               // lever arms of the tangential force
+
+      if (touching) {
+        const double delta = radsum - r;
+        const double reff = ri * rj / radsum;
+        const double a = std::sqrt(delta * reff);
+        const double mj = rmass[j];
+        const double meff = mi * mj / (mi + mj);
+        const double vrx = v[i][0] - v[j][0], vry = v[i][1] - v[j][1], vrz = v[i][2] - v[j][2];
+        const double vn = vrx * nx + vry * ny + vrz * nz;
+        // tangential velocity of the contact point: v_t - (r_i w_i + r_j w_j) x n
+        const double wx = ri * omega[i][0] + rj * omega[j][0];
+        const double wy = ri * omega[i][1] + rj * omega[j][1];
+        const double wz = ri * omega[i][2] + rj * omega[j][2];
+        const double vtx = vrx - vn * nx - (wy * nz - wz * ny);
+        const double vty = vry - vn * ny - (wz * nx - wx * nz);
+        const double vtz = vrz - vn * nz - (wx * ny - wy * nx);
+        const double kna = kn[itype][jtype] * a;
+        const double etan = damp[itype][jtype] * std::sqrt(meff * kna);
+        const double fn = kna * delta - etan * vn;             // elastic + damping, not clipped
+        const double kta = kt[itype][jtype] * a;
+        const double fscrit = friction[itype][jtype] * std::fabs(fn);
+        double sx = xii[0], sy = xii[1], sz = xii[2];
+        if (history_update) {
+          // keep the stored displacement in the current tangent plane, with its length
+          const double s = sx * nx + sy * ny + sz * nz;
+          if (std::fabs(s) * kta > 1.0e-10 * fscrit) {
+            const double old2 = sx * sx + sy * sy + sz * sz;
+            sx -= s * nx;
+            sy -= s * ny;
+            sz -= s * nz;
+            const double new2 = sx * sx + sy * sy + sz * sz;
+            const double scale = new2 > 0.0 ? std::sqrt(old2 / new2) : 0.0;
+            sx *= scale;
+            sy *= scale;
+            sz *= scale;
+          }
+          sx += vtx * dt;
+          sy += vty * dt;
+          sz += vtz * dt;
+        }
+        double ftx = -kta * sx - etan * vtx, fty = -kta * sy - etan * vty, ftz = -kta * sz - etan * vtz;
+        const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+        if (ft2 > fscrit * fscrit) {          // sliding: Coulomb limit, spring kept elastic
+          if (sx != 0.0 || sy != 0.0 || sz != 0.0) {
+            const double scale = fscrit / std::sqrt(ft2);
+            ftx *= scale;
+            fty *= scale;
+            ftz *= scale;
+            sx = -(ftx + etan * vtx) / kta;
+            sy = -(fty + etan * vty) / kta;
+            sz = -(ftz + etan * vtz) / kta;
+          } else {
+            ftx = fty = ftz = 0.0;
+          }
+        }
+        xii[0] = sx;
+        xii[1] = sy;
+        xii[2] = sz;
+        if (xij) {
+          xij[0] = -sx;
+          xij[1] = -sy;
+          xij[2] = -sz;
+        }
+        fx = fn * nx + ftx;
+        fy = fn * ny + fty;
+        fz = fn * nz + ftz;
+        tx = ny * ftz - nz * fty;
+        ty = nz * ftx - nx * ftz;
+        tz = nx * fty - ny * ftx;
+        li = ri - 0.5 * delta;
+        lj = rj - 0.5 * delta;
+      } else {                                 // wet and apart: the bridge holds, no contact history
+        xii[0] = xii[1] = xii[2] = 0.0;
+        if (xij) xij[0] = xij[1] = xij[2] = 0.0;
+      }
+
+      double evdwl = 0.0;
+      if (wet) {
+        const double rmax = volume_radius(ri, rj);
+        const double s_rup = srup_coef[itype][jtype] * rmax;
+        const double rup = radsum + s_rup;
+        const double reff2 = 2.0 * ri * rj / radsum;       // Willett's R = 2 r_i r_j / (r_i + r_j)
+        if (rsq > rup * rup) {                 // stretched past rupture: the bridge is gone
+          pi[ki] = 0;
+          slot_i[e] = -1;
+          if (kj >= 0) {
+            pj[kj] = 0;
+            slot_j[e] = -1;
+          }
+          const double wgt = jlocal ? 1.0 : 0.5;
+          const double V = v_coef[itype][jtype] * rmax * rmax * rmax;
+          n_broken += wgt;
+          e_ruptured += wgt * f0_coef[itype][jtype] * reff2 *
+              willett_work_factor(0.5 * std::sqrt(reff2 / V), 0.0, s_rup);
+          continue;
+        }
+        n_active += jlocal ? 1.0 : 0.5;
+        // Willett: F = 2 pi R gamma cos / (1 + 2.1 k S + 10 (k S)^2), k = sqrt(R / V) / 2
+        const double rr = ri * rj;
+        const double S = r - radsum;
+        const double Sc = S > 0.0 ? S : 0.0;
+        const double Sp = k_coef[itype][jtype] * std::sqrt(rr / (radsum * rmax * rmax * rmax)) * Sc;
+        double fcap = -2.0 * f0_coef[itype][jtype] * rr / ((1.0 + 2.1 * Sp + 10.0 * Sp * Sp) * radsum);
+        if (mu > 0.0) {                        // Nase et al. viscous normal force, gap floored at s_min
+          const double rstar = rr / radsum;
+          const double vn = (v[i][0] - v[j][0]) * nx + (v[i][1] - v[j][1]) * ny + (v[i][2] - v[j][2]) * nz;
+          fcap -= 6.0 * MY_PI * mu * rstar * rstar * vn / (S > smin ? S : smin);
+        }
+        fx += fcap * nx;                       // fcap < 0 attracts
+        fy += fcap * ny;
+        fz += fcap * nz;
+        if (eflag) {
+          const double F0 = f0_coef[itype][jtype] * reff2;
+          const double k = 0.5 * std::sqrt(reff2 / (v_coef[itype][jtype] * rmax * rmax * rmax));
+          evdwl = -F0 * willett_work_factor(k, Sc, s_rup) - (S < 0 ? F0 * (-S) : 0.0);
+        }
+      }
+
+      fxi += fx;
+      fyi += fy;
+      fzi += fz;
+      txi -= li * tx;
+      tyi -= li * ty;
+      tzi -= li * tz;
+      if (jlocal) {
+        f[j][0] -= fx;
+        f[j][1] -= fy;
+        f[j][2] -= fz;
+        torque[j][0] -= lj * tx;
+        torque[j][1] -= lj * ty;
+        torque[j][2] -= lj * tz;
+      }
+      if (evflag) ev_tally_xyz(i, j, nlocal, 0, evdwl, 0.0, fx, fy, fz, dx, dy, dz);
+    }
+    f[i][0] += fxi;
+    f[i][1] += fyi;
+    f[i][2] += fzi;
+    torque[i][0] += txi;
+    torque[i][1] += tyi;
+    torque[i][2] += tzi;
+  }
+  pvector[0] = n_active;
+  pvector[1] = n_formed;
+  pvector[2] = n_broken;
+  pvector[3] = e_ruptured;
+}
+
+// restart: settings and coefficients; partners and displacements travel in fix property/atom
+void PairGranmixContact::write_restart_settings(FILE *fp)
+{
+  fwrite(&max_partners, sizeof(int), 1, fp);
+  fwrite(&wet, sizeof(int), 1, fp);
+  fwrite(&gamma, sizeof(double), 1, fp);
+  fwrite(&mu, sizeof(double), 1, fp);
+  fwrite(&smin, sizeof(double), 1, fp);
+  fwrite(&rvol, sizeof(double), 1, fp);
+}
+
+void PairGranmixContact::read_restart_settings(FILE *fp)
+{
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &max_partners, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &wet, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &gamma, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &mu, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &smin, sizeof(double), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &rvol, sizeof(double), 1, fp, nullptr, error);
+  }
+  MPI_Bcast(&max_partners, 1, MPI_INT, 0, world);
+  MPI_Bcast(&wet, 1, MPI_INT, 0, world);
+  MPI_Bcast(&gamma, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&smin, 1, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&rvol, 1, MPI_DOUBLE, 0, world);
+}
+
+void PairGranmixContact::write_restart(FILE *fp)
+{
+  write_restart_settings(fp);
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      if (setflag[i][j])
+        for (double **a : {youngs, restitution, poisson, friction, costh, vfrac})
+          fwrite(&a[i][j], sizeof(double), 1, fp);
+    }
+}
+
+void PairGranmixContact::read_restart(FILE *fp)
+{
+  read_restart_settings(fp);
+  allocate();
+  for (int i = 1; i <= atom->ntypes; i++)
+    for (int j = i; j <= atom->ntypes; j++) {
+      if (comm->me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
+      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      if (setflag[i][j])
+        for (double **a : {youngs, restitution, poisson, friction, costh, vfrac}) {
+          if (comm->me == 0) utils::sfread(FLERR, &a[i][j], sizeof(double), 1, fp, nullptr, error);
+          MPI_Bcast(&a[i][j], 1, MPI_DOUBLE, 0, world);
+        }
+    }
+}
+
+void *PairGranmixContact::extract(const char *str, int &dim)
+{
+  dim = 2;
+  if (strcmp(str, "cos_theta") == 0) return (void *) costh;
+  return nullptr;
+}

@@ -1,0 +1,79 @@
+/* granmix: Hertz-Mindlin contact and the hysteretic liquid bridge in one pair loop
+   (LAMMPS pair style plugin).
+
+   pair_style granmix/contact max_partners [bridge gamma [viscosity mu s_min] [volume_radius R]]
+   pair_coeff I J E restitution poisson friction [cos_theta [volume_fraction]]
+
+   The contact law is the one pair granular computes for
+   `hertz/material E e nu tangential mindlin NULL 1.0 mu damping coeff_restitution`
+   (its reference in granmix's tests): Hertz normal force k_n a delta with
+   k_n = 4/3 E/(2(1-nu^2)), a = sqrt(R* delta); damping eta_n = d sqrt(m* k_n a) with
+   d = sqrt(5) |ln e| / sqrt(pi^2 + ln^2 e), so every type pair of a mixture gets its own
+   restitution; Mindlin tangential spring k_t a (k_t = 8 G*) on the stored tangential
+   displacement, projected onto the tangent plane each step with its length kept, damping
+   eta_t = eta_n, Coulomb limit mu |F_n|. With `bridge`, the same loop adds the Willett
+   capillary force of granmix/bridge: a bridge forms when surfaces touch and pulls until
+   Lian's rupture distance. Without it no bridge is stored or computed.
+
+   State: one slot per contact (dry) or bridge (wet) in `fix property/atom i2_contact K
+   d2_shear 3K ghost no` (partner atom ID and tangential displacement), which migrates with
+   atoms and goes into restart files. Each atom keeps its own copy (the partner's holds the
+   negated displacement); a pair across ranks is computed on both, each updating its own.
+   Requires newton_pair off and an orthogonal box. */
+
+#ifndef LMP_PAIR_GRANMIX_CONTACT_H
+#define LMP_PAIR_GRANMIX_CONTACT_H
+
+#include "pair.h"
+
+namespace LAMMPS_NS {
+
+class PairGranmixContact : public Pair {
+ public:
+  PairGranmixContact(class LAMMPS *);
+  ~PairGranmixContact() override;
+  void compute(int, int) override;
+  void settings(int, char **) override;
+  void coeff(int, char **) override;
+  void init_style() override;
+  double init_one(int, int) override;
+  void write_restart(FILE *) override;
+  void read_restart(FILE *) override;
+  void write_restart_settings(FILE *) override;
+  void read_restart_settings(FILE *) override;
+  void *extract(const char *, int &) override;
+
+ protected:
+  int max_partners;
+  int wet;                  // 1: liquid bridges (keyword `bridge`)
+  double gamma, mu, smin;   // surface tension; bridge viscosity and its gap floor
+  double rvol;              // > 0: every bridge holds vfrac of a sphere of this radius
+  int partner_index, shear_index;
+  int size_list;
+
+  // per type pair, as given
+  double **youngs, **restitution, **poisson, **friction, **costh, **vfrac;
+  // per type pair, derived (init_one)
+  double **kn, **kt, **damp;              // 4/3 E*, 8 G*, d(e)
+  double **srup_coef, **f0_coef, **v_coef, **k_coef;
+  double *maxrad;
+
+  // slot of each neighbour-list entry in the partner lists of i and (local) j, rebuilt
+  // with the list and checked against the partner's ID on every use
+  int *slot_i, *slot_j;
+  int slot_max;
+  bigint slot_build;
+
+  double n_formed, n_broken, e_ruptured;
+
+  void allocate();
+  double volume_radius(double ri, double rj) const { return rvol > 0.0 ? rvol : (ri > rj ? ri : rj); }
+  int find_partner(const int *list, tagint t) const;
+  int new_slot(int *list, double *shear, tagint t) const;
+  void map_slots();
+  void overflow(tagint atom_id) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
