@@ -1,0 +1,105 @@
+"""What the fused contact kernel buys (#12): pair granular / gran/hertz/history / granmix/contact
+dry, and the overlay granular + granmix/bridge against granmix/contact wet, per atom-step.
+
+granmix's own decks of a dry/wet pair (4c/4i and the 4:1 pair 4a/4d) at two sizes, only
+`contact_style` changed, every variant interleaved in one session so that machine noise hits
+them alike; the median and the spread of the repeats. Writes
+docs/benchmarks/contact_kernel.{csv,md,png}. Run on an otherwise idle machine (nothing else
+simulating):
+
+    .venv/bin/python benchmarks/contact_kernel.py [--repeats 3] [--steps 3000] [--sizes 2000 8000]
+"""
+from __future__ import annotations
+
+import json
+import re
+import statistics
+from pathlib import Path
+
+import yaml
+
+from _common import OUT, ROOT, arguments, loop_time, write
+from granmix import config, deck, scene
+from granmix.engine import lammps
+
+VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_style)
+    "dry granular": (0, "granular"),
+    "dry hertz/history": (0, "hertz_history"),
+    "dry granmix": (0, "granmix"),
+    "wet granular + bridge": (1, "granular"),
+    "wet granmix": (1, "granmix"),
+}
+
+
+def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir: Path, pair) -> dict:
+    k, style = VARIANTS[variant]
+    r = json.loads(json.dumps(raw))
+    r["profiles"]["bench"] = r["profiles"]["default"] | {
+        "min_particles": n, "drum_diameter_in_large_d": 8, "affordable_particles": 0, "capillary": "bridge",
+        "settle_s": settle, "contact_style": style, "replicates": 1}
+    cfg = config.parse(r, "bench")
+    s = scene.derive(cfg, pair[k])
+    s.rotate_steps = steps
+    s.dump_every = steps                       # one frame at the start and the end
+    return deck.write(s, workdir) | {"steps": steps}
+
+
+def main() -> None:
+    ap = arguments("contact_kernel")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 8000])
+    ap.add_argument("--pairs", nargs="+", default=["4c/4i", "4a/4d"])
+    args = ap.parse_args()
+    raw = yaml.load((ROOT / "config.yaml").read_text(), Loader=config._Loader)
+    rows = []
+    for pair in args.pairs:
+        dry_case, wet_case = pair.split("/")
+        for n in args.sizes:
+            prepared = {}
+            for v in VARIANTS:
+                d = Path(args.work) / pair.replace("/", "_") / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
+                prepared[v] = (d, prepare(raw, n, v, args.steps, args.settle, d, (dry_case, wet_case)))
+            times = {v: [] for v in VARIANTS}
+            for _ in range(args.repeats):                 # interleaved: noise hits all alike
+                for v, (d, _) in prepared.items():
+                    lammps.run(d / "in.lammps", d, label=f"benchmark {v} {pair} N={n}")
+                    times[v].append(loop_time((d / "log.lammps").read_text()))
+            ref = statistics.median(times["dry granular"]) / prepared["dry granular"][1]["n_particles"]
+            new_dry = statistics.median(times["dry granmix"]) / prepared["dry granmix"][1]["n_particles"]
+            for v, (d, info) in prepared.items():
+                t = statistics.median(times[v])
+                per = t / info["n_particles"]
+                rows.append({"pair": pair, "N_target": n, "variant": v, "n_particles": info["n_particles"],
+                             "steps": args.steps, "loop_s_median": round(t, 4),
+                             "loop_s_all": " ".join(f"{x:.3f}" for x in times[v]),
+                             "spread_pct": round(100 * (max(times[v]) - min(times[v])) / t, 1),
+                             "us_per_atom_step": round(t / (info["n_particles"] * args.steps) * 1e6, 4),
+                             "x_dry_granular": round(per / ref, 3), "x_dry_granmix": round(per / new_dry, 3)})
+                print(rows[-1])
+    write(rows, "contact_kernel",
+          f"Serial cost per step of the rotating drum, median of {args.repeats} interleaved runs of "
+          f"{args.steps} steps (LAMMPS loop time) and their spread, only `contact_style` changed, "
+          "`benchmarks/contact_kernel.py`.",
+          ["pair", "N", "variant", "us / atom-step", "spread %", "x dry granular", "x dry granmix"],
+          lambda r: f"| {r['pair']} | {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | "
+                    f"{r['spread_pct']:.1f} | {r['x_dry_granular']:.2f} | {r['x_dry_granmix']:.2f} |")
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    groups = [(p, n) for p in args.pairs for n in args.sizes]
+    width = 0.8 / len(VARIANTS)
+    for k, v in enumerate(VARIANTS):
+        vals = [next(r["us_per_atom_step"] for r in rows if (r["pair"], r["N_target"]) == g and r["variant"] == v)
+                for g in groups]
+        ax.bar([i + k * width for i in range(len(groups))], vals, width, label=v)
+    ax.axhline(0.22, color="k", ls="--", lw=1, label="#12 dry target 0.22 us")
+    ax.set_xticks([i + width * (len(VARIANTS) - 1) / 2 for i in range(len(groups))],
+                  [f"{p}\nN ~ {n}" for p, n in groups])
+    ax.set_ylabel("us per atom-step (serial)")
+    ax.legend(frameon=False, fontsize=7)
+    fig.tight_layout()
+    fig.savefig(OUT / "contact_kernel.png", dpi=120)
+
+
+if __name__ == "__main__":
+    main()
