@@ -211,6 +211,10 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "regime_dry": ",".join(r["flow"]["regime"] for r in dry_reps),
                 "regime_wet": ",".join(r["flow"]["regime"] for r in wet_reps),
             })
+    # which runs each row is made of
+    runs_of = {(name, f"{dry}/{wet}"): tuple(run_map.get((name, run)) for run in p.cfg.replicates(dry)
+                                             + p.cfg.replicates(wet))
+               for name, p in pts.items() for dry, wet in p.pairs}
     # error against the finest point of each knob that ran, pair by pair
     by = {(r["point"], r["pair"]): r for r in rows}
     for r in rows:
@@ -222,7 +226,10 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
             continue
         r["err_change_pct"] = abs(r["change_pct"] - ref_row["change_pct"])
         # the error is itself a difference of two noisy estimates: its sem says whether it is resolved
-        r["err_change_sem"] = 0.0 if ref.name == r["point"] else math.hypot(r["change_sem"], ref_row["change_sem"])
+        # (zero when both rows are the same runs: a switch this pair cannot see, e.g. the wetting
+        # rule of equal angles; otherwise the larger, unpaired, hypot of both sems)
+        same = ref.name == r["point"] or runs_of[(r["point"], r["pair"])] == runs_of[(ref.name, r["pair"])]
+        r["err_change_sem"] = 0.0 if same else math.hypot(r["change_sem"], ref_row["change_sem"])
         r["err_IS_wet_rel"] = abs(r["IS_wet"] - ref_row["IS_wet"]) / ref_row["IS_wet"]
         r["err_IS_dry_rel"] = abs(r["IS_dry"] - ref_row["IS_dry"]) / ref_row["IS_dry"]
     write_csv(rows, out_csv)
@@ -311,6 +318,10 @@ def _write_md(rows, pts, path, budget):
                   + "; ".join(f"{r['point']} {r['pair']} differs by {r['err_change_pct']:.1f} "
                               f"+- {r['err_change_sem']:.1f} points of change %" for r in floor)
                   + ". Errors below this are not resolved by the study."]
+    if not any(p.knob in FINER for p in pts.values()):      # switches: each is its own reference's change
+        Path(path).write_text("\n".join(lines + ["", "No knob here has a finer end: `err change %` is each "
+                                                  "point's change against the base's, with its sem."]) + "\n")
+        return
     lines += ["", "Error the base profile carries, knob by knob (change % at the base against the knob's "
               "finest point; the error's own sem says whether it is resolved):", "",
               "| pair | knob | finest point | change % base | change % finest | error % |", "|---|---|---|---|---|---|"]

@@ -322,7 +322,8 @@ def derive(cfg: Config, run: str) -> Scene:
         cohesion_scale=cohesion if case.wet else 1.0, bridges=bridges,
         viscosity=viscosity, viscous_min_gap=viscous_min_gap,
         bridge_volume_radius=r_large if case.wet and prof.bridge_volume == "system" else 0.0,
-        wetting_rule=prof.wetting_rule if case.wet else "min",
+        # the rule only matters for unlike angles: a pair of equal ones is one scene under both
+        wetting_rule=(prof.wetting_rule if case.wet and p1.contact_angle != p2.contact_angle else "min"),
         unresolved=resolution(cfg, case, drum_radius, slab),
         max_bridges=max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread) if bridge else 0,
         contact_slots=(max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread)

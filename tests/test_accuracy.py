@@ -118,18 +118,18 @@ def test_switch_study_pairs_replicates_by_seed_and_judges_as_all(raw, tmp_path):
     change is the mean of the per-seed changes (closed form below), its sem the larger of the
     between-seed error and the propagated in-run sems, and the verdict follows check's rule."""
     raw["profiles"]["smoke"]["replicates"] = 2
-    raw["switches"] = {"base": "smoke", "pairs": [["4c", "4i"]], "ladder": {"wetting_rule": ["mean"]}}
+    raw["switches"] = {"base": "smoke", "pairs": [["4c", "4i"]], "ladder": {"bridge_volume": ["pair"]}}
     raw["analysis"]["verdict_measure"] = "IS_radial"
     cfg = config.parse(raw)
     assert "switches" in cfg.studies
     pts = accuracy.points(raw, cfg, "switches")
-    assert pts["wetting_rule-mean"].cfg.fidelity == "switches-wetting_rule-mean"
+    assert pts["bridge_volume-pair"].cfg.fidelity == "switches-bridge_volume-pair"
     runs = accuracy.runs(pts)
     assert set(runs) == {(p, r) for p in pts for r in ("4c", "4c+r2", "4i", "4i+r2")}
-    assert runs[("wetting_rule-mean", "4c+r2")] == ("base", "4c+r2")     # dry: the switch is not seen
-    assert runs[("wetting_rule-mean", "4i+r2")] == ("wetting_rule-mean", "4i+r2")
+    assert runs[("bridge_volume-pair", "4c+r2")] == ("base", "4c+r2")     # dry: the switch is not seen
+    assert runs[("bridge_volume-pair", "4i+r2")] == ("bridge_volume-pair", "4i+r2")
     values = {("base", "4c"): 0.20, ("base", "4c+r2"): 0.25, ("base", "4i"): 0.10, ("base", "4i+r2"): 0.15,
-              ("wetting_rule-mean", "4i"): 0.30, ("wetting_rule-mean", "4i+r2"): 0.25}
+              ("bridge_volume-pair", "4i"): 0.30, ("bridge_volume-pair", "4i+r2"): 0.25}
     for (point, run), v in values.items():
         _fake_result(accuracy.sim_dir(tmp_path, point, run), v, 0.001)
     rows = accuracy.build(pts, runs, tmp_path, tmp_path / "l.csv", tmp_path / "l.md", tmp_path / "l.png")
@@ -140,12 +140,31 @@ def test_switch_study_pairs_replicates_by_seed_and_judges_as_all(raw, tmp_path):
     assert base["change_sem"] == pytest.approx(abs(c1 - c2) / 2)          # std(ddof=1)/sqrt(2) of two values
     assert base["IS_dry"] == pytest.approx(0.225) and base["verdict"] == "agree"   # 4i is M: more mixed wet
     assert base["regime_dry"] == "rolling,rolling" and base["wall_s"] == pytest.approx(40.0)
-    mean = by["wetting_rule-mean"]
+    switched = by["bridge_volume-pair"]
     c1, c2 = (0.20 - 0.30) / 0.20 * 100, (0.25 - 0.25) / 0.25 * 100          # -50 %, 0 %
-    assert mean["change_pct"] == pytest.approx((c1 + c2) / 2) and mean["reference"] == "base"
-    assert mean["verdict"] == "inconclusive"           # -25 +- 25: within 2 sigma of 0 is not claimed
-    assert mean["err_change_pct"] == pytest.approx(45.0 + 25.0)
-    assert "| wetting_rule-mean | 4c/4i | M | 2 |" in (tmp_path / "l.md").read_text()
+    assert switched["change_pct"] == pytest.approx((c1 + c2) / 2) and switched["reference"] == "base"
+    assert switched["verdict"] == "inconclusive"           # -25 +- 25: within 2 sigma of 0 is not claimed
+    assert switched["err_change_pct"] == pytest.approx(45.0 + 25.0)
+    md = (tmp_path / "l.md").read_text()
+    assert "| bridge_volume-pair | 4c/4i | M | 2 |" in md and "Error the base profile carries" not in md
+
+
+def test_the_wetting_rule_switch_reruns_only_pairs_of_unlike_angles(raw, tmp_path):
+    """mean and min cosine are one rule for equal angles (4i: 20/20 deg): that run is the base's;
+    5b (50/70 deg) is another scene."""
+    raw["switches"] = {"base": "smoke", "pairs": [["4c", "4i"], ["5a", "5b"]], "ladder": {"wetting_rule": ["mean"]}}
+    raw["analysis"]["verdict_measure"] = "IS_radial"
+    pts = accuracy.points(raw, config.parse(raw), "switches")
+    runs = accuracy.runs(pts)
+    assert runs[("wetting_rule-mean", "4i")] == ("base", "4i")
+    assert runs[("wetting_rule-mean", "5b")] == ("wetting_rule-mean", "5b")
+    for (point, run) in set(runs.values()):
+        _fake_result(accuracy.sim_dir(tmp_path, point, run), 0.2 if run in ("4c", "5a") else 0.1, 0.01)
+    by = {(r["point"], r["pair"]): r for r in accuracy.build(pts, runs, tmp_path, tmp_path / "l.csv",
+                                                            tmp_path / "l.md", tmp_path / "l.png")}
+    same, other = by[("wetting_rule-mean", "4c/4i")], by[("wetting_rule-mean", "5a/5b")]
+    assert same["err_change_pct"] == 0.0 and same["err_change_sem"] == 0.0     # the same runs
+    assert other["err_change_pct"] == 0.0 and other["err_change_sem"] > 0      # other runs, same numbers
 
 
 def test_study_keeps_the_numbers_but_not_the_verdict_off_the_plateau(raw, tmp_path):
