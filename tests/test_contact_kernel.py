@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from granmix.engine import lammps, plugin
+from conftest import two_body_box
 
 pytestmark = pytest.mark.engine
 
@@ -188,15 +189,7 @@ dump_modify d sort id format float %.15g
 
 def _two_spheres(style, r1, r2, vn, vt, e, steps, dt=1e-7, omega=False):
     """Sphere 2 hits sphere 1 (both free, no gravity) with normal speed vn and tangential vt."""
-    return f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
-region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
-create_box 2 box
-create_atoms 1 single 0 0 0
+    return two_body_box(2) + f"""create_atoms 1 single 0 0 0
 create_atoms 2 single {r1 + r2 + 2e-6:.12g} 0 0
 set atom 1 diameter {2 * r1} density 2500
 set atom 2 diameter {2 * r2} density 2500
@@ -268,15 +261,7 @@ def test_static_friction_holds_a_sphere_on_a_sphere_below_the_coulomb_angle(tmp_
     phi = math.atan(slope * MU)
     d = r + rb - 1e-7
     x0, z0 = d * math.sin(phi), d * math.cos(phi)
-    deck = f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-newton off
-comm_modify vel yes
-region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
-create_box 2 box
-create_atoms 2 single 0 0 0
+    deck = two_body_box(2) + f"""create_atoms 2 single 0 0 0
 create_atoms 1 single {x0:.15g} 0 {z0:.15g}
 set type 1 diameter {2 * r} density 2500
 set type 2 diameter {2 * rb} density 2500

@@ -13,6 +13,9 @@
 #include "update.h"
 #include "utils.h"
 
+#include "granmix_bridge_law.h"
+#include "granmix_restart.h"
+
 #include <cmath>
 #include <cstring>
 #include <mpi.h>
@@ -21,19 +24,8 @@ using namespace LAMMPS_NS;
 
 static constexpr double MY_PI = 3.14159265358979323846;
 
-// integral of 1/(1 + 2.1 k S + 10 k^2 S^2) dS from S to s_rup (closed form)
-static double willett_work_factor(double k, double S, double s_rup)
-{
-  const double a = 10.0 * k * k, b = 2.1 * k;
-  const double q = std::sqrt(4.0 * a - b * b);
-  return 2.0 / q * (std::atan((2.0 * a * s_rup + b) / q) - std::atan((2.0 * a * S + b) / q));
-}
-
-// Lian: s_rup = (1 + theta/2) V^(1/3) with V = vfrac 4 pi / 3 rmax^3, i.e. this times rmax
-static double rupture_coefficient(double cos_theta, double vfrac)
-{
-  return (1.0 + 0.5 * std::acos(cos_theta)) * std::cbrt(vfrac * 4.0 / 3.0 * MY_PI);
-}
+using granmix::rupture_coefficient;
+using granmix::willett_work_factor;
 
 PairGranmixBridge::PairGranmixBridge(LAMMPS *lmp) : Pair(lmp)
 {
@@ -370,27 +362,16 @@ void PairGranmixBridge::compute(int eflag, int vflag)
 // (and the granular contact history with it); partner lists travel in fix property/atom.
 void PairGranmixBridge::write_restart_settings(FILE *fp)
 {
-  fwrite(&gamma, sizeof(double), 1, fp);
-  fwrite(&mu, sizeof(double), 1, fp);
-  fwrite(&smin, sizeof(double), 1, fp);
-  fwrite(&max_partners, sizeof(int), 1, fp);
-  fwrite(&rvol, sizeof(double), 1, fp);
+  for (double v : {gamma, mu, smin}) granmix::write_value(fp, v);
+  granmix::write_value(fp, max_partners);
+  granmix::write_value(fp, rvol);
 }
 
 void PairGranmixBridge::read_restart_settings(FILE *fp)
 {
-  if (comm->me == 0) {
-    utils::sfread(FLERR, &gamma, sizeof(double), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &mu, sizeof(double), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &smin, sizeof(double), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &max_partners, sizeof(int), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &rvol, sizeof(double), 1, fp, nullptr, error);
-  }
-  MPI_Bcast(&gamma, 1, MPI_DOUBLE, 0, world);
-  MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
-  MPI_Bcast(&smin, 1, MPI_DOUBLE, 0, world);
-  MPI_Bcast(&max_partners, 1, MPI_INT, 0, world);
-  MPI_Bcast(&rvol, 1, MPI_DOUBLE, 0, world);
+  for (double *v : {&gamma, &mu, &smin}) granmix::read_value(fp, *v, comm->me, world, error);
+  granmix::read_value(fp, max_partners, comm->me, world, error);
+  granmix::read_value(fp, rvol, comm->me, world, error);
 }
 
 void PairGranmixBridge::write_restart(FILE *fp)
@@ -398,10 +379,10 @@ void PairGranmixBridge::write_restart(FILE *fp)
   write_restart_settings(fp);
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
-      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      granmix::write_value(fp, setflag[i][j]);
       if (setflag[i][j]) {
-        fwrite(&costh[i][j], sizeof(double), 1, fp);
-        fwrite(&vfrac[i][j], sizeof(double), 1, fp);
+        granmix::write_value(fp, costh[i][j]);
+        granmix::write_value(fp, vfrac[i][j]);
       }
     }
 }
@@ -412,15 +393,10 @@ void PairGranmixBridge::read_restart(FILE *fp)
   allocate();
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
-      if (comm->me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
-      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      granmix::read_value(fp, setflag[i][j], comm->me, world, error);
       if (setflag[i][j]) {
-        if (comm->me == 0) {
-          utils::sfread(FLERR, &costh[i][j], sizeof(double), 1, fp, nullptr, error);
-          utils::sfread(FLERR, &vfrac[i][j], sizeof(double), 1, fp, nullptr, error);
-        }
-        MPI_Bcast(&costh[i][j], 1, MPI_DOUBLE, 0, world);
-        MPI_Bcast(&vfrac[i][j], 1, MPI_DOUBLE, 0, world);
+        granmix::read_value(fp, costh[i][j], comm->me, world, error);
+        granmix::read_value(fp, vfrac[i][j], comm->me, world, error);
       }
     }
 }

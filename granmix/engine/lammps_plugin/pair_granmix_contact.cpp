@@ -13,6 +13,9 @@
 #include "update.h"
 #include "utils.h"
 
+#include "granmix_bridge_law.h"
+#include "granmix_restart.h"
+
 #include <cmath>
 #include <cstring>
 #include <mpi.h>
@@ -29,19 +32,8 @@ static double restitution_damping(double e)
   return -std::sqrt(5.0) * l / std::sqrt(MY_PI * MY_PI + l * l);
 }
 
-// integral of 1/(1 + 2.1 k S + 10 k^2 S^2) dS from S to s_rup (closed form)
-static double willett_work_factor(double k, double S, double s_rup)
-{
-  const double a = 10.0 * k * k, b = 2.1 * k;
-  const double q = std::sqrt(4.0 * a - b * b);
-  return 2.0 / q * (std::atan((2.0 * a * s_rup + b) / q) - std::atan((2.0 * a * S + b) / q));
-}
-
-// Lian: s_rup = (1 + theta/2) V^(1/3) with V = vfrac 4 pi / 3 rmax^3, i.e. this times rmax
-static double rupture_coefficient(double cos_theta, double vf)
-{
-  return (1.0 + 0.5 * std::acos(cos_theta)) * std::cbrt(vf * 4.0 / 3.0 * MY_PI);
-}
+using granmix::rupture_coefficient;
+using granmix::willett_work_factor;
 
 PairGranmixContact::PairGranmixContact(LAMMPS *lmp) : Pair(lmp)
 {
@@ -523,30 +515,16 @@ void PairGranmixContact::compute(int eflag, int vflag)
 // restart: settings and coefficients; partners and displacements travel in fix property/atom
 void PairGranmixContact::write_restart_settings(FILE *fp)
 {
-  fwrite(&max_partners, sizeof(int), 1, fp);
-  fwrite(&wet, sizeof(int), 1, fp);
-  fwrite(&gamma, sizeof(double), 1, fp);
-  fwrite(&mu, sizeof(double), 1, fp);
-  fwrite(&smin, sizeof(double), 1, fp);
-  fwrite(&rvol, sizeof(double), 1, fp);
+  granmix::write_value(fp, max_partners);
+  granmix::write_value(fp, wet);
+  for (double v : {gamma, mu, smin, rvol}) granmix::write_value(fp, v);
 }
 
 void PairGranmixContact::read_restart_settings(FILE *fp)
 {
-  if (comm->me == 0) {
-    utils::sfread(FLERR, &max_partners, sizeof(int), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &wet, sizeof(int), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &gamma, sizeof(double), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &mu, sizeof(double), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &smin, sizeof(double), 1, fp, nullptr, error);
-    utils::sfread(FLERR, &rvol, sizeof(double), 1, fp, nullptr, error);
-  }
-  MPI_Bcast(&max_partners, 1, MPI_INT, 0, world);
-  MPI_Bcast(&wet, 1, MPI_INT, 0, world);
-  MPI_Bcast(&gamma, 1, MPI_DOUBLE, 0, world);
-  MPI_Bcast(&mu, 1, MPI_DOUBLE, 0, world);
-  MPI_Bcast(&smin, 1, MPI_DOUBLE, 0, world);
-  MPI_Bcast(&rvol, 1, MPI_DOUBLE, 0, world);
+  granmix::read_value(fp, max_partners, comm->me, world, error);
+  granmix::read_value(fp, wet, comm->me, world, error);
+  for (double *v : {&gamma, &mu, &smin, &rvol}) granmix::read_value(fp, *v, comm->me, world, error);
 }
 
 void PairGranmixContact::write_restart(FILE *fp)
@@ -554,10 +532,9 @@ void PairGranmixContact::write_restart(FILE *fp)
   write_restart_settings(fp);
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
-      fwrite(&setflag[i][j], sizeof(int), 1, fp);
+      granmix::write_value(fp, setflag[i][j]);
       if (setflag[i][j])
-        for (double **a : {youngs, restitution, poisson, friction, costh, vfrac})
-          fwrite(&a[i][j], sizeof(double), 1, fp);
+        for (double **a : {youngs, restitution, poisson, friction, costh, vfrac}) granmix::write_value(fp, a[i][j]);
     }
 }
 
@@ -567,13 +544,10 @@ void PairGranmixContact::read_restart(FILE *fp)
   allocate();
   for (int i = 1; i <= atom->ntypes; i++)
     for (int j = i; j <= atom->ntypes; j++) {
-      if (comm->me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
-      MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
+      granmix::read_value(fp, setflag[i][j], comm->me, world, error);
       if (setflag[i][j])
-        for (double **a : {youngs, restitution, poisson, friction, costh, vfrac}) {
-          if (comm->me == 0) utils::sfread(FLERR, &a[i][j], sizeof(double), 1, fp, nullptr, error);
-          MPI_Bcast(&a[i][j], 1, MPI_DOUBLE, 0, world);
-        }
+        for (double **a : {youngs, restitution, poisson, friction, costh, vfrac})
+          granmix::read_value(fp, a[i][j], comm->me, world, error);
     }
 }
 
