@@ -54,10 +54,11 @@ def test_accuracy_target_plans_each_distinct_run_once(cfg):
 
 
 def test_switch_study_plans_only_the_runs_its_base_affords():
-    """4c/4i and 5a/5b with 2 seeds: 8 base runs and 4 wet runs per switch; the 4:1 pair 4a/4d
-    is beyond default's affordable_particles and is never planned."""
+    """4c/4i and 5a/5b with 2 seeds: 8 base runs and 4 wet runs per switch, except the wetting
+    rule, which 4i (equal angles) cannot see: 2; the 4:1 pair 4a/4d is beyond default's
+    affordable_particles and is never planned."""
     jobs = _plan("switches")
-    assert jobs["study_simulate"] == 8 + 3 * 4 and jobs["study_table"] == 1
+    assert jobs["study_simulate"] == 8 + 4 + 4 + 2 and jobs["study_table"] == 1
 
 
 def test_replicates_multiply_the_simulations_not_the_cases(tmp_path):
