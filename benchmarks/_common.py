@@ -27,6 +27,18 @@ def loop_time(log: str) -> float:
     return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
 
 
+def interleaved(decks: dict, repeats: int, label: str) -> dict[str, list[float]]:
+    """Loop time of each {name: run folder holding in.lammps}, `repeats` rounds of every deck in
+    turn, so that the machine's noise hits them alike."""
+    from granmix.engine import lammps
+    times = {v: [] for v in decks}
+    for _ in range(repeats):
+        for v, d in decks.items():
+            lammps.run(d / "in.lammps", d, label=f"benchmark {v} {label}")
+            times[v].append(loop_time((d / "log.lammps").read_text()))
+    return times
+
+
 def write(rows: list[dict], stem: str, intro: str, header: list[str], line) -> None:
     """docs/benchmarks/STEM.csv with every column, STEM.md with a table a user can read."""
     OUT.mkdir(parents=True, exist_ok=True)

@@ -15,9 +15,8 @@ from pathlib import Path
 
 import yaml
 
-from _common import OUT, ROOT, arguments, loop_time, write
+from _common import OUT, ROOT, arguments, interleaved, write
 from granmix import config, deck, scene
-from granmix.engine import lammps
 VARIANTS = {                     # name: (dry or wet sim of the pair, capillary, keep viscosity)
     "dry": (0, "bridge", True),
     "table": (1, "table", True),
@@ -56,11 +55,7 @@ def main() -> None:
         for v in VARIANTS:
             d = Path(args.work) / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
             prepared[v] = (d, prepare(raw, n, v, args.steps, d, tuple(args.pair)))
-        times = {v: [] for v in VARIANTS}
-        for _ in range(args.repeats):                     # interleaved: noise hits all alike
-            for v, (d, _) in prepared.items():
-                lammps.run(d / "in.lammps", d, label=f"benchmark {v} N={n}")
-                times[v].append(loop_time((d / "log.lammps").read_text()))
+        times = interleaved({v: d for v, (d, _) in prepared.items()}, args.repeats, f"N={n}")
         dry = statistics.median(times["dry"]) / prepared["dry"][1]["n_particles"]
         for v, (d, info) in prepared.items():
             t = statistics.median(times[v])

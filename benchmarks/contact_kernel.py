@@ -18,9 +18,8 @@ from pathlib import Path
 
 import yaml
 
-from _common import OUT, ROOT, arguments, loop_time, write
+from _common import OUT, ROOT, arguments, interleaved, write
 from granmix import config, deck, scene
-from granmix.engine import lammps
 
 VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_style)
     "dry granular": (0, "granular"),
@@ -58,11 +57,7 @@ def main() -> None:
             for v in VARIANTS:
                 d = Path(args.work) / pair.replace("/", "_") / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
                 prepared[v] = (d, prepare(raw, n, v, args.steps, args.settle, d, (dry_case, wet_case)))
-            times = {v: [] for v in VARIANTS}
-            for _ in range(args.repeats):                 # interleaved: noise hits all alike
-                for v, (d, _) in prepared.items():
-                    lammps.run(d / "in.lammps", d, label=f"benchmark {v} {pair} N={n}")
-                    times[v].append(loop_time((d / "log.lammps").read_text()))
+            times = interleaved({v: d for v, (d, _) in prepared.items()}, args.repeats, f"{pair} N={n}")
             ref = statistics.median(times["dry granular"]) / prepared["dry granular"][1]["n_particles"]
             new_dry = statistics.median(times["dry granmix"]) / prepared["dry granmix"][1]["n_particles"]
             for v, (d, info) in prepared.items():

@@ -23,7 +23,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import compare, config, pipeline
+from . import config, pipeline
 from .config import Config
 from .engine.lammps import GuardTripped
 from .phase import classify_case
@@ -167,15 +167,19 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
         return read_json(d / "is.json"), read_json(d / "run.json")
 
     rows = []
+    runs_of = {}          # (point, pair) -> the runs its row is made of
     for name, p in pts.items():
         for dry, wet in p.pairs:
             ph = classify_case(p.cfg.cases[wet])
             wet_scene = scns[(name, wet)]
             dry_runs, wet_runs = p.cfg.replicates(dry), p.cfg.replicates(wet)
+            runs_of[(name, f"{dry}/{wet}")] = tuple(run_map.get((name, run)) for run in dry_runs + wet_runs)
             row = {
                 "point": name, "knob": p.knob or BASE, "value": _label(p.value) if p.knob else "",
                 "pair": f"{dry}/{wet}", "predicted_phase": ph.phase, "replicates": min(len(dry_runs), len(wet_runs)),
-                "n_dry": _expected(p, scns[(name, dry)]), "n_wet": _expected(p, wet_scene),
+                # particles the scenes would hold (before packing, or when never built)
+                "n_dry": round(config.estimated_particles(p.cfg.cases[dry], p.cfg.profile)),
+                "n_wet": round(config.estimated_particles(p.cfg.cases[wet], p.cfg.profile)),
                 "steps_dry": math.nan, "steps_wet": math.nan, "wall_s": math.nan,
                 "cohesion_factor": wet_scene.cohesion_scale,
                 "drum_diameter_mm": 2e3 * wet_scene.drum_radius, "failed": "", "reason": "",
@@ -211,10 +215,6 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "regime_dry": ",".join(r["flow"]["regime"] for r in dry_reps),
                 "regime_wet": ",".join(r["flow"]["regime"] for r in wet_reps),
             })
-    # which runs each row is made of
-    runs_of = {(name, f"{dry}/{wet}"): tuple(run_map.get((name, run)) for run in p.cfg.replicates(dry)
-                                             + p.cfg.replicates(wet))
-               for name, p in pts.items() for dry, wet in p.pairs}
     # error against the finest point of each knob that ran, pair by pair
     by = {(r["point"], r["pair"]): r for r in rows}
     for r in rows:
@@ -236,13 +236,6 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     _write_md(rows, pts, out_md, base_error_budget(rows, pts))
     _plot(rows, out_png)
     return rows
-
-
-def _expected(p: Point, s) -> int:
-    """Particles the scene would hold (before it is packed, or when it is never built)."""
-    prof = p.cfg.profile
-    return round(config.expected_count(s.drum_radius, p.cfg.cases[s.sim], s.slab_depth,
-                                       prof.packing_fraction, prof.size_spread))
 
 
 def _num(v) -> float:

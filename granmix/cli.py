@@ -166,7 +166,7 @@ def _protocols(args) -> int:
     from collections import Counter
     from pathlib import Path
     from . import compare
-    from .pipeline import ResultError, read_json, sims_root, write_csv
+    from .pipeline import ResultError, read_json, sims_root, unjudged_change, write_csv
     cfg = load(args.config, args.fidelity)
     res = Path(args.results)
     sims = sims_root(res, cfg.fidelity)
@@ -207,9 +207,8 @@ def _protocols(args) -> int:
         old = compare.previous_protocol(dry, wet, ck.get("predicted_phase"))
         # a case without a verdict still has a number: its change over the (too short) window,
         # shown beside, never used as a verdict
-        unjudged = (ck.get("all_measures") or {}).get(cfg.analysis.verdict_measure, {})
-        row |= {"change_unjudged": unjudged.get("change_pct") if ck.get("change_pct") is None else None,
-                "change_unjudged_sem": unjudged.get("change_sem") if ck.get("change_pct") is None else None}
+        row |= dict(zip(("change_unjudged", "change_unjudged_sem"),
+                        unjudged_change(ck, cfg.analysis.verdict_measure)))
         row |= {"N": wet.get("n_particles"), "wall_s": sum(j["wall_s"] for j in dry_runs + wet_runs),
                 "revolutions": wet.get("revolutions"),
                 "regime_dry_wet": "/".join(",".join(j["flow"]["regime"] for j in js) for js in (dry_runs, wet_runs)),

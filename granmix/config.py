@@ -179,7 +179,7 @@ STUDIES = ("accuracy", "switches", "cohesion")
 @dataclass(frozen=True)
 class Study:
     """Knobs varied one at a time around a base profile, on dry/wet pairs (README: Studies)."""
-    name: str                              # accuracy | switches: its config section and results folder
+    name: str                              # one of STUDIES: its config section and results folder
     base: str                              # profile the ladder is built around
     pairs: tuple[tuple[str, str], ...]     # (dry case, wet case)
     ladder: dict[str, tuple]               # profile key -> values tried

@@ -580,6 +580,15 @@ def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
     write_json(out, res)
 
 
+def unjudged_change(ck: dict, measure: str) -> tuple[float | None, float | None]:
+    """The paired change of a check.json without a verdict (not_stationary, regime_mismatch), to
+    be shown beside it and never as one; (None, None) when the case has a verdict's change."""
+    if ck.get("change_pct") is not None:
+        return None, None
+    un = (ck.get("all_measures") or {}).get(measure, {})
+    return un.get("change_pct"), un.get("change_sem")
+
+
 SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
                    "predicted_phase", "replicates", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
                    "change_sem", "verdict", "unjudged_change_pct", "unjudged_change_sem", "regime", "surface_angle_deg", "n_particles",
@@ -622,8 +631,7 @@ def summary(cfg: Config, results: Path, out) -> None:
             row |= {"predicted_phase": ph["phase"], "IS_dry": replicate_mean(dry, key)[0],
                     "IS_dry_sem": replicate_mean(dry, key)[1],
                     "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"]}
-            if ck["change_pct"] is None:      # no verdict: the paired change all the same, never as one
-                un = (ck.get("all_measures") or {}).get(key, {})
-                row |= {"unjudged_change_pct": un.get("change_pct"), "unjudged_change_sem": un.get("change_sem")}
+            un_pct, un_sem = unjudged_change(ck, key)
+            row |= {"unjudged_change_pct": un_pct, "unjudged_change_sem": un_sem}
         rows.append(row)
     write_csv(rows, out, SUMMARY_COLUMNS)

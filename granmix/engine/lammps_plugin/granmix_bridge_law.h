@@ -1,10 +1,13 @@
-/* granmix: the closed forms of the pendular bridge law shared by granmix/bridge and
-   granmix/contact (Willett's force, Lian's rupture distance). */
+/* granmix: what granmix/bridge and granmix/contact share: the closed forms of the pendular
+   bridge law (Willett's force, Lian's rupture distance) and the per-type radii of the cutoffs. */
 
 #ifndef LMP_GRANMIX_BRIDGE_LAW_H
 #define LMP_GRANMIX_BRIDGE_LAW_H
 
 #include <cmath>
+#include <mpi.h>
+
+#include "atom.h"
 
 namespace LAMMPS_NS {
 namespace granmix {
@@ -23,6 +26,19 @@ inline double willett_work_factor(double k, double S, double s_rup)
 inline double rupture_coefficient(double cos_theta, double vfrac)
 {
   return (1.0 + 0.5 * std::acos(cos_theta)) * std::cbrt(vfrac * 4.0 / 3.0 * PI);
+}
+
+// largest radius of each type over all ranks (maxrad has ntypes + 1 entries): it sets the
+// cutoffs of both granmix styles, as the granular styles do
+inline void max_radius_per_type(const Atom *atom, MPI_Comm world, double *maxrad)
+{
+  const int n = atom->ntypes + 1;
+  double *local = new double[n];
+  for (int t = 0; t < n; t++) local[t] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    local[atom->type[i]] = local[atom->type[i]] > atom->radius[i] ? local[atom->type[i]] : atom->radius[i];
+  MPI_Allreduce(local, maxrad, n, MPI_DOUBLE, MPI_MAX, world);
+  delete[] local;
 }
 
 }    // namespace granmix

@@ -141,14 +141,8 @@ void PairGranmixBridge::init_style()
     error->all(FLERR, "pair granmix/bridge: i2_bridge has fewer columns than max_partners");
   if (mu > 0.0) comm->ghost_velocity = 1;
 
-  // largest radius per type sets the cutoff (as the granular styles do)
+  granmix::max_radius_per_type(atom, world, maxrad);
   const int n = atom->ntypes + 1;
-  double *local = new double[n];
-  for (int t = 0; t < n; t++) local[t] = 0.0;
-  for (int i = 0; i < atom->nlocal; i++)
-    local[atom->type[i]] = MAX(local[atom->type[i]], atom->radius[i]);
-  MPI_Allreduce(local, maxrad, n, MPI_DOUBLE, MPI_MAX, world);
-  delete[] local;
 
   // Which neighbour list: a size list like the contact style's holds the pairs within
   // r_i + r_j + skin and LAMMPS shares one build between the two styles; it reaches every

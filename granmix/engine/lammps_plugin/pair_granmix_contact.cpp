@@ -180,14 +180,8 @@ void PairGranmixContact::init_style()
     error->all(FLERR, "pair granmix/contact requires fix property/atom i2_contact K d2_shear 3K ghost no "
                       "with K >= max_partners");
 
-  // largest radius per type sets the cutoff (as the granular styles do)
+  granmix::max_radius_per_type(atom, world, maxrad);
   const int n = atom->ntypes + 1;
-  double *local = new double[n];
-  for (int t = 0; t < n; t++) local[t] = 0.0;
-  for (int i = 0; i < atom->nlocal; i++)
-    local[atom->type[i]] = MAX(local[atom->type[i]], atom->radius[i]);
-  MPI_Allreduce(local, maxrad, n, MPI_DOUBLE, MPI_MAX, world);
-  delete[] local;
 
   // a size list (pairs within r_i + r_j + skin) reaches every bridge until rupture only if
   // the skin covers the longest rupture distance; otherwise a plain list with that cutoff
@@ -349,13 +343,17 @@ void PairGranmixContact::compute(int eflag, int vflag)
       double *xii = si + 3 * ki;               // tangential displacement of i relative to j
       double *xij = kj >= 0 ? sj + 3 * kj : nullptr;
 
-      if (!touching && !wet) {                 // the contact ended: its slot is freed
+      // the contact (dry) or the bridge (wet) has ended: both atoms' slots are freed
+      auto free_slots = [&]() {
         pi[ki] = 0;
         slot_i[e] = -1;
         if (kj >= 0) {
           pj[kj] = 0;
           slot_j[e] = -1;
         }
+      };
+      if (!touching && !wet) {
+        free_slots();
         continue;
       }
 
@@ -448,12 +446,7 @@ void PairGranmixContact::compute(int eflag, int vflag)
         const double rup = radsum + s_rup;
         const double reff2 = 2.0 * ri * rj / radsum;       // Willett's R = 2 r_i r_j / (r_i + r_j)
         if (rsq > rup * rup) {                 // stretched past rupture: the bridge is gone
-          pi[ki] = 0;
-          slot_i[e] = -1;
-          if (kj >= 0) {
-            pj[kj] = 0;
-            slot_j[e] = -1;
-          }
+          free_slots();
           const double wgt = jlocal ? 1.0 : 0.5;
           const double V = v_coef[itype][jtype] * rmax * rmax * rmax;
           n_broken += wgt;
