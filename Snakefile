@@ -18,6 +18,7 @@ include: "rules/studies.smk"
 
 
 rule prepare:
+    priority: lambda w: engine_priority(SCENES[w.sim])
     output:
         deck=sim_path("in.lammps"),
         data=sim_path("data.init"),
@@ -30,6 +31,7 @@ rule prepare:
 
 
 rule simulate:
+    priority: lambda w: engine_priority(SCENES[w.sim])  # longest first
     output:
         dump=sim_path("dump.txt"),
         run=sim_path("run.json"),
@@ -45,7 +47,7 @@ rule simulate:
 
 
 rule measure:
-    priority: 50  # seconds of work: run before the next engine starts
+    priority: ANALYSIS_PRIORITY  # seconds of work: run before the next engine starts
     output:
         sim_path("is.json"),
     input:
@@ -57,7 +59,7 @@ rule measure:
 
 
 rule case_is:
-    priority: 50  # seconds of work: run before the next engine starts
+    priority: ANALYSIS_PRIORITY  # seconds of work: run before the next engine starts
     output:
         "results/{case}/is.json",
     input:
@@ -70,7 +72,7 @@ rule case_is:
 
 
 rule phase:
-    priority: 50  # seconds of work: run before the next engine starts
+    priority: ANALYSIS_PRIORITY  # seconds of work: run before the next engine starts
     output:
         "results/{case}/phase.json",
     params:
@@ -80,7 +82,7 @@ rule phase:
 
 
 rule check:
-    priority: 50  # seconds of work: run before the next engine starts
+    priority: ANALYSIS_PRIORITY  # seconds of work: run before the next engine starts
     output:
         "results/{case}/check.json",
     input:

@@ -69,6 +69,9 @@ guards:
 # the drum grows beyond drum_diameter_in_large_d until the bed holds min_particles;
 # the periodic slab must be at least 2 x (1 + size_spread) large diameters deep;
 # the timestep is the smallest of the limits in granmix/timestep.py (README: Timestep).
+# contact_style (any profile): granmix (default: the plugin's fused Hertz-Mindlin + bridge kernel),
+# granular (pair granular, its reference: the same law; needed for capillary: table) or
+# hertz_history (dry only) (README: What the numbers mean, Contacts).
 profiles:
   smoke:                        # CI: small scenes, half a revolution; checks the plumbing, not the physics
     run_unresolved: true          # every smoke scene is below the resolution floor: simulated anyway, verdicts `unresolved`
@@ -121,9 +124,9 @@ profiles:
     replicates: 2
     seed: 1
   overnight:                    # resolves every case of Table I on 2 cores overnight: default with nothing
-    drum_diameter_in_large_d: 30  # left unresolved (4a-4j at the floor: ~26,000 particles each), one
-    min_particles: 0              # packing seed per case to fit the night; `estimate` prints its cost
-    slab_depth_in_large_d: 2.2    # (README: Profiles)
+    drum_diameter_in_large_d: 30  # left unresolved (4a-4j at the floor: ~26,000 particles each), two
+    min_particles: 0              # packing seeds as in default (the fused kernel buys the second since
+    slab_depth_in_large_d: 2.2    # stop 12); `estimate` prints its cost (README: Profiles)
     youngs_modulus_Pa: 1.0e6
     timestep_fraction: 0.25
     revolutions: 5.0
@@ -134,6 +137,7 @@ profiles:
     size_spread: 0.05
     cohesion_scale: 1.0
     capillary: bridge
+    replicates: 2
     seed: 1
   cluster:                      # high fidelity, for a cluster: the experiment's 14 cm drum for 2 mm beads
     drum_diameter_in_large_d: 70  # (4c/4i); the experiment's 7.5 rpm (no froude key); 16 ranks per run
@@ -151,40 +155,19 @@ profiles:
     capillary: bridge
     mpi_ranks: 16
     seed: 1
-  ladder:                       # base of the accuracy study: default with a fixed drum of 36 d_large
-    drum_diameter_in_large_d: 36
-    min_particles: 0
-    slab_depth_in_large_d: 2.2
-    youngs_modulus_Pa: 1.0e6
-    timestep_fraction: 0.25
-    revolutions: 4.0
-    froude: 0.01
-    dumps_per_revolution: 20
-    settle_s: 0.25
-    packing_fraction: 0.55
-    size_spread: 0.05
-    cohesion_scale: 1.0
-    capillary: bridge
-    seed: 1
-
 # What accuracy costs (`snakemake -j2 accuracy`, results/accuracy/): each knob varied alone
-# around the base profile, on the paper's simulated M pair (7a/7b = 4c/4i) and an E pair.
-# Sized for about two hours on 2 cores; a bigger machine lengthens the lists.
+# around the main job's protocol (`default`: same scene, seeds, window and verdict rule as
+# `all`), on the paper's simulated M pair (7a/7b = 4c/4i) and an E pair; 2 seeds per point.
+# About 110 core-minutes, 55 minutes with -j2 (`estimate --study accuracy`); a bigger machine
+# lengthens the lists: a 45 d_large drum adds 48 core-min; revolutions: the cohesion study runs
+# these pairs to 12 (README: Studies).
 accuracy:
-  base: ladder
+  base: default
   pairs: [[4c, 4i], [5a, 5b]]
   ladder:
-    drum_diameter_in_large_d: [20, 45]
     slab_depth_in_large_d: [3.3]
     youngs_modulus_Pa: [3.0e5, 2.0e6]
     timestep_fraction: [0.15]
-    revolutions: [6]
-    capillary: [table]
-    cohesion_rule: [drum]         # cohesion x D_sim / D_experiment: keeps Bo_g d / D
-    seed: [2]                     # another random packing, nothing else: the noise floor
-  combos:                         # drum size and cohesion rule together: the study's question
-    - {drum_diameter_in_large_d: 20, cohesion_rule: drum}
-    - {drum_diameter_in_large_d: 45, cohesion_rule: drum}
 
 # What the DEM's deviations from the paper's model change (`snakemake -j2 switches`,
 # results/switches/): each switch alone on the default protocol (same scene, seeds, window and

@@ -15,11 +15,6 @@ PAIR_OPTIONS = {"R1": "R1_mm", "R2": "R2_mm", "rho1": "rho1_g_cm3", "rho2": "rho
 OPTION_OF = {v: k for k, v in PAIR_OPTIONS.items()} | {"surface_tension_N_m": "gamma"}
 GAMMA = 0.072       # N/m, water: --gamma when not given
 
-# serial cost of the generated decks on this 2-core machine class: default-profile
-# runs of 4a/4c dry (0.38 / 0.45 us per atom-step) and bridge-model wet runs
-# (docs/benchmarks/capillary_cost.md: 0.56 at N = 2000, 0.73 at N = 8000)
-US_PER_ATOM_STEP = {"dry": 0.42, "wet": 0.65}
-
 
 def _option(section: str, key: str) -> str:
     return f"{section}: --{OPTION_OF[key]}"
@@ -62,10 +57,12 @@ def _classify(args) -> int:
 
 def _estimate(args) -> int:
     import dataclasses
-    from . import packing
+    from . import cost as engine_cost, packing
     from .config import expected_count
     from .scene import derive, not_simulated, resolving_drum_in_large_d
     cfg = load(args.config, args.fidelity)
+    if args.study:
+        return _estimate_study(args, cfg)
     prof = cfg.profile
     total = 0.0
     print(f"profile {cfg.fidelity}: estimated serial cost per simulation ({prof.replicates} replicate(s) each)")
@@ -74,7 +71,7 @@ def _estimate(args) -> int:
     def cost(c, sim):
         s = derive(c, sim)
         n = packing.build(s).n
-        return s, n, n * s.total_steps * US_PER_ATOM_STEP["wet" if s.wet else "dry"] * 1e-6 * c.profile.replicates
+        return s, n, engine_cost.core_seconds(s, n) * c.profile.replicates
 
     for sim in cfg.sims():
         s, n, est = cost(cfg, sim)
@@ -90,13 +87,43 @@ def _estimate(args) -> int:
             s2 = derive(c2, sim)
             n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,
                                 prof.size_spread)
-            est2 = n2 * s2.total_steps * US_PER_ATOM_STEP["wet" if s2.wet else "dry"] * 1e-6 * prof.replicates
+            est2 = engine_cost.core_seconds(s2, n2) * prof.replicates
             note = (f"UNRESOLVED ({s.unresolved}){'' if not skipped else ', not simulated'}; resolving: "
                     f"{d:.0f} large diameters, N ~ {n2:.0f}, ~{est2 / 60:.0f} core-min")
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
               f"{s.revolutions:>5.2g} {est / 60:>9.1f}  {note}")
-    print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 "
-          f"(at {US_PER_ATOM_STEP['dry']}/{US_PER_ATOM_STEP['wet']} us per atom-step dry/wet)")
+    style = prof.contact_style
+    print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 (contact_style {style}: "
+          f"{engine_cost.us_per_atom_step(style, False):g} us per atom-step dry"
+          + (f", {engine_cost.us_per_atom_step(style, True):g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
+             else "") + ", granmix/cost.py)")
+    return 0
+
+
+def _estimate_study(args, cfg) -> int:
+    """Every run a study really simulates (shared scenes once), its particle count and estimated
+    core-seconds (granmix/cost.py); --csv keeps the list, so that a study's estimate can be
+    written down before it runs and checked against its measured times after."""
+    from . import accuracy, cost as engine_cost, packing
+    from .config import load_raw
+    from .pipeline import write_csv
+    if args.study not in cfg.studies:
+        print(f"estimate: config.yaml has no study section {args.study!r}", file=sys.stderr)
+        return 2
+    raw = load_raw(args.config)
+    pts = accuracy.points(raw, cfg, args.study)
+    scns = accuracy.scenes(pts)
+    rows = []
+    for point, run in sorted(set(accuracy.runs(pts, scns).values())):
+        s = scns[(point, run)]
+        n = packing.build(s).n
+        rows.append({"point": point, "run": run, "contact_style": s.contact_style, "wet": s.wet, "n_particles": n,
+                     "steps": s.total_steps, "estimated_s": engine_cost.core_seconds(s, n)})
+        print(f"{point:<32} {run:<7} N={n:>6} steps={s.total_steps:>8} {rows[-1]['estimated_s'] / 60:6.1f} core-min")
+    total = sum(r["estimated_s"] for r in rows)
+    print(f"study {args.study}: {len(rows)} runs, {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2")
+    if args.csv:
+        write_csv(rows, args.csv)
     return 0
 
 
@@ -263,6 +290,33 @@ def _report(args) -> int:
     return 0
 
 
+def _equivalence(args) -> int:
+    """Two run folders of the same scenes, two contact kernels: per sim and measure the replicate
+    means, their difference and whether it is within the verdict's n sigma (granmix/equivalence)."""
+    from pathlib import Path
+    from . import equivalence
+    from .pipeline import write_csv, write_text
+    cfg = load(args.config)
+    try:
+        rows = equivalence.compare_folders(Path(args.reference), Path(args.candidate), args.sims,
+                                           cfg.analysis.verdict_sigma, args.from_fraction)
+    except FileNotFoundError as err:
+        print(f"equivalence: {err}", file=sys.stderr)
+        return 2
+    table = equivalence.markdown(rows, (args.labels[0], args.labels[1]))
+    print(table, end="")
+    if args.csv:
+        write_csv(rows, args.csv)
+    if args.md:
+        write_text(args.md, table)
+    bad = [f"{r['sim']} {r['measure']}" for r in rows if not r["equivalent"]]
+    z = rows[0]["z"] if rows else 0.0
+    print(f"(each difference held to {z:.2f} combined uncertainties: the {cfg.analysis.verdict_sigma:g}-sigma rate "
+          f"for the whole table of {len(args.sims)} x {len(equivalence.MEASURES)} comparisons)")
+    print("equivalent on every measure" if not bad else f"NOT equivalent: {', '.join(bad)}")
+    return 0 if not bad else 1
+
+
 def main(argv=None) -> int:
     ap = _Parser(prog="python -m granmix")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -277,6 +331,8 @@ def main(argv=None) -> int:
     e = sub.add_parser("estimate", help="particle counts and serial cost of a profile")
     e.add_argument("--config", default="config.yaml")
     e.add_argument("--fidelity", default=None)
+    e.add_argument("--study", default=None, help="every run of this study (config.yaml section) instead")
+    e.add_argument("--csv", default=None, help="with --study: the runs and their estimates as csv")
     st = sub.add_parser("status", help="done / running / waiting / failed for every case")
     st.add_argument("--config", default="config.yaml")
     st.add_argument("--fidelity", default=None)
@@ -295,12 +351,22 @@ def main(argv=None) -> int:
     rp.add_argument("--config", default="config.yaml")
     rp.add_argument("--fidelity", default=None)
     rp.add_argument("--results", default="results")
+    eq = sub.add_parser("equivalence", help="two contact kernels on the same scenes: same IS, surface angle, "
+                                            "wall following within n sigma?")
+    eq.add_argument("--config", default="config.yaml")
+    eq.add_argument("--reference", required=True, help="folder of runs (<sim>, <sim>+r2, ...), e.g. pair granular")
+    eq.add_argument("--candidate", required=True, help="folder of the same runs with the other kernel")
+    eq.add_argument("--sims", nargs="+", required=True)
+    eq.add_argument("--from-fraction", type=float, default=0.5, help="window: the run from this fraction on")
+    eq.add_argument("--labels", nargs=2, default=["reference", "candidate"])
+    eq.add_argument("--csv", default=None)
+    eq.add_argument("--md", default=None)
     sub.add_parser("unlock", help="remove the snakemake lock a killed run left (only if none is alive here)")
     args = ap.parse_args(argv)
     try:
         return {"classify": _classify, "estimate": _estimate, "status": _status,
                 "unlock": _unlock, "floor": _floor, "protocols": _protocols,
-                "report": _report}[args.cmd](args)
+                "report": _report, "equivalence": _equivalence}[args.cmd](args)
     except ConfigError as err:
         print(err, file=sys.stderr)
         return 2

@@ -126,8 +126,8 @@ class Profile:
     size_spread: float
     cohesion_scale: float
     cohesion_rule: str        # "none", or "drum": also x D_sim / D_experiment (keeps Bo_g d / D)
-    contact_style: str        # "granular" (pair granular, the default), "granmix" (the plugin's fused
-                              # contact + bridge kernel, same law) or "hertz_history" (dry only)
+    contact_style: str        # "granmix" (the plugin's fused contact + bridge kernel, the default),
+                              # "granular" (pair granular, its reference) or "hertz_history" (dry only)
     capillary: str
     seed: int
     mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
@@ -493,7 +493,7 @@ def _profile(name: str, d: dict) -> Profile:
         size_spread=spread,
         cohesion_scale=_num(d, "cohesion_scale", sec, lo=0.0, hi=100.0, default=1.0),
         cohesion_rule=_choice(d, "cohesion_rule", sec, COHESION_RULES, "none"),
-        contact_style=_choice(d, "contact_style", sec, CONTACT_STYLES, "granular"),
+        contact_style=_choice(d, "contact_style", sec, CONTACT_STYLES, "granmix"),
         capillary=cap,
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
         mpi_ranks=_num(d, "mpi_ranks", sec, lo=1, hi=4096, integer=True, default=1),
@@ -659,8 +659,13 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
 
 def expected_count(drum_radius: float, case: Case, slab: float, packing: float, spread: float) -> float:
     """Particles in a half-filled drum, equal solid volumes of the two components."""
+    return expected_count_of_radii(drum_radius, [p.radius for p in case.particles], slab, packing, spread)
+
+
+def expected_count_of_radii(drum_radius: float, radii, slab: float, packing: float, spread: float) -> float:
+    """expected_count for nominal radii (m): what a derived scene knows of its particles."""
     per_component = 0.5 * packing * 0.5 * math.pi * drum_radius ** 2 * slab
-    return sum(per_component / (4 / 3 * math.pi * p.radius ** 3 * (1 + spread ** 2)) for p in case.particles)
+    return sum(per_component / (4 / 3 * math.pi * r ** 3 * (1 + spread ** 2)) for r in radii)
 
 
 def radius_for_count(n: int, case: Case, slab: float, packing: float, spread: float) -> float:

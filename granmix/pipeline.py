@@ -332,6 +332,8 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     record = {
         "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
+        # what the cost model (granmix/cost.py) is calibrated by
+        "contact_style": scene.get("contact_style", "granular"), "wet": bool(scene.get("wet")),
         "wall_s": wall, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
@@ -601,12 +603,7 @@ def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
     reps = [r[key] for r in isj.get("replicates") or [isj] if r.get(key, {}).get("mean") is not None]
     if not reps:
         return None, None
-    means = np.array([r["mean"] for r in reps])
-    sems = [r["sem"] for r in reps]
-    prop = None if any(v is None for v in sems) else math.sqrt(sum(v * v for v in sems)) / len(reps)
-    spread = float(np.std(means, ddof=1) / math.sqrt(len(reps))) if len(reps) > 1 else None
-    options = [v for v in (prop, spread) if v is not None]
-    return float(means.mean()), (max(options) if options else None)
+    return stats.replicate_mean([r["mean"] for r in reps], [r["sem"] for r in reps])
 
 
 def summary(cfg: Config, results: Path, out) -> None:

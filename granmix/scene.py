@@ -75,7 +75,7 @@ class Scene:
     overlap_guard_types: tuple = (1, 2)
     radius_min: tuple = (0.0, 0.0)       # smallest radius per type (m), spread included
     checkpoint_every: int = 0            # steps between restart files while the drum turns; 0 = none
-    contact_style: str = "granular"      # or "hertz_history" (granmix/contact.py)
+    contact_style: str = "granmix"       # or "granular", "hertz_history" (granmix/contact.py)
     mpi_ranks: int = 1                   # >1: comm_style tiled, RCB rebalanced at every dump
     hertz_history: dict = field(default_factory=dict)   # its Kn, Kt, gamma_n, gamma_t
 

@@ -164,6 +164,21 @@ def asymptotic_corrected(raw_series, floor_series, t0: int = 0) -> dict:
             "excess_mean": m, "excess_sem": s}
 
 
+def replicate_mean(means, sems) -> tuple[float, float | None]:
+    """The mean of K replicate means and its uncertainty: the larger of the between-seed
+    standard error std(ddof=1) / sqrt(K) (K >= 2) and the propagated in-run sem
+    sqrt(sum sem_k^2) / K (None when any in-run sem is None), as `paired_change` takes the
+    larger of the two for a change."""
+    m = np.asarray(list(means), float)
+    if len(m) == 0:
+        raise ValueError("replicate_mean: no replicates")
+    sems = list(sems)
+    prop = None if any(v is None for v in sems) else math.sqrt(sum(v * v for v in sems)) / len(m)
+    spread = float(np.std(m, ddof=1) / math.sqrt(len(m))) if len(m) > 1 else None
+    options = [v for v in (prop, spread) if v is not None]
+    return float(m.mean()), (max(options) if options else None)
+
+
 def paired_change(dry_means, wet_means, dry_sems, wet_sems) -> dict:
     """change % = (dry - wet) / dry * 100 over K replicates paired by seed.
 

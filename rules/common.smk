@@ -13,7 +13,7 @@ from pathlib import Path
 from granmix.config import ConfigError, load_workflow, parse as parse_config
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive, not_simulated
-from granmix import pipeline
+from granmix import cost, pipeline
 
 SNAPSHOT_ENV = "GRANMIX_CONFIG_SNAPSHOT"
 
@@ -47,6 +47,17 @@ RESULTS = Path("results")
 SIMS = pipeline.sims_root(RESULTS, PROFILE)       # results/sims/{profile}: no profile touches another's
 # what each analysis output was computed with: a change reruns it (Snakemake's params trigger)
 ANALYSIS = pipeline.settings_digest(CFG.analysis, CFG.guards, PROFILE)
+
+
+# The order jobs start in. Engines longest first (priority = estimated engine core-minutes,
+# granmix/cost.py), so that -jN does not end on one long simulation running alone; a job's
+# prepare shares its priority (the longest's deck is written first). The analysis after an
+# engine outranks every engine: seconds of work, and results appear as soon as they can.
+ANALYSIS_PRIORITY = 10 ** 6
+
+
+def engine_priority(scene):
+    return 1 + int(cost.core_seconds(scene) / 60)
 
 
 def sim_path(name):

@@ -63,6 +63,7 @@ rule cohesion:
 
 
 rule study_prepare:
+    priority: lambda w: engine_priority(STUDY_SCENES[w.study][(w.point, w.sim)])
     output:
         deck="results/{study}/{point}/sims/{sim}/in.lammps",
         data="results/{study}/{point}/sims/{sim}/data.init",
@@ -74,6 +75,7 @@ rule study_prepare:
 
 
 rule study_simulate:
+    priority: lambda w: engine_priority(STUDY_SCENES[w.study][(w.point, w.sim)])  # longest first
     output:
         dump="results/{study}/{point}/sims/{sim}/dump.txt",
         run="results/{study}/{point}/sims/{sim}/run.json",
@@ -86,7 +88,7 @@ rule study_simulate:
 
 
 rule study_measure:
-    priority: 50
+    priority: ANALYSIS_PRIORITY
     output:
         "results/{study}/{point}/sims/{sim}/is.json",
     input:

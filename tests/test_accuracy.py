@@ -10,6 +10,8 @@ from granmix.engine import lammps
 
 def _raw(raw, ladder, base="smoke", pairs=(("4c", "4i"),)):
     raw["accuracy"] = {"base": base, "pairs": [list(p) for p in pairs], "ladder": ladder}
+    if "table" in ladder.get("capillary", ()):     # the table rides on pair granular, not granmix/contact
+        raw["profiles"][base]["contact_style"] = "granular"
     return raw
 
 

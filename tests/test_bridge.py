@@ -170,6 +170,9 @@ def _wet_pile(tmp_path_factory, raw_config, name):
     import json
     raw = json.loads(json.dumps(raw_config))
     raw["profiles"]["smoke"]["capillary"] = "bridge"
+    # the overlay (pair granular + granmix/bridge) and its own restart; granmix/contact's ranks and
+    # restart are tests/test_contact_kernel.py's
+    raw["profiles"]["smoke"]["contact_style"] = "granular"
     cfg = config.parse(raw, "smoke")
     d = tmp_path_factory.mktemp(name)
     pipeline.prepare(cfg, "4i", d)

@@ -317,7 +317,7 @@ def _accepted(route: str, cfg: config.Config) -> None:
             assert type(getattr(p, f)) is int, f
         assert 1 <= p.seed < 2 ** 31 and 1 <= p.mpi_ranks <= 4096 and 1 <= p.max_particles <= 10 ** 8
         assert p.capillary in ("bridge", "table") and p.cohesion_rule in ("none", "drum")
-        assert p.contact_style in ("granular", "hertz_history") and 0 <= p.cohesion_scale <= 100
+        assert p.contact_style in config.CONTACT_STYLES and 0 <= p.cohesion_scale <= 100
     prof = cfg.profile
     for n, c in cfg.cases.items():
         assert _count(c, prof) <= prof.max_particles * (1 + 1e-9), (n, _count(c, prof))

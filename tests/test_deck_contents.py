@@ -8,6 +8,9 @@ from granmix import config, deck, scene
 
 @pytest.fixture
 def cfg(raw):
+    """The reference kernel's decks (pair granular, overlay granmix/bridge, the table); the
+    default kernel's own (granmix/contact) are checked where named."""
+    raw["profiles"]["default"]["contact_style"] = "granular"
     return config.parse(raw, "default")
 
 
@@ -24,12 +27,18 @@ def _ids(text, command):
     return sorted(ln.split()[1] for ln in text.splitlines() if ln.startswith(command + " "))
 
 
-def test_dry_deck_loads_nothing_capillary(cfg):
+@pytest.mark.parametrize("style", ["granular", "granmix"])
+def test_dry_deck_loads_nothing_capillary(raw, style):
+    raw["profiles"]["default"]["contact_style"] = style
+    cfg = config.parse(raw, "default")
     for sim in ("3a", "4a", "4b", "4c", "5a"):
         text = _render(cfg, sim)
-        assert "plugin" not in _commands(text)
-        for absent in ("granmix/bridge", "table", "property/atom", "hybrid", "viscosity"):
-            assert absent not in text, (sim, absent)
+        # granmix/contact lives in the plugin: loaded, with its contact state, never a bridge
+        assert ("plugin" in _commands(text)) == (style == "granmix")
+        absent = ("granmix/bridge", "table", "hybrid", "viscosity", "i2_bridge", " bridge ") + (
+            ("property/atom",) if style == "granular" else ())
+        for word in absent:
+            assert word not in text, (sim, word)
         assert _ids(text, "compute") == ["g_dmin1", "g_dmin2", "g_pairs1", "g_pairs2", "g_sum"]
 
 
@@ -218,7 +227,9 @@ def test_wetting_rule_min_or_mean_cosine(raw):
     raw["profiles"]["default"]["wetting_rule"] = "mean"
     cfg = config.parse(raw, "default")
     assert law12(cfg).cos_theta == pytest.approx(0.5 * (c20 + c60))
-    assert f"pair_coeff      1 2 granmix/bridge {0.5 * (c20 + c60):.10g}" in _render(cfg, "4d")
+    assert re.search(rf"^pair_coeff +1 2 (\S+ ){{4}}{0.5 * (c20 + c60):.10g}$", _render(cfg, "4d"), re.M)  # granmix/contact
+    raw["profiles"]["default"]["contact_style"] = "granular"
+    assert f"pair_coeff      1 2 granmix/bridge {0.5 * (c20 + c60):.10g}" in _render(config.parse(raw, "default"), "4d")
     like = {(b.i, b.j): b.law.cos_theta for b in scene.derive(cfg, "4d").bridges}
     assert like[(1, 1)] == pytest.approx(c20) and like[(2, 2)] == pytest.approx(c60)
 

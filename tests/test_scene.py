@@ -90,16 +90,30 @@ def test_initial_packing_is_segregated_equal_volume_and_overlap_free(cfg, sim):
             b += 1
 
 
-def test_dry_deck_has_no_capillary(cfg, tmp_path):
-    s = scene.derive(cfg, "4b")
-    text = deck.render_deck(s)
-    assert "pair_style      granular\n" in text
-    for absent in ("table", "plugin", "granmix/bridge", "property/atom", "hybrid", "viscosity"):
-        assert absent not in text.replace("# timestep", ""), absent
-    assert re.search(r"^# timestep .* Rayleigh time", text, re.M)
+def _styled(raw, style, profile="default"):
+    raw["profiles"][profile]["contact_style"] = style
+    return config.parse(raw, profile)
 
 
-def test_wet_deck_uses_the_bridge_plugin(cfg, tmp_path):
+@pytest.mark.parametrize("style", ["granmix", "granular"])
+def test_dry_deck_has_no_capillary(raw, style):
+    s = scene.derive(_styled(raw, style), "4b")
+    text = deck.render_deck(s, plugin_path="/p.so").replace("# timestep", "")
+    if style == "granular":
+        assert "pair_style      granular\n" in text
+        absent = ("table", "plugin", "granmix/bridge", "property/atom", "hybrid", "viscosity")
+    else:             # the plugin's kernel, with contact slots and no bridge storage or arithmetic
+        assert re.search(rf"^pair_style +granmix/contact {s.contact_slots}$", text, re.M)
+        assert re.search(rf"^fix +contacts all property/atom i2_contact {s.contact_slots} d2_shear "
+                         rf"{3 * s.contact_slots} ghost no$", text, re.M)
+        absent = ("table", "granmix/bridge", "i2_bridge", "hybrid", "viscosity", "c_bridges", " bridge ")
+    for word in absent:
+        assert word not in text, word
+    assert re.search(r"^# timestep .* Rayleigh time", deck.render_deck(s, plugin_path="/p.so"), re.M)
+
+
+def test_wet_deck_uses_the_bridge_plugin(raw):
+    cfg = _styled(raw, "granular")
     s = scene.derive(cfg, "4f")
     assert cfg.profile.capillary == "bridge"
     text = deck.render_deck(s, plugin_path="/p/granmix_bridge.so")
@@ -118,12 +132,29 @@ def test_wet_deck_uses_the_bridge_plugin(cfg, tmp_path):
     assert "c_bridges[1]" in text
 
 
-def test_no_viscous_force_without_viscosity(raw):
+def test_wet_deck_of_the_fused_kernel(raw):
+    s = scene.derive(_styled(raw, "granmix"), "4f")
+    text = deck.render_deck(s, plugin_path="/p/granmix_bridge.so")
+    assert 'plugin          load "/p/granmix_bridge.so"' in text
+    m = re.search(r"^pair_style +granmix/contact (\d+) bridge (\S+) volume_radius (\S+)$", text, re.M)
+    assert m and int(m[1]) == s.contact_slots and float(m[2]) == pytest.approx(0.072)
+    assert float(m[3]) == pytest.approx(1.0e-3)               # the paper's volume: of the largest particle
+    # E e nu mu cos(theta) per type pair; 4f: 20 / 60 deg, min-cosine rule for the mixed pair
+    coeffs = re.findall(r"^pair_coeff +(\d) (\d) (\S+) (\S+) (\S+) (\S+) (\S+)$", text, re.M)
+    assert [(i, j, round(float(c), 6)) for i, j, *_, c in coeffs] == [
+        ("1", "1", round(math.cos(math.radians(20)), 6)), ("1", "2", 0.5), ("2", "2", 0.5)]
+    assert all((float(E), float(e), float(nu), float(mu)) == (1e6, 0.6, 0.25, 0.4) for _, _, E, e, nu, mu, _ in coeffs)
+    assert "hybrid" not in text and "granmix/bridge" not in text and "c_bridges[1]" in text
+
+
+@pytest.mark.parametrize("style", ["granmix", "granular"])
+def test_no_viscous_force_without_viscosity(raw, style):
     raw["profiles"]["default"]["cohesion_rule"] = "none"    # full cohesion: the values below
     raw["liquids"]["water"]["viscosity_Pa_s"] = 0.0
-    s = scene.derive(config.parse(raw, "default"), "4f")
+    s = scene.derive(_styled(raw, style), "4f")
     text = deck.render_deck(s, plugin_path="/p.so")
-    assert "viscosity" not in text and "granmix/bridge 0.072" in text
+    assert "viscosity" not in text
+    assert ("granmix/bridge 0.072" if style == "granular" else " bridge 0.072 ") in text
 
 
 def test_bridge_slots_cover_the_smallest_around_the_largest(cfg):
@@ -136,6 +167,7 @@ def test_bridge_slots_cover_the_smallest_around_the_largest(cfg):
 
 def test_wet_deck_has_three_tabulated_bridges(raw, tmp_path):
     raw["profiles"]["default"]["capillary"] = "table"
+    raw["profiles"]["default"]["contact_style"] = "granular"       # the table rides on pair granular
     s = scene.derive(config.parse(raw, "default"), "4e")
     counts = deck.write(s, tmp_path)
     text = (tmp_path / "in.lammps").read_text()

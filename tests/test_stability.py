@@ -54,9 +54,13 @@ def test_hard_scene_runs_without_tripping_a_guard(tmp_path, raw_config, name):
     assert math.isfinite(ke) and 0 <= ke < s["ke_limit"]
     assert run["final_thermo"]["Atoms"] == s["n_particles"]
     assert run["timestep_limit"].split(":")[0] in run["timestep_limits"]
-    # the bridge style shares the contact list exactly when the skin covers every rupture
+    log = (tmp_path / "log.lammps").read_text()
+    if s["contact_style"] == "granmix":            # one pair style, one neighbour list for contact and bridge
+        assert "pair granmix/contact, perpetual" in log and "granmix/bridge" not in log
+        return
+    # the overlay: the bridge style shares the contact list exactly when the skin covers every rupture
     nominal = max(b["law"]["rupture_distance"] for b in s["bridges"])
-    shared = "pair granular, perpetual, copy from" in (tmp_path / "log.lammps").read_text()
+    shared = "pair granular, perpetual, copy from" in log
     if s["skin"] >= nominal * (1 + s["size_spread"]):
         assert shared
     elif s["skin"] < nominal:
@@ -83,6 +87,8 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path, raw_config, capillary)
     raw["guards"]["checkpoints_per_revolution"] = 16
     raw["profiles"]["smoke"]["revolutions"] = 1.0
     raw["profiles"]["smoke"]["capillary"] = capillary
+    if capillary == "table":                      # the table rides on pair granular
+        raw["profiles"]["smoke"]["contact_style"] = "granular"
     cfg = config.parse(raw, "smoke")
     whole, killed = tmp_path / "whole", tmp_path / "killed"
     for d in (whole, killed):

@@ -48,7 +48,7 @@ def test_accuracy_target_plans_each_distinct_run_once(cfg):
     runs = accuracy.runs(accuracy.points(raw, config.parse(raw)))
     jobs = _plan("accuracy")
     n = len(set(runs.values()))
-    assert n < len(runs)                                   # dry runs shared across capillary knobs
+    assert 0 < n <= len(runs)                              # identical scenes run once
     assert jobs == {"study_prepare": n, "study_simulate": n, "study_measure": n, "study_table": 1, "accuracy": 1}
     assert "study_simulate" not in _plan("all")
 

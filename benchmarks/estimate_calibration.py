@@ -1,0 +1,87 @@
+"""How well `estimate` predicts what the workflow's simulations really took (#12 item 3).
+
+Every kept run of the workflow (docs/results/<tree>/sims/<point>/<run>/run.json with its
+is.json) gives its measured engine wall time, its steps and particle count; granmix/cost.py's
+model predicts N x steps x us(contact_style, wet). This script prints the medians that model
+should hold (`--fit`: the calibration), and writes every run's measured / estimated ratio to
+docs/benchmarks/estimate_calibration.{csv,md}, with the share of runs within 20 % and each
+tree's total. No simulation is run: it reads kept JSON only.
+
+    .venv/bin/python benchmarks/estimate_calibration.py [--fit]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from collections import defaultdict
+
+from _common import ROOT, write
+from granmix import cost
+
+TREES = ROOT / "docs" / "results"
+# runs kept before run.json named its contact style: pair granular, except these profiles
+STYLE_OF_EARLIER_PROFILES = {"kernel_granmix": "granmix"}     # docs/results/kernel (stop 12)
+
+
+def runs() -> list[dict]:
+    """Every kept run with its measured and estimated core-seconds."""
+    out = []
+    for run_json in sorted(TREES.glob("*/sims/**/run.json")):
+        isj = run_json.parent / "is.json"
+        if not isj.is_file():
+            continue
+        r, m = json.loads(run_json.read_text()), json.loads(isj.read_text())
+        # run.json names its contact style since this script exists; earlier kept runs were pair
+        # granular (contact_style granmix was opt-in) except the profiles named above
+        style = r.get("contact_style", STYLE_OF_EARLIER_PROFILES.get(r["profile"], "granular"))
+        wet = m.get("capillary") is not None
+        n, steps = r["n_particles"], r["steps"]
+        est = n * steps * cost.us_per_atom_step(style, wet) * 1e-6 * r.get("mpi_ranks", 1)
+        out.append({"tree": run_json.relative_to(TREES).parts[0],
+                    "run": "/".join(run_json.parent.relative_to(TREES).parts[2:]),
+                    "contact_style": style, "wet": wet, "n_particles": n, "steps": steps,
+                    "mpi_ranks": r.get("mpi_ranks", 1), "measured_s": r["wall_s"], "estimated_s": est,
+                    "ratio": r["wall_s"] / est, "us_per_atom_step": r["us_per_atom_step"]})
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--fit", action="store_true", help="print the medians granmix/cost.py should hold")
+    args = ap.parse_args()
+    rows = runs()
+    by = defaultdict(list)
+    for r in rows:
+        by[(r["contact_style"], r["wet"])].append(r["us_per_atom_step"])
+    if args.fit:
+        for key, v in sorted(by.items()):
+            print(f"{key}: median {statistics.median(v):.3f} us per atom-step over {len(v)} runs "
+                  f"(range {min(v):.3f}-{max(v):.3f})")
+    within = sum(abs(r["ratio"] - 1) <= 0.2 for r in rows)
+    totals = defaultdict(lambda: [0.0, 0.0])
+    for r in rows:
+        totals[r["tree"]][0] += r["measured_s"]
+        totals[r["tree"]][1] += r["estimated_s"]
+    lines = [f"- {t}: measured {m / 60:.0f} core-min, estimated {e / 60:.0f} core-min (x{m / e:.2f})"
+             for t, (m, e) in sorted(totals.items())]
+    ratios = [r["ratio"] for r in rows]
+    intro = ("# `estimate` against the kept runs\n\n"
+             "Every kept run of the workflow (docs/results/*/sims): its engine wall time against "
+             "granmix/cost.py's N x steps x us(contact style, dry/wet). The costs are the medians of "
+             "these same runs: this is the in-sample fit; the runs of a later study, estimated "
+             "before they ran, are its out-of-sample check (README: Estimate).\n\n"
+             f"{within} of {len(rows)} runs within 20 % of their estimate; measured / estimated: "
+             f"median {statistics.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}.\n\n"
+             "Per tree (what a DAG's total would be predicted as):\n\n" + "\n".join(lines) +
+             "\n\nMade by `.venv/bin/python benchmarks/estimate_calibration.py`.")
+    write(rows, "estimate_calibration", intro,
+          ["tree", "run", "style", "wet", "N", "steps", "measured (s)", "estimated (s)", "ratio"],
+          lambda r: (f"| {r['tree']} | {r['run']} | {r['contact_style']} | {'wet' if r['wet'] else 'dry'} | "
+                     f"{r['n_particles']} | {r['steps']} | {r['measured_s']:.0f} | {r['estimated_s']:.0f} | "
+                     f"{r['ratio']:.2f} |"))
+    print(intro)
+
+
+if __name__ == "__main__":
+    main()
