@@ -36,13 +36,14 @@ def runs() -> list[dict]:
         # granular (contact_style granmix was opt-in) except the profiles named above
         style = r.get("contact_style", STYLE_OF_EARLIER_PROFILES.get(r["profile"], "granular"))
         wet = m.get("capillary") is not None
-        n, steps = r["n_particles"], r["steps"]
-        est = n * steps * cost.us_per_atom_step(style, wet) * 1e-6 * r.get("mpi_ranks", 1)
+        n, steps, ranks = r["n_particles"], r["steps"], r.get("mpi_ranks", 1)
+        est = n * steps * cost.us_per_atom_step(style, wet) * 1e-6          # core-seconds
         out.append({"tree": run_json.relative_to(TREES).parts[0],
                     "run": "/".join(run_json.parent.relative_to(TREES).parts[2:]),
                     "contact_style": style, "wet": wet, "n_particles": n, "steps": steps,
-                    "mpi_ranks": r.get("mpi_ranks", 1), "measured_s": r["wall_s"], "estimated_s": est,
-                    "ratio": r["wall_s"] / est, "us_per_atom_step": r["us_per_atom_step"]})
+                    # core-seconds and core-us per atom-step: wall x ranks
+                    "mpi_ranks": ranks, "measured_s": r["wall_s"] * ranks, "estimated_s": est,
+                    "ratio": r["wall_s"] * ranks / est, "us_per_atom_step": r["us_per_atom_step"] * ranks})
     return out
 
 

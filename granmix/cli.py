@@ -114,6 +114,9 @@ def _estimate_study(args, cfg) -> int:
     pts = accuracy.points(raw, cfg, args.study)
     scns = accuracy.scenes(pts)
     rows = []
+    if args.fidelity:
+        print(f"estimate: --study {args.study}: the study's own base profile sets the scenes, not --fidelity",
+              file=sys.stderr)
     for point, run in sorted(set(accuracy.runs(pts, scns).values())):
         s = scns[(point, run)]
         n = packing.build(s).n
@@ -122,7 +125,7 @@ def _estimate_study(args, cfg) -> int:
         print(f"{point:<32} {run:<7} N={n:>6} steps={s.total_steps:>8} {rows[-1]['estimated_s'] / 60:6.1f} core-min")
     total = sum(r["estimated_s"] for r in rows)
     print(f"study {args.study}: {len(rows)} runs, {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2")
-    if args.csv:
+    if args.csv and rows:
         write_csv(rows, args.csv)
     return 0
 

@@ -1,5 +1,5 @@
-"""What a simulation costs in engine core-seconds: `estimate`, the DAG's longest-first order and
-the cluster's resource requests all read it here.
+"""What a simulation costs in engine core-seconds: `estimate` and the DAG's longest-first order
+read it here (and a cluster profile's resource requests should, #14).
 
 core-seconds = N x (settle + rotate steps) x the cost of one atom-step of its contact style,
 dry or wet. The costs are those of granmix's own decks inside `snakemake -j2` on this 2-core
@@ -7,7 +7,10 @@ machine class: both cores busy, guards, dumps and checkpoints included. They are
 us per atom-step of every kept run of the workflow (docs/results/*/sims, each run.json's
 wall_s / (steps x N)), recomputed with `benchmarks/estimate_calibration.py`, which writes
 every run's measured and estimated time to docs/benchmarks/estimate_calibration.{csv,md};
-tests/test_cost.py checks these numbers against that table. `hertz_history` (dry only, never
+tests/test_cost.py checks these numbers against that table. Caveats: the runs behind each
+style were made under different loads of a shared machine (the pair granular runs with more
+of it), and the largest kept scene holds 3,093 particles, so the 26,500-particle 4:1 scenes of
+`overnight` are an extrapolation. `hertz_history` (dry only, never
 run by the workflow's kept results) is pair granular's cost times the ratio of the two in
 docs/benchmarks/contact_kernel.md (0.228 / 0.393 at N = 2000)."""
 from __future__ import annotations

@@ -7,7 +7,8 @@ The protocol, fixed before the candidate's runs were looked at:
   on (the second half by default). The detected plateau of each run would put each run's
   window elsewhere and add that scatter to the difference; here both kernels are averaged
   over the same revolutions, so a transient that both share compares alike;
-- the measures a user reads off a drum: the verdict's floor-corrected IS (IS_cells_corr),
+- the measures a user reads off a drum: the floor-corrected IS the shipped config judges by
+  (IS_cells_corr),
   the radial IS, the surface angle and the wall following (pipeline.measure's series);
 - per kernel and measure: the replicate mean with the larger of the between-seed standard
   error and the propagated in-run sem (stats.replicate_mean, as a verdict's uncertainty);
@@ -18,7 +19,11 @@ The protocol, fixed before the candidate's runs were looked at:
   z keeps the verdict's false-alarm rate for the whole table, not for each line: the verdict's
   n_sigma (2) is a two-sided rate alpha = 4.6 % for one comparison; a table of M comparisons
   would show M alpha false differences between identical kernels (0.55 for M = 12), so each
-  is held to alpha / M (Bonferroni): z = 2.87 for M = 12 (family_sigma).
+  is held to alpha / M (Bonferroni): z = 2.89 for M = 12 (family_sigma).
+Known weakness: with K = 2 the between-seed standard error has one degree of freedom and is
+compared to a normal quantile; where it sets the uncertainty (it exceeds the in-run sem),
+the false-alarm rate is higher than stated. A pass is the safe direction of that error only
+for a difference test: the kernels may differ by more than the table can see.
 A pass says the kernels cannot be told apart at this resolution; the resolution (the
 combined uncertainty) is printed beside it so that a pass on wide error bars reads as one."""
 from __future__ import annotations
@@ -58,6 +63,8 @@ def run_values(isj: dict, from_fraction: float = 0.5) -> dict:
         else:
             r = stats.asymptotic(isj[name][t0:], 1.0)
         out[name] = (r["mean"], r["sem"])
+        if r["mean"] is None:
+            raise ValueError(f"run {isj.get('run', '?')}: {name} has no finite value in the window")
     out["regime"] = flow.regime(isj["surface_angle_deg"][t0:])["regime"]
     return out
 

@@ -277,7 +277,7 @@ def derive(cfg: Config, run: str) -> Scene:
     r_small = min(p1.radius, p2.radius) * (1 - prof.size_spread)
     if prof.contact_style == "hertz_history" and case.wet:
         raise ConfigError(f"config.yaml: case {sim}: profile {prof.name}: contact_style = 'hertz_history': "
-                          "only dry cases (the bridge plugin is paired with pair granular)")
+                          "only dry cases (its one global damping constant has no bridge; use granmix or granular)")
     model = case.capillary_model(prof)
     bridge = model == "bridge"
     if prof.contact_style == "granmix" and model == "table":

@@ -364,7 +364,7 @@ def _file(text: str) -> Path:
 
 
 @FUZZ
-@given(mutated(), st.one_of(st.none(), st.sampled_from(["smoke", "default", "cluster", "ladder"]), names))
+@given(mutated(), st.one_of(st.none(), st.sampled_from(["smoke", "default", "cluster", "long"]), names))
 def test_parse_of_a_mutated_config(raw, fidelity):
     _route("a: parse(dict)", ["config.yaml"], lambda: config.parse(raw, fidelity))
 
@@ -458,7 +458,7 @@ def override(draw):
         raw = draw(mutated(max_ops=2))                       # a mutated section of the shipped file
         value = raw.get(key, draw(values))
     elif key == "fidelity":
-        value = draw(st.one_of(st.sampled_from(["smoke", "default", "cluster", "ladder"]), names, values))
+        value = draw(st.one_of(st.sampled_from(["smoke", "default", "cluster", "long"]), names, values))
     else:
         value = draw(values)
     return key, value

@@ -50,17 +50,19 @@ def test_unknown_style_is_refused():
 def test_estimate_of_a_study_lists_each_run_once(raw, tmp_path, capsys):
     import yaml
     from granmix import cli
-    raw["accuracy"] = {"base": "smoke", "pairs": [["4c", "4i"]], "ladder": {"revolutions": [1.0]}}
+    raw["accuracy"] = {"base": "smoke", "pairs": [["4c", "4i"]],
+                       "ladder": {"revolutions": [1.0], "cohesion_rule": ["drum"]}}
     del raw["cohesion"]
     path = tmp_path / "config.yaml"
     path.write_text(yaml.safe_dump(raw))
     out = tmp_path / "est.csv"
     assert cli.main(["estimate", "--config", str(path), "--study", "accuracy", "--csv", str(out)]) == 0
     rows = list(csv.DictReader(open(out)))
-    assert [(r["point"], r["run"]) for r in rows] == [("base", "4c"), ("base", "4i"), ("revolutions-1", "4c"),
-                                                       ("revolutions-1", "4i")]
+    # cohesion cannot change the dry 4c: its run is the base's, listed once
+    assert [(r["point"], r["run"]) for r in rows] == [("base", "4c"), ("base", "4i"), ("cohesion_rule-drum", "4i"),
+                                                       ("revolutions-1", "4c"), ("revolutions-1", "4i")]
     # a point of twice the revolutions costs more, by its extra rotation steps
     est = {(r["point"], r["run"]): float(r["estimated_s"]) for r in rows}
     assert est[("revolutions-1", "4c")] > est[("base", "4c")]
-    assert "4 runs" in capsys.readouterr().out
+    assert "5 runs" in capsys.readouterr().out
     assert cli.main(["estimate", "--config", str(path), "--study", "cohesion"]) == 2

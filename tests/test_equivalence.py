@@ -52,20 +52,20 @@ def test_family_sigma_closed_form():
 
 
 def test_false_alarm_rate_of_identical_kernels():
-    # 200 tables of identical kernels (K = 2, 4 measures each): the share of tables with any
-    # false difference at the family z stays near alpha (4.6 %), far below the per-line 2 sigma's
+    # 200 tables of identical kernels (K = 2, 4 measures each, white noise: no seed-to-seed
+    # offset, which the K = 2 spread would see with one degree of freedom, see the module): the
+    # share of tables with any false difference at the family z stays near alpha (4.6 %)
     rng = np.random.default_rng(7)
     z = equivalence.family_sigma(2.0, 4)
-    fails_family = fails_line = 0
+    fails_family = 0
     for t in range(200):
         seeds = rng.integers(0, 2 ** 31, 4)
         ref = [run_json(noise=0.01, seed=int(s)) for s in seeds[:2]]
         cand = [run_json(noise=0.01, seed=int(s)) for s in seeds[2:]]
         rows = equivalence.compare_runs(ref, cand, z)[:-1]
         fails_family += not all(r["equivalent"] for r in rows)
-        fails_line += any(r["sigmas"] > 2.0 for r in rows)
-    assert fails_family / 200 < 0.12
-    assert fails_line > fails_family
+    # binomial: 200 tables at alpha = 4.6 % give 9 +- 3 failures; 4 lines at 2 sigma would give ~17 %
+    assert fails_family / 200 < 0.10
 
 
 def test_same_runs_are_equivalent_and_a_shift_is_not():

@@ -18,6 +18,8 @@ HARD = {
     "density_ratio_0.56": (0.9, 1.0, 1.4, 2.5, 20, 60, {}),
     "density_ratio_1.78": (0.9, 1.0, 2.5, 1.4, 20, 60, {}),
     "wetting_near_0": (0.4, 0.75, 2.5, 2.5, 1, 1, {}),
+    # the reference kernel's overlay (pair granular + granmix/bridge), longest ruptures: its list sharing
+    "wetting_near_0_overlay": (0.4, 0.75, 2.5, 2.5, 1, 1, {"contact_style": "granular"}),
     "wetting_near_90": (0.4, 0.75, 2.5, 2.5, 85, 88, {}),
     "equal_sizes_wet": (0.4, 0.4, 2.5, 2.5, 20, 60, {}),
     "light_fine_pulled_by_heavy": (0.25, 1.0, 0.5, 7.8, 10, 10, {"revolutions": 0.03, "settle_s": 0.04}),

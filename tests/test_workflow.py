@@ -48,7 +48,8 @@ def test_accuracy_target_plans_each_distinct_run_once(cfg):
     runs = accuracy.runs(accuracy.points(raw, config.parse(raw)))
     jobs = _plan("accuracy")
     n = len(set(runs.values()))
-    assert 0 < n <= len(runs)                              # identical scenes run once
+    # around default every knob changes the dry scene too: no run is shared, each planned once
+    assert n == len(runs) == (1 + sum(len(v) for v in raw["accuracy"]["ladder"].values())) * 2 * 2 * 2
     assert jobs == {"study_prepare": n, "study_simulate": n, "study_measure": n, "study_table": 1, "accuracy": 1}
     assert "study_simulate" not in _plan("all")
 
