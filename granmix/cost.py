@@ -10,7 +10,9 @@ every run's measured and estimated time to docs/benchmarks/estimate_calibration.
 tests/test_cost.py checks these numbers against that table. Caveats: the runs behind each
 style were made under different loads of a shared machine (the pair granular runs with more
 of it), and the largest kept scene holds 3,093 particles, so the 26,500-particle 4:1 scenes of
-`overnight` are an extrapolation. `hertz_history` (dry only, never
+`overnight` are an extrapolation. The cost per atom-step grows with the size ratio: estimated
+before the run from 6 runs, stop 12's `all` took 0.82-0.87x the estimate for 3a and 5a (1:1,
+1.1:1), 1.07-1.33x for 4b and 4c (1.9:1, 1.3:1); a size-ratio term is the next refinement. `hertz_history` (dry only, never
 run by the workflow's kept results) is pair granular's cost times the ratio of the two in
 docs/benchmarks/contact_kernel.md (0.228 / 0.393 at N = 2000)."""
 from __future__ import annotations
@@ -21,8 +23,8 @@ from .config import expected_count_of_radii
 US_PER_ATOM_STEP = {
     ("granular", False): 0.546,     # 16 runs, 0.33-0.72
     ("granular", True): 0.619,      # 40 runs, 0.36-0.92
-    ("granmix", False): 0.274,      # 4 runs (3a, 4c), 0.21-0.34
-    ("granmix", True): 0.303,       # 2 runs (4i), 0.30-0.31
+    ("granmix", False): 0.284,      # 12 runs, 0.21-0.36
+    ("granmix", True): 0.335,       # 20 runs, 0.22-0.40
 }
 US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular", False)] * 0.228 / 0.393, 3)
 
