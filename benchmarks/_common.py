@@ -39,6 +39,25 @@ def interleaved(decks: dict, repeats: int, label: str) -> dict[str, list[float]]
     return times
 
 
+# runs kept before run.json named its contact style: pair granular, except these profiles
+STYLE_OF_EARLIER_PROFILES = {"kernel_granmix": "granmix"}     # docs/results/kernel (stop 12)
+
+
+def kept_run(run_json: Path) -> dict:
+    """A kept run's record (run.json) with its contact style, dry/wet (from its is.json when
+    kept, else run.json) and the cost model's estimate in core-seconds (granmix/cost.py)."""
+    import json
+    from granmix import cost
+    r = json.loads(run_json.read_text())
+    isj = run_json.parent / "is.json"
+    wet = json.loads(isj.read_text()).get("capillary") is not None if isj.is_file() else bool(r.get("wet"))
+    # run.json names its contact style since stop 12; earlier kept runs were pair granular
+    # (contact_style granmix was opt-in) except the profiles named above
+    style = r.get("contact_style", STYLE_OF_EARLIER_PROFILES.get(r["profile"], "granular"))
+    return {"record": r, "contact_style": style, "wet": wet,
+            "estimated_s": cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet)}
+
+
 def write(rows: list[dict], stem: str, intro: str, header: list[str], line) -> None:
     """docs/benchmarks/STEM.csv with every column, STEM.md with a table a user can read."""
     OUT.mkdir(parents=True, exist_ok=True)

@@ -12,32 +12,23 @@ tree's total. No simulation is run: it reads kept JSON only.
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 from collections import defaultdict
 
-from _common import ROOT, write
-from granmix import cost
+from _common import ROOT, kept_run, write
 
 TREES = ROOT / "docs" / "results"
-# runs kept before run.json named its contact style: pair granular, except these profiles
-STYLE_OF_EARLIER_PROFILES = {"kernel_granmix": "granmix"}     # docs/results/kernel (stop 12)
 
 
 def runs() -> list[dict]:
     """Every kept run with its measured and estimated core-seconds."""
     out = []
     for run_json in sorted(TREES.glob("*/sims/**/run.json")):
-        isj = run_json.parent / "is.json"
-        if not isj.is_file():
+        if not (run_json.parent / "is.json").is_file():
             continue
-        r, m = json.loads(run_json.read_text()), json.loads(isj.read_text())
-        # run.json names its contact style since this script exists; earlier kept runs were pair
-        # granular (contact_style granmix was opt-in) except the profiles named above
-        style = r.get("contact_style", STYLE_OF_EARLIER_PROFILES.get(r["profile"], "granular"))
-        wet = m.get("capillary") is not None
+        k = kept_run(run_json)
+        r, style, wet, est = k["record"], k["contact_style"], k["wet"], k["estimated_s"]
         n, steps, ranks = r["n_particles"], r["steps"], r.get("mpi_ranks", 1)
-        est = n * steps * cost.us_per_atom_step(style, wet) * 1e-6          # core-seconds
         out.append({"tree": run_json.relative_to(TREES).parts[0],
                     "run": "/".join(run_json.parent.relative_to(TREES).parts[2:]),
                     "contact_style": style, "wet": wet, "n_particles": n, "steps": steps,

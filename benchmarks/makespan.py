@@ -10,21 +10,17 @@ docs/benchmarks/makespan_<name>.{csv,md,png}. No simulation: it reads kept JSON 
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from _common import OUT, write
-from granmix import cost
+from _common import OUT, kept_run, write
 
 
 def calls(sims: Path) -> list[dict]:
     """Every engine call of every run in the folder, with the run's cost estimate."""
     out = []
     for run_json in sorted(sims.glob("*/run.json")):
-        r = json.loads(run_json.read_text())
-        m = json.loads((run_json.parent / "is.json").read_text()) if (run_json.parent / "is.json").is_file() else {}
-        wet = m.get("capillary") is not None if m else bool(r.get("wet"))
-        est = r["n_particles"] * r["steps"] * cost.us_per_atom_step(r.get("contact_style", "granular"), wet) * 1e-6
+        k = kept_run(run_json)
+        r, wet, est = k["record"], k["wet"], k["estimated_s"]
         for c in r["engine_calls"]:
             out.append({"run": run_json.parent.name, "wet": wet, "n_particles": r["n_particles"],
                         "ranks": c.get("ranks", 1), "started": c["started"], "wall_s": c["wall_s"],

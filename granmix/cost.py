@@ -43,7 +43,12 @@ def us_per_atom_step(contact_style: str, wet: bool) -> float:
                          f"{'wet' if wet else 'dry'}") from None
 
 
+def atom_step_seconds(n_particles: float, steps: int, contact_style: str, wet: bool) -> float:
+    """Engine core-seconds of n_particles advanced `steps` steps."""
+    return n_particles * steps * us_per_atom_step(contact_style, wet) * 1e-6
+
+
 def core_seconds(scene, n_particles: float | None = None) -> float:
     """Engine core-seconds of one run of the scene (n_particles: the packing's count when known)."""
     n = expected_particles(scene) if n_particles is None else n_particles
-    return n * scene.total_steps * us_per_atom_step(scene.contact_style, scene.wet) * 1e-6
+    return atom_step_seconds(n, scene.total_steps, scene.contact_style, scene.wet)

@@ -625,8 +625,8 @@ def summary(cfg: Config, results: Path, out) -> None:
             ck = read_json(results / case / "check.json")
             dry = read_json(results / c.dry_partner / "is.json")
             row |= {k: ph[k] for k in ("alpha", "beta", "lambda", "Re1", "Re2")}
-            row |= {"predicted_phase": ph["phase"], "IS_dry": replicate_mean(dry, key)[0],
-                    "IS_dry_sem": replicate_mean(dry, key)[1],
+            is_dry, is_dry_sem = replicate_mean(dry, key)
+            row |= {"predicted_phase": ph["phase"], "IS_dry": is_dry, "IS_dry_sem": is_dry_sem,
                     "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"]}
             un_pct, un_sem = unjudged_change(ck, key)
             row |= {"unjudged_change_pct": un_pct, "unjudged_change_sem": un_sem}
