@@ -92,6 +92,11 @@ def wall_args(s: Scene, friction: float) -> str:
     return f"granular {contact_args(s, friction)}"
 
 
+def drum_wall_args(s: Scene) -> str:
+    """Material arguments of fix granmix/drum: the particles' Hertz-Mindlin law, wall friction."""
+    return f"{s.youngs_modulus:.6g} {s.restitution:.6g} {s.poisson:.6g} {s.wall_friction:.6g}"
+
+
 def capillary_tables(s: Scene) -> tuple[str, dict]:
     texts, cutoffs = [], {}
     for b in s.bridges:
@@ -107,6 +112,7 @@ def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None =
     return _env().get_template("drum.lammps.j2").render(
         s=s, contact=lambda mu: contact_args(s, mu), wall=lambda mu: wall_args(s, mu),
         dry_pair=dry_pair_style(s), granmix_style=granmix_style(s), granmix_coeffs=granmix_coeffs(s),
+        drum_wall=drum_wall_args(s),
         cutoffs=cutoffs or {}, plugin=plugin_path and quoted_path(plugin_path),
         resume=resume)
 

@@ -149,6 +149,14 @@ def test_granmix_contact_style_deck_has_one_pair_style_and_its_state(raw):
             assert [(i, j) for i, j, _ in coeffs] == [("1", "1"), ("1", "2"), ("2", "2")]
             assert all(len(c.split()) == (5 if wet else 4) for _, _, c in coeffs)
             assert ("compute         bridges all pair granmix/contact" in text) == wet
+            # its drum wall: fix granmix/drum (same ID in both decks, so a restart brings its
+            # history back), at rest until the bed has settled, then turning at omega
+            wall = re.search(r"^fix +wall all granmix/drum (.*)$", text, re.M).group(1).split()
+            assert [float(w) for w in wall[:5]] == pytest.approx(
+                [s.drum_radius, s.youngs_modulus, s.restitution, s.poisson, s.wall_friction], rel=1e-5)
+            assert wall[5] == "rotate" and float(wall[6]) == pytest.approx(s.omega, rel=1e-9)
+            assert float(wall[7]) == pytest.approx(s.settle_time, rel=1e-9)
+            assert "region" not in cmds and "wall/gran/region" not in text
         fresh = _render(cfg, sim)
         style = re.search(r"^pair_style +granmix/contact (.*)$", fresh, re.M).group(1).split()
         assert style[0] == str(s.contact_slots) and ("bridge" in style) == wet

@@ -14,6 +14,7 @@
 #include "utils.h"
 
 #include "granmix_bridge_law.h"
+#include "granmix_hertz_mindlin.h"
 #include "granmix_restart.h"
 
 #include <cmath>
@@ -23,14 +24,6 @@
 using namespace LAMMPS_NS;
 
 static constexpr double MY_PI = 3.14159265358979323846;
-
-// damping prefactor of the restitution coefficient e for a Hertz contact: eta_n = d sqrt(m* k_n a)
-static double restitution_damping(double e)
-{
-  if (e >= 1.0) return 0.0;
-  const double l = std::log(e);
-  return -std::sqrt(5.0) * l / std::sqrt(MY_PI * MY_PI + l * l);
-}
 
 using granmix::rupture_coefficient;
 using granmix::willett_work_factor;
@@ -205,9 +198,9 @@ double PairGranmixContact::init_one(int i, int j)
   if (setflag[i][j] == 0) error->all(FLERR, "All pair granmix/contact coeffs are not set");
   for (double **a : {youngs, restitution, poisson, friction, costh, vfrac}) a[j][i] = a[i][j];
   const double E = youngs[i][j], nu = poisson[i][j];
-  kn[i][j] = kn[j][i] = 4.0 / 3.0 * E / (2.0 * (1.0 - nu * nu));     // 4/3 E*, E* of two equal materials
-  kt[i][j] = kt[j][i] = 8.0 * E / (4.0 * (2.0 - nu) * (1.0 + nu));   // 8 G*
-  damp[i][j] = damp[j][i] = restitution_damping(restitution[i][j]);
+  kn[i][j] = kn[j][i] = granmix::normal_stiffness(E, nu);
+  kt[i][j] = kt[j][i] = granmix::tangential_stiffness(E, nu);
+  damp[i][j] = damp[j][i] = granmix::restitution_damping(restitution[i][j]);
   srup_coef[i][j] = srup_coef[j][i] = rupture_coefficient(costh[i][j], vfrac[i][j]);
   f0_coef[i][j] = f0_coef[j][i] = 2.0 * MY_PI * gamma * costh[i][j];
   v_coef[i][j] = v_coef[j][i] = vfrac[i][j] * 4.0 / 3.0 * MY_PI;
@@ -216,11 +209,13 @@ double PairGranmixContact::init_one(int i, int j)
   return maxrad[i] + maxrad[j] + srup_coef[i][j] * volume_radius(maxrad[i], maxrad[j]);
 }
 
-// Slots are not compacted: a partner keeps its slot (0 = free) until its contact or bridge
-// ends, so the slot of a neighbour-list entry stays valid between list builds.
+// Slots are compact: the partners of an atom fill slots 0..n-1 and slot n is free (0), so a
+// search or an insertion reads only the cache lines in use. Ending a contact moves the atom's last
+// partner into the freed slot; cached slots are checked against the partner's ID on every use,
+// so an entry whose partner moved finds it again.
 int PairGranmixContact::find_partner(const int *list, tagint t) const
 {
-  for (int k = 0; k < max_partners; k++)
+  for (int k = 0; k < max_partners && list[k] != 0; k++)
     if (list[k] == t) return k;
   return -1;
 }
@@ -234,6 +229,46 @@ int PairGranmixContact::new_slot(int *list, double *shear, tagint t) const
       return k;
     }
   return -1;
+}
+
+// frees slot k of a compact list: the last partner takes its place
+void PairGranmixContact::free_slot(int *list, double *shear, int k) const
+{
+  int last = k;
+  while (last + 1 < max_partners && list[last + 1] != 0) last++;
+  if (last != k) {
+    list[k] = list[last];
+    shear[3 * k] = shear[3 * last];
+    shear[3 * k + 1] = shear[3 * last + 1];
+    shear[3 * k + 2] = shear[3 * last + 2];
+  }
+  list[last] = 0;
+  shear[3 * last] = shear[3 * last + 1] = shear[3 * last + 2] = 0.0;
+}
+
+// Every local atom's slots made compact once per run setup: restart files written before the
+// lists were compact (or edited by hand) may have holes.
+void PairGranmixContact::compact_all()
+{
+  int **partners = atom->iarray[partner_index];
+  double **shear = atom->darray[shear_index];
+  for (int i = 0; i < atom->nlocal; i++) {
+    int *p = partners[i];
+    double *s = shear[i];
+    int n = 0;
+    for (int k = 0; k < max_partners; k++)
+      if (p[k] != 0) {
+        if (k != n) {
+          p[n] = p[k];
+          s[3 * n] = s[3 * k];
+          s[3 * n + 1] = s[3 * k + 1];
+          s[3 * n + 2] = s[3 * k + 2];
+          p[k] = 0;
+          s[3 * k] = s[3 * k + 1] = s[3 * k + 2] = 0.0;
+        }
+        n++;
+      }
+  }
 }
 
 // After each neighbour-list build (and when the list changed size): the slot of every entry's
@@ -277,6 +312,7 @@ void PairGranmixContact::overflow(tagint atom_id) const
 void PairGranmixContact::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  if (slot_build < 0) compact_all();
   if (slot_build != neighbor->ncalls) map_slots();
 
   double **x = atom->x, **v = atom->v, **f = atom->f, **omega = atom->omega, **torque = atom->torque;
@@ -345,10 +381,10 @@ void PairGranmixContact::compute(int eflag, int vflag)
 
       // the contact (dry) or the bridge (wet) has ended: both atoms' slots are freed
       auto free_slots = [&]() {
-        pi[ki] = 0;
+        free_slot(pi, si, ki);
         slot_i[e] = -1;
         if (kj >= 0) {
-          pj[kj] = 0;
+          free_slot(pj, sj, kj);
           slot_j[e] = -1;
         }
       };
@@ -367,71 +403,25 @@ void PairGranmixContact::compute(int eflag, int vflag)
       if (touching) {
         const double delta = radsum - r;
         const double reff = ri * rj / radsum;
-        const double a = std::sqrt(delta * reff);
         const double mj = rmass[j];
         const double meff = mi * mj / (mi + mj);
-        const double vrx = v[i][0] - v[j][0], vry = v[i][1] - v[j][1], vrz = v[i][2] - v[j][2];
-        const double vn = vrx * nx + vry * ny + vrz * nz;
-        // tangential velocity of the contact point: v_t - (r_i w_i + r_j w_j) x n
-        const double wx = ri * omega[i][0] + rj * omega[j][0];
-        const double wy = ri * omega[i][1] + rj * omega[j][1];
-        const double wz = ri * omega[i][2] + rj * omega[j][2];
-        const double vtx = vrx - vn * nx - (wy * nz - wz * ny);
-        const double vty = vry - vn * ny - (wz * nx - wx * nz);
-        const double vtz = vrz - vn * nz - (wx * ny - wy * nx);
-        const double kna = kn[itype][jtype] * a;
-        const double etan = damp[itype][jtype] * std::sqrt(meff * kna);
-        const double fn = kna * delta - etan * vn;             // elastic + damping, not clipped
-        const double kta = kt[itype][jtype] * a;
-        const double fscrit = friction[itype][jtype] * std::fabs(fn);
-        double sx = xii[0], sy = xii[1], sz = xii[2];
-        if (history_update) {
-          // keep the stored displacement in the current tangent plane, with its length
-          const double s = sx * nx + sy * ny + sz * nz;
-          if (std::fabs(s) * kta > 1.0e-10 * fscrit) {
-            const double old2 = sx * sx + sy * sy + sz * sz;
-            sx -= s * nx;
-            sy -= s * ny;
-            sz -= s * nz;
-            const double new2 = sx * sx + sy * sy + sz * sz;
-            const double scale = new2 > 0.0 ? std::sqrt(old2 / new2) : 0.0;
-            sx *= scale;
-            sy *= scale;
-            sz *= scale;
-          }
-          sx += vtx * dt;
-          sy += vty * dt;
-          sz += vtz * dt;
-        }
-        double ftx = -kta * sx - etan * vtx, fty = -kta * sy - etan * vty, ftz = -kta * sz - etan * vtz;
-        const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-        if (ft2 > fscrit * fscrit) {          // sliding: Coulomb limit, spring kept elastic
-          if (sx != 0.0 || sy != 0.0 || sz != 0.0) {
-            const double scale = fscrit / std::sqrt(ft2);
-            ftx *= scale;
-            fty *= scale;
-            ftz *= scale;
-            sx = -(ftx + etan * vtx) / kta;
-            sy = -(fty + etan * vty) / kta;
-            sz = -(ftz + etan * vtz) / kta;
-          } else {
-            ftx = fty = ftz = 0.0;
-          }
-        }
-        xii[0] = sx;
-        xii[1] = sy;
-        xii[2] = sz;
+        const double w[3] = {ri * omega[i][0] + rj * omega[j][0], ri * omega[i][1] + rj * omega[j][1],
+                             ri * omega[i][2] + rj * omega[j][2]};
+        double fc[3], tc[3];
+        granmix::hertz_mindlin(nx, ny, nz, delta, reff, meff, v[i][0] - v[j][0], v[i][1] - v[j][1],
+                               v[i][2] - v[j][2], w[0], w[1], w[2], kn[itype][jtype], kt[itype][jtype],
+                               damp[itype][jtype], friction[itype][jtype], dt, history_update, xii, fc, tc);
         if (xij) {
-          xij[0] = -sx;
-          xij[1] = -sy;
-          xij[2] = -sz;
+          xij[0] = -xii[0];
+          xij[1] = -xii[1];
+          xij[2] = -xii[2];
         }
-        fx = fn * nx + ftx;
-        fy = fn * ny + fty;
-        fz = fn * nz + ftz;
-        tx = ny * ftz - nz * fty;
-        ty = nz * ftx - nx * ftz;
-        tz = nx * fty - ny * ftx;
+        fx = fc[0];
+        fy = fc[1];
+        fz = fc[2];
+        tx = tc[0];
+        ty = tc[1];
+        tz = tc[2];
         li = ri - 0.5 * delta;
         lj = rj - 0.5 * delta;
       } else {                                 // wet and apart: the bridge holds, no contact history

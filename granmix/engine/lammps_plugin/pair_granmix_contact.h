@@ -59,7 +59,8 @@ class PairGranmixContact : public Pair {
   double *maxrad;
 
   // slot of each neighbour-list entry in the partner lists of i and (local) j, rebuilt
-  // with the list and checked against the partner's ID on every use
+  // with the list and checked against the partner's ID on every use (slots are compact: a
+  // partner moves when an earlier one ends)
   int *slot_i, *slot_j;
   int slot_max;
   bigint slot_build;
@@ -70,6 +71,8 @@ class PairGranmixContact : public Pair {
   double volume_radius(double ri, double rj) const { return rvol > 0.0 ? rvol : (ri > rj ? ri : rj); }
   int find_partner(const int *list, tagint t) const;
   int new_slot(int *list, double *shear, tagint t) const;
+  void free_slot(int *list, double *shear, int k) const;
+  void compact_all();
   void map_slots();
   void overflow(tagint atom_id) const;
 };

@@ -1,9 +1,10 @@
-/* Registers pair styles granmix/bridge and granmix/contact with LAMMPS' `plugin load`.
+/* Registers pair styles granmix/bridge and granmix/contact and fix granmix/drum with LAMMPS' `plugin load`.
    The wheel ships no lammpsplugin.h; this is its documented C interface. */
 
 #include "lammps.h"
 #include "pair_granmix_bridge.h"
 #include "pair_granmix_contact.h"
+#include "fix_granmix_drum.h"
 
 extern "C" {
 typedef void *(lammpsplugin_factory1)(void *);
@@ -28,6 +29,7 @@ using namespace LAMMPS_NS;
 
 static Pair *bridge_creator(LAMMPS *lmp) { return new PairGranmixBridge(lmp); }
 static Pair *contact_creator(LAMMPS *lmp) { return new PairGranmixContact(lmp); }
+static Fix *drum_creator(LAMMPS *lmp, int argc, char **argv) { return new FixGranmixDrum(lmp, argc, argv); }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
@@ -45,5 +47,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "granmix/contact";
   plugin.info = "granmix Hertz-Mindlin contact with the hysteretic liquid bridge in one pair loop";
   plugin.creator.v1 = (lammpsplugin_factory1 *) &contact_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "granmix/drum";
+  plugin.info = "granmix rotating drum wall (Hertz-Mindlin of granmix/contact)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &drum_creator;
   (*register_plugin)(&plugin, lmp);
 }
