@@ -1,5 +1,7 @@
 """What the fused contact kernel buys (#12): pair granular / gran/hertz/history / granmix/contact
-dry, and the overlay granular + granmix/bridge against granmix/contact wet, per atom-step.
+dry, and the overlay granular + granmix/bridge against granmix/contact wet, per atom-step; and
+what the drum wall fix granmix/drum buys on top (granmix/contact with stop 12's turning region
+wall, `..., region wall`).
 
 granmix's own decks of a dry/wet pair (4c/4i and the 4:1 pair 4a/4d) at two sizes, only
 `contact_style` changed, every variant interleaved in one session so that machine noise hits
@@ -21,13 +23,28 @@ import yaml
 from _common import OUT, ROOT, arguments, interleaved, write
 from granmix import config, deck, scene
 
+deck_module = deck
+
 VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_style)
     "dry granular": (0, "granular"),
     "dry hertz/history": (0, "hertz_history"),
+    "dry granmix, region wall": (0, "granmix"),
     "dry granmix": (0, "granmix"),
     "wet granular + bridge": (1, "granular"),
+    "wet granmix, region wall": (1, "granmix"),
     "wet granmix": (1, "granmix"),
 }
+REGION_WALL = "region wall"      # stop 12's granmix decks: the turning region of the reference styles
+
+
+def region_wall(deck: str, s) -> str:
+    """The granmix deck with the wall of stop 12 (fix wall/gran/region on a turning region)
+    in place of fix granmix/drum: what the wall fix alone buys."""
+    line = next(l for l in deck.splitlines() if l.startswith("fix             wall all granmix/drum"))
+    return deck.replace(line, (
+        f"region          drum cylinder z 0 0 {s.drum_radius:.10g} INF INF side in open 1 open 2 rotate v_theta "
+        f"0 0 0 0 0 1\nfix             wall all wall/gran/region {deck_module.wall_args(s, s.wall_friction)} "
+        "region drum"))
 
 
 def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir: Path, pair) -> dict:
@@ -40,7 +57,11 @@ def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir:
     s = scene.derive(cfg, pair[k])
     s.rotate_steps = steps
     s.dump_every = steps                       # one frame at the start and the end
-    return deck.write(s, workdir) | {"steps": steps}
+    info = deck.write(s, workdir) | {"steps": steps}
+    if variant.endswith(REGION_WALL):
+        path = Path(workdir) / "in.lammps"
+        path.write_text(region_wall(path.read_text(), s))
+    return info
 
 
 def main() -> None:
