@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import re
 import sys
 from pathlib import Path
@@ -41,21 +42,44 @@ def interleaved(decks: dict, repeats: int, label: str) -> dict[str, list[float]]
 
 # runs kept before run.json named its contact style: pair granular, except these profiles
 STYLE_OF_EARLIER_PROFILES = {"kernel_granmix": "granmix"}     # docs/results/kernel (stop 12)
+# runs kept before run.json named its drum wall: the turning region (fix wall/gran/region),
+# except granmix/contact runs of these trees, made at 03fd05d with fix granmix/drum (stop 13)
+DRUM_WALL_TREES = {"drum_wall"}
+CONFIG = ROOT / "config.yaml"
 
 
-def kept_run(run_json: Path) -> dict:
+@functools.cache
+def _cases() -> dict:
+    import yaml
+    from granmix import config
+    return config.parse(yaml.load(CONFIG.read_text(), Loader=config._Loader), "default").cases
+
+
+def _radii_of_sim(sim: str) -> list[float]:
+    """The two radii (m) of a kept run's case, from config.yaml (Table I's particles do not
+    change between stops), for runs kept before run.json recorded them."""
+    return [p.radius for p in _cases()[sim].particles]
+
+
+def kept_run(run_json: Path, tree: str | None = None) -> dict:
     """A kept run's record (run.json) with its contact style, dry/wet (from its is.json when
-    kept, else run.json) and the cost model's estimate in core-seconds (granmix/cost.py)."""
+    kept, else run.json), drum wall, radii and the cost model's estimate in core-seconds
+    (granmix/cost.py); `priced` is False for a style and wall the model no longer describes
+    (granmix/contact on the region wall, before stop 13: its estimate is today's)."""
     import json
-    from granmix import cost
+    from granmix import cost, pipeline
     r = json.loads(run_json.read_text())
     isj = run_json.parent / "is.json"
     wet = json.loads(isj.read_text()).get("capillary") is not None if isj.is_file() else bool(r.get("wet"))
     # run.json names its contact style since stop 12; earlier kept runs were pair granular
     # (contact_style granmix was opt-in) except the profiles named above
     style = r.get("contact_style", STYLE_OF_EARLIER_PROFILES.get(r["profile"], "granular"))
-    return {"record": r, "contact_style": style, "wet": wet,
-            "estimated_s": cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet)}
+    earlier_wall = "granmix/drum" if style == "granmix" and tree in DRUM_WALL_TREES else "wall/gran/region"
+    wall = r.get("drum_wall", earlier_wall)
+    radii = r.get("radius_m") or _radii_of_sim(r["sim"])
+    priced = wall == pipeline.DRUM_WALL[style]
+    return {"record": r, "contact_style": style, "wet": wet, "drum_wall": wall, "radii": radii, "priced": priced,
+            "estimated_s": cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet, radii)}
 
 
 def write(rows: list[dict], stem: str, intro: str, header: list[str], line) -> None:

@@ -1,13 +1,21 @@
 """How well `estimate` predicts what the workflow's simulations really took (#12 item 3).
 
 Every kept run of the workflow (docs/results/<tree>/sims/<point>/<run>/run.json with its
-is.json) gives its measured engine wall time, its steps and particle count; granmix/cost.py's
-model predicts N x steps x us(contact_style, wet). This script prints the medians that model
-should hold (`--fit`: the calibration), and writes every run's measured / estimated ratio to
-docs/benchmarks/estimate_calibration.{csv,md}, with the share of runs within 20 % and each
-tree's total. No simulation is run: it reads kept JSON only.
+is.json) gives its measured engine wall time, its steps, particle count and mixture;
+granmix/cost.py's model predicts N x steps x us(contact_style, wet) x factor(mixture).
 
-    .venv/bin/python benchmarks/estimate_calibration.py [--fit]
+The fit, in two steps, both medians:
+- factor(mixture) = the median over every kept run of that mixture (any style, wall, dry or
+  wet) of its us per atom-step over the median of its group (style, wet, drum wall): what one
+  mixture costs relative to the others, learned across every style;
+- us(style, wet) = the median of us / factor(mixture) over the runs of the style and wall the
+  decks use today (pair granular on the region wall, granmix/contact on fix granmix/drum).
+`--holdout TREE` learns the factors without TREE's runs and reports TREE's runs against them
+(the factors out of sample; the style costs still in sample). Writes every run's measured /
+estimated ratio to docs/benchmarks/estimate_calibration.{csv,md}; `--fit` prints the numbers
+granmix/cost.py should hold. No simulation is run: it reads kept JSON only.
+
+    .venv/bin/python benchmarks/estimate_calibration.py [--fit] [--holdout TREE]
 """
 from __future__ import annotations
 
@@ -21,57 +29,107 @@ TREES = ROOT / "docs" / "results"
 
 
 def runs() -> list[dict]:
-    """Every kept run with its measured and estimated core-seconds."""
+    """Every kept run with its measured core-seconds, group and mixture."""
+    from granmix import cost
     out = []
     for run_json in sorted(TREES.glob("*/sims/**/run.json")):
         if not (run_json.parent / "is.json").is_file():
             continue
-        k = kept_run(run_json)
-        r, style, wet, est = k["record"], k["contact_style"], k["wet"], k["estimated_s"]
+        tree = run_json.relative_to(TREES).parts[0]
+        k = kept_run(run_json, tree)
+        r = k["record"]
         n, steps, ranks = r["n_particles"], r["steps"], r.get("mpi_ranks", 1)
-        out.append({"tree": run_json.relative_to(TREES).parts[0],
-                    "run": "/".join(run_json.parent.relative_to(TREES).parts[2:]),
-                    "contact_style": style, "wet": wet, "n_particles": n, "steps": steps,
+        small, large = cost.mixture_key(k["radii"])
+        out.append({"tree": tree, "run": "/".join(run_json.parent.relative_to(TREES).parts[2:]),
+                    "contact_style": k["contact_style"], "wet": k["wet"], "drum_wall": k["drum_wall"],
+                    "priced": k["priced"], "mixture": f"{small:g}/{large:g}", "n_particles": n, "steps": steps,
                     # core-seconds and core-us per atom-step: wall x ranks
-                    "mpi_ranks": ranks, "measured_s": r["wall_s"] * ranks, "estimated_s": est,
-                    "ratio": r["wall_s"] * ranks / est, "us_per_atom_step": r["us_per_atom_step"] * ranks})
+                    "mpi_ranks": ranks, "measured_s": r["wall_s"] * ranks,
+                    "us_per_atom_step": r["wall_s"] * ranks / (n * steps) * 1e6})
     return out
+
+
+def group(r: dict) -> tuple:
+    return r["contact_style"], r["wet"], r["drum_wall"]
+
+
+def fit(rows: list[dict], holdout: str | None = None) -> tuple[dict, dict]:
+    """(factor per mixture, us per (style, wet) of the priced groups), as the docstring says."""
+    by_group = defaultdict(list)
+    for r in rows:
+        by_group[group(r)].append(r["us_per_atom_step"])
+    med = {g: statistics.median(v) for g, v in by_group.items()}
+    rel = defaultdict(list)
+    for r in rows:
+        if r["tree"] != holdout:
+            rel[r["mixture"]].append(r["us_per_atom_step"] / med[group(r)])
+    factor = {m: statistics.median(v) for m, v in rel.items()}
+    scaled = defaultdict(list)
+    for r in rows:
+        if r["priced"]:
+            scaled[(r["contact_style"], r["wet"])].append(r["us_per_atom_step"] / factor.get(r["mixture"], 1.0))
+    return factor, {k: statistics.median(v) for k, v in scaled.items()}
+
+
+def estimate(rows: list[dict], factor: dict, us: dict) -> None:
+    for r in rows:
+        r["estimated_s"] = (r["n_particles"] * r["steps"] * us.get((r["contact_style"], r["wet"]), float("nan"))
+                            * factor.get(r["mixture"], 1.0) * 1e-6)
+        r["ratio"] = r["measured_s"] / r["estimated_s"]
+
+
+def summary(rows: list[dict]) -> str:
+    ratios = [r["ratio"] for r in rows]
+    within = sum(abs(x - 1) <= 0.2 for x in ratios)
+    return (f"{within} of {len(rows)} runs within 20 % of their estimate; measured / estimated: median "
+            f"{statistics.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--fit", action="store_true", help="print the medians granmix/cost.py should hold")
+    ap.add_argument("--fit", action="store_true", help="print the numbers granmix/cost.py should hold")
+    ap.add_argument("--holdout", help="a tree whose runs the factors are not learned from")
     args = ap.parse_args()
     rows = runs()
-    by = defaultdict(list)
-    for r in rows:
-        by[(r["contact_style"], r["wet"])].append(r["us_per_atom_step"])
+    factor, us = fit(rows)
     if args.fit:
-        for key, v in sorted(by.items()):
-            print(f"{key}: median {statistics.median(v):.3f} us per atom-step over {len(v)} runs "
-                  f"(range {min(v):.3f}-{max(v):.3f})")
-    within = sum(abs(r["ratio"] - 1) <= 0.2 for r in rows)
+        for m, f in sorted(factor.items()):
+            print(f"mixture {m} mm: factor {f:.3f} over {sum(r['mixture'] == m for r in rows)} runs")
+        for k, v in sorted(us.items()):
+            print(f"{k}: {v:.3f} us per atom-step over {sum((r['contact_style'], r['wet']) == k and r['priced'] for r in rows)} runs")
+    holdout_line = ""
+    if args.holdout:
+        held = [dict(r) for r in rows if r["tree"] == args.holdout]
+        estimate(held, *fit(rows, args.holdout))
+        holdout_line = (f"Out of sample, `{args.holdout}` against factors learned without it (its style costs "
+                        f"in sample): {summary(held)}; without any mixture factor: ")
+        flat = [dict(r) for r in held]
+        estimate(flat, {}, fit(rows, args.holdout)[1])
+        holdout_line += summary(flat) + ".\n\n"
+    estimate(rows, factor, us)
+    priced = [r for r in rows if r["priced"]]
     totals = defaultdict(lambda: [0.0, 0.0])
-    for r in rows:
+    for r in priced:
         totals[r["tree"]][0] += r["measured_s"]
         totals[r["tree"]][1] += r["estimated_s"]
     lines = [f"- {t}: measured {m / 60:.0f} core-min, estimated {e / 60:.0f} core-min (x{m / e:.2f})"
              for t, (m, e) in sorted(totals.items())]
-    ratios = [r["ratio"] for r in rows]
     intro = ("# `estimate` against the kept runs\n\n"
              "Every kept run of the workflow (docs/results/*/sims): its engine wall time against "
-             "granmix/cost.py's N x steps x us(contact style, dry/wet). The costs are the medians of "
-             "these same runs: this is the in-sample fit; the runs of a later study, estimated "
-             "before they ran, are its out-of-sample check (README: Estimate).\n\n"
-             f"{within} of {len(rows)} runs within 20 % of their estimate; measured / estimated: "
-             f"median {statistics.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}.\n\n"
+             "granmix/cost.py's N x steps x us(contact style, dry/wet) x factor(mixture). Factors and costs are "
+             "medians of these same runs (the script's docstring): in sample. The runs priced are those of "
+             "today's decks (pair granular on the region wall, granmix/contact on fix granmix/drum); "
+             f"granmix/contact's runs on the region wall ({len(rows) - len(priced)}) only teach the factors.\n\n"
+             f"In sample: {summary(priced)}.\n\n" + holdout_line +
+             "Factors: " + ", ".join(f"{m} mm x{f:.2f}" for m, f in sorted(factor.items())) + ".\n\n"
              "Per tree (what a DAG's total would be predicted as):\n\n" + "\n".join(lines) +
-             "\n\nMade by `.venv/bin/python benchmarks/estimate_calibration.py`.")
+             "\n\nMade by `.venv/bin/python benchmarks/estimate_calibration.py"
+             + (f" --holdout {args.holdout}" if args.holdout else "") + "`.")
     write(rows, "estimate_calibration", intro,
-          ["tree", "run", "style", "wet", "N", "steps", "measured (s)", "estimated (s)", "ratio"],
-          lambda r: (f"| {r['tree']} | {r['run']} | {r['contact_style']} | {'wet' if r['wet'] else 'dry'} | "
-                     f"{r['n_particles']} | {r['steps']} | {r['measured_s']:.0f} | {r['estimated_s']:.0f} | "
-                     f"{r['ratio']:.2f} |"))
+          ["tree", "run", "style", "wall", "wet", "mixture (mm)", "N", "steps", "measured (s)", "estimated (s)", "ratio"],
+          lambda r: (f"| {r['tree']} | {r['run']} | {r['contact_style']} | {r['drum_wall']} | "
+                     f"{'wet' if r['wet'] else 'dry'} | {r['mixture']} | {r['n_particles']} | {r['steps']} | "
+                     f"{r['measured_s']:.0f} | {r['estimated_s']:.0f} | {r['ratio']:.2f} |"))
     print(intro)
 
 

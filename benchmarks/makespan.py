@@ -12,14 +12,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from _common import OUT, kept_run, write
+from _common import OUT, ROOT, kept_run, write
 
 
 def calls(sims: Path) -> list[dict]:
     """Every engine call of every run in the folder, with the run's cost estimate."""
     out = []
+    kept = (ROOT / "docs" / "results").resolve()
+    tree = sims.resolve().relative_to(kept).parts[0] if sims.resolve().is_relative_to(kept) else None
     for run_json in sorted(sims.glob("*/run.json")):
-        k = kept_run(run_json)
+        k = kept_run(run_json, tree)
         r, wet, est = k["record"], k["wet"], k["estimated_s"]
         for c in r["engine_calls"]:
             out.append({"run": run_json.parent.name, "wet": wet, "n_particles": r["n_particles"],

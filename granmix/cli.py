@@ -96,7 +96,7 @@ def _estimate(args) -> int:
     print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 (contact_style {style}: "
           f"{engine_cost.us_per_atom_step(style, False):g} us per atom-step dry"
           + (f", {engine_cost.us_per_atom_step(style, True):g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
-             else "") + ", granmix/cost.py)")
+             else "") + ", times each mixture's factor, granmix/cost.py)")
     return 0
 
 

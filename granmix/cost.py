@@ -2,29 +2,42 @@
 read it here (and a cluster profile's resource requests should, #14).
 
 core-seconds = N x (settle + rotate steps) x the cost of one atom-step of its contact style,
-dry or wet. The costs are those of granmix's own decks inside `snakemake -j2` on this 2-core
-machine class: both cores busy, guards, dumps and checkpoints included. They are the median
-us per atom-step of every kept run of the workflow (docs/results/*/sims, each run.json's
-wall_s / (steps x N)), recomputed with `benchmarks/estimate_calibration.py`, which writes
-every run's measured and estimated time to docs/benchmarks/estimate_calibration.{csv,md};
-tests/test_cost.py checks these numbers against that table. Caveats: the runs behind each
-style were made under different loads of a shared machine (the pair granular runs with more
-of it), and the largest kept scene holds 3,093 particles, so the 26,500-particle 4:1 scenes of
-`overnight` are an extrapolation. The cost per atom-step grows with the size ratio: estimated
-before the run from 6 runs, stop 12's `all` took 0.82-0.87x the estimate for 3a and 5a (1:1,
-1.1:1), 1.07-1.33x for 4b and 4c (1.9:1, 1.3:1); a size-ratio term is the next refinement. `hertz_history` (dry only, never
-run by the workflow's kept results) is pair granular's cost times the ratio of the two in
-docs/benchmarks/contact_kernel.md (0.228 / 0.393 at N = 2000)."""
+dry or wet, x the factor of its mixture. The costs are those of granmix's own decks inside
+`snakemake -j2` on this 2-core machine class: both cores busy, guards, dumps and checkpoints
+included. `benchmarks/estimate_calibration.py` fits them from every kept run of the workflow
+(docs/results/*/sims, each run.json's wall_s / (steps x N)), medians both: a mixture's factor
+is the median of its runs' cost over their group's median (style, wet, drum wall), learned
+across every style, since what a mixture costs (its contacts per atom: 3.1-3.9 neighbours per
+atom for 1:1 and 1.1:1, 5.3-5.5 for 1.3:1 and 1.9:1 in stop 12's logs) is a matter of its
+packing, not of the kernel; a style's cost is the median of cost / factor over the runs of
+today's decks (pair granular on the region wall, granmix/contact on fix granmix/drum). The
+script writes every run's measured and estimated time to docs/benchmarks/
+estimate_calibration.{csv,md}; tests/test_cost.py checks these numbers against that table.
+Out of sample, stop 13's `all` against factors learned without it: 26 of 26 runs within
+20 % (0.81-1.19); without the factors 7 of 26. Caveats: a mixture no kept run has simulated
+costs its style's median (factor 1; the four mixtures above span 0.73-1.14); the runs were
+made under different loads of a shared machine; and the largest kept scene holds 3,093
+particles, so the 26,500-particle 4:1 scenes of `overnight` are an extrapolation.
+`hertz_history` (dry only, never run by the workflow's kept results) is pair granular's cost
+times the ratio of the two in docs/benchmarks/contact_kernel.md (0.228 / 0.393 at N = 2000)."""
 from __future__ import annotations
 
 from .config import expected_count_of_radii
 
 # (contact_style, wet) -> us per atom-step (medians, see the module docstring)
 US_PER_ATOM_STEP = {
-    ("granular", False): 0.546,     # 16 runs, 0.33-0.72
-    ("granular", True): 0.619,      # 40 runs, 0.36-0.92
-    ("granmix", False): 0.284,      # 12 runs, 0.21-0.36
-    ("granmix", True): 0.335,       # 20 runs, 0.22-0.40
+    ("granular", False): 0.525,     # 16 runs (wall/gran/region)
+    ("granular", True): 0.666,      # 40 runs
+    ("granmix", False): 0.274,      # 8 runs (fix granmix/drum, stop 13)
+    ("granmix", True): 0.291,       # 18 runs
+}
+# mixture (radii in mm, smaller first) -> its cost per atom-step over its style's median, from
+# every kept run of the mixture (114 runs, any style and wall)
+MIXTURE_FACTOR: dict[tuple[float, float], float] = {
+    (0.4, 0.4): 0.731,              # 3a, 3b: 14 runs
+    (0.4, 0.75): 1.140,             # 4b, 4e, 4h, 4k: 24 runs
+    (0.75, 1.0): 1.048,             # 4c, 4f, 4i, 4l (7a, 7b): 42 runs
+    (0.9, 1.0): 0.760,              # 5a, 5b, 7d (7c): 34 runs
 }
 US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular", False)] * 0.228 / 0.393, 3)
 
@@ -35,20 +48,33 @@ def expected_particles(scene) -> float:
                                    scene.size_spread)
 
 
-def us_per_atom_step(contact_style: str, wet: bool) -> float:
+def mixture_key(radii) -> tuple[float, float]:
+    """A mixture as the cost table names it: its two radii in mm (smaller first), 3 decimals."""
+    small, large = sorted(float(r) for r in radii)
+    return round(small * 1e3, 3), round(large * 1e3, 3)
+
+
+def mixture_factor(radii) -> float:
+    """Cost per atom-step of this mixture relative to its contact style's median; 1 for a mixture
+    no kept run has simulated (its estimate then carries the whole spread, README: Estimate)."""
+    return MIXTURE_FACTOR.get(mixture_key(radii), 1.0)
+
+
+def us_per_atom_step(contact_style: str, wet: bool, radii=None) -> float:
     try:
-        return US_PER_ATOM_STEP[(contact_style, bool(wet))]
+        us = US_PER_ATOM_STEP[(contact_style, bool(wet))]
     except KeyError:
         raise ValueError(f"cost: no measured cost of contact_style {contact_style!r} "
                          f"{'wet' if wet else 'dry'}") from None
+    return us * (mixture_factor(radii) if radii is not None else 1.0)
 
 
-def atom_step_seconds(n_particles: float, steps: int, contact_style: str, wet: bool) -> float:
-    """Engine core-seconds of n_particles advanced `steps` steps."""
-    return n_particles * steps * us_per_atom_step(contact_style, wet) * 1e-6
+def atom_step_seconds(n_particles: float, steps: int, contact_style: str, wet: bool, radii=None) -> float:
+    """Engine core-seconds of n_particles (of the mixture of these radii, m) advanced `steps` steps."""
+    return n_particles * steps * us_per_atom_step(contact_style, wet, radii) * 1e-6
 
 
 def core_seconds(scene, n_particles: float | None = None) -> float:
     """Engine core-seconds of one run of the scene (n_particles: the packing's count when known)."""
     n = expected_particles(scene) if n_particles is None else n_particles
-    return atom_step_seconds(n, scene.total_steps, scene.contact_style, scene.wet)
+    return atom_step_seconds(n, scene.total_steps, scene.contact_style, scene.wet, scene.radius)

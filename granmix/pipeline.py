@@ -119,6 +119,11 @@ FINISHED = "frames.done"         # a hard link to dump.txt: Snakemake deletes a 
                                  # and this (with progress.json's record) rebuilds them, no engine run
 
 
+# the drum wall each contact style's deck uses (templates/drum.lammps.j2): the cost model tells
+# them apart (granmix/cost.py)
+DRUM_WALL = {"granmix": "granmix/drum", "granular": "wall/gran/region", "hertz_history": "wall/gran/region"}
+
+
 def _discard_checkpoints(sim_dir: Path) -> None:
     for name in (*CHECKPOINTS, "frames.part", "frames.tmp"):
         (sim_dir / name).unlink(missing_ok=True)
@@ -334,6 +339,8 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
         # what the cost model (granmix/cost.py) is calibrated by
         "contact_style": scene.get("contact_style", "granular"), "wet": bool(scene.get("wet")),
+        "drum_wall": DRUM_WALL[scene.get("contact_style", "granular")],
+        "radius_m": list(scene["radius"]),
         "wall_s": wall, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],

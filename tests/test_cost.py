@@ -17,22 +17,44 @@ CALIBRATION = Path(__file__).resolve().parent.parent / "docs" / "benchmarks" / "
 
 
 def test_core_seconds_is_atoms_times_steps_times_the_measured_cost(cfg):
-    for sim in ("4c", "4i"):
+    for sim in ("4c", "4i", "3a"):
         s = scene.derive(cfg, sim)
-        us = cost.US_PER_ATOM_STEP[(s.contact_style, s.wet)]
+        us = cost.US_PER_ATOM_STEP[(s.contact_style, s.wet)] * cost.MIXTURE_FACTOR.get(cost.mixture_key(s.radius), 1.0)
         assert cost.core_seconds(s, 1000) == pytest.approx(1000 * (s.settle_steps + s.rotate_steps) * us * 1e-6)
         n = config.expected_count(s.drum_radius, cfg.cases[sim], s.slab_depth, s.packing_fraction, s.size_spread)
         assert cost.expected_particles(s) == pytest.approx(n, rel=1e-12)
 
 
+def test_a_mixture_is_named_by_its_radii_in_mm_and_an_unknown_one_costs_the_median():
+    assert cost.mixture_key((0.001, 0.00075)) == (0.75, 1.0)
+    assert cost.mixture_factor((0.0123, 0.0456)) == 1.0
+    assert cost.us_per_atom_step("granmix", False, (0.0123, 0.0456)) == cost.US_PER_ATOM_STEP[("granmix", False)]
+
+
 def test_costs_are_the_medians_of_the_kept_runs():
-    """The constants are the calibration table's medians (benchmarks/estimate_calibration.py)."""
-    by = defaultdict(list)
+    """The factors and costs are the calibration table's (benchmarks/estimate_calibration.py):
+    a mixture's factor is the median of its runs' cost over their group's median (style, wet,
+    wall); a style's cost the median of cost / factor over the runs of today's decks."""
     with open(CALIBRATION) as fh:
-        for row in csv.DictReader(fh):
-            by[(row["contact_style"], row["wet"] == "True")].append(float(row["us_per_atom_step"]))
-    assert set(by) <= set(cost.US_PER_ATOM_STEP)
-    for key, values in by.items():
+        rows = list(csv.DictReader(fh))
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(r["contact_style"], r["wet"], r["drum_wall"])].append(float(r["us_per_atom_step"]))
+    rel = defaultdict(list)
+    for r in rows:
+        rel[r["mixture"]].append(float(r["us_per_atom_step"]) /
+                                 statistics.median(groups[(r["contact_style"], r["wet"], r["drum_wall"])]))
+    factor = {tuple(float(v) for v in m.split("/")): statistics.median(v) for m, v in rel.items()}
+    assert set(factor) == set(cost.MIXTURE_FACTOR)
+    for m, f in factor.items():
+        assert cost.MIXTURE_FACTOR[m] == pytest.approx(f, abs=5e-4), m
+    scaled = defaultdict(list)
+    for r in rows:
+        if r["priced"] == "True":
+            m = tuple(float(v) for v in r["mixture"].split("/"))
+            scaled[(r["contact_style"], r["wet"] == "True")].append(float(r["us_per_atom_step"]) / factor[m])
+    assert set(scaled) <= set(cost.US_PER_ATOM_STEP) and ("granmix", True) in scaled
+    for key, values in scaled.items():
         assert cost.US_PER_ATOM_STEP[key] == pytest.approx(statistics.median(values), abs=5e-4), key
 
 
