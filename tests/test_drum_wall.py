@@ -51,6 +51,28 @@ def _place_in_drum(r1, r2, n1, n2, depth, seed=5):
     return "\n".join(lines)
 
 
+def _drum_body(kind, plugin_path, radii, e, depth, atoms):
+    """The part of a drum deck after `comm_modify`: box, atoms of two sizes, granmix/contact,
+    the wall of `kind`, gravity and integration."""
+    return f"""region box block {-1.1 * R_DRUM} {1.1 * R_DRUM} {-1.1 * R_DRUM} {1.1 * R_DRUM} 0 {depth}
+create_box 2 box
+{atoms}
+set type 1 diameter {2 * radii[0]}
+set type 2 diameter {2 * radii[1]}
+set type 1 density 2500
+set type 2 density 2500
+fix contacts all property/atom i2_contact {SLOTS} d2_shear {3 * SLOTS} ghost no
+plugin load {plugin_path}
+pair_style granmix/contact {SLOTS}
+pair_coeff * * {E} {e} {NU} {MU}
+neighbor 0.00012 bin
+neigh_modify delay 0 every 1 check yes
+{_wall(kind, e)}fix g all gravity 9.81 vector 0 -1 0
+fix nve all nve/sphere
+timestep {DT}
+"""
+
+
 def _drum(kind, plugin_path, radii, steps, e=0.5, extra="", dump_every=500):
     """A loose 1.33:1 or 4:1 mixture falls to the bottom of a turning drum and is carried up the
     wall: contacts with the wall start, slide, stick and end while the wall turns."""
@@ -63,23 +85,7 @@ atom_modify map array
 boundary f f p
 newton off
 comm_modify vel yes
-region box block {-1.1 * R_DRUM} {1.1 * R_DRUM} {-1.1 * R_DRUM} {1.1 * R_DRUM} 0 {depth}
-create_box 2 box
-{_place_in_drum(r1, r2, 30, n2, depth)}
-set type 1 diameter {2 * r1}
-set type 2 diameter {2 * r2}
-set type 1 density 2500
-set type 2 density 2500
-fix contacts all property/atom i2_contact {SLOTS} d2_shear {3 * SLOTS} ghost no
-plugin load {plugin_path}
-pair_style granmix/contact {SLOTS}
-pair_coeff * * {E} {e} {NU} {MU}
-neighbor 0.00012 bin
-neigh_modify delay 0 every 1 check yes
-{_wall(kind, e)}fix g all gravity 9.81 vector 0 -1 0
-fix nve all nve/sphere
-timestep {DT}
-thermo 5000
+{_drum_body(kind, plugin_path, (r1, r2), e, depth, _place_in_drum(r1, r2, 30, n2, depth))}thermo 5000
 {extra}dump d all custom {dump_every} forces.txt id fx fy fz tqx tqy tqz
 dump_modify d sort id format float %.15g
 run {steps}
@@ -115,23 +121,7 @@ atom_modify map array
 boundary f f p
 newton off
 comm_modify vel yes
-region box block {-1.1 * R_DRUM} {1.1 * R_DRUM} {-1.1 * R_DRUM} {1.1 * R_DRUM} 0 {depth}
-create_box 2 box
-{atoms}
-set type 1 diameter {2 * radii[0]}
-set type 2 diameter {2 * radii[1]}
-set type 1 density 2500
-set type 2 density 2500
-fix contacts all property/atom i2_contact {SLOTS} d2_shear {3 * SLOTS} ghost no
-plugin load {plugin_path}
-pair_style granmix/contact {SLOTS}
-pair_coeff * * {E} {e} {NU} {MU}
-neighbor 0.00012 bin
-neigh_modify delay 0 every 1 check yes
-{_wall(kind, e)}fix g all gravity 9.81 vector 0 -1 0
-fix nve all nve/sphere
-timestep {DT}
-dump d all custom 1000 forces.txt id fx fy fz tqx tqy tqz
+{_drum_body(kind, plugin_path, radii, e, depth, atoms)}dump d all custom 1000 forces.txt id fx fy fz tqx tqy tqz
 dump_modify d sort id format float %.15g
 run {steps}
 """

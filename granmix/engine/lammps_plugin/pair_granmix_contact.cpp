@@ -231,19 +231,25 @@ int PairGranmixContact::new_slot(int *list, double *shear, tagint t) const
   return -1;
 }
 
+// moves the partner in slot `from` to the free slot `to` and frees `from`
+static void move_slot(int *list, double *shear, int from, int to)
+{
+  list[to] = list[from];
+  shear[3 * to] = shear[3 * from];
+  shear[3 * to + 1] = shear[3 * from + 1];
+  shear[3 * to + 2] = shear[3 * from + 2];
+  list[from] = 0;
+  shear[3 * from] = shear[3 * from + 1] = shear[3 * from + 2] = 0.0;
+}
+
 // frees slot k of a compact list: the last partner takes its place
 void PairGranmixContact::free_slot(int *list, double *shear, int k) const
 {
   int last = k;
   while (last + 1 < max_partners && list[last + 1] != 0) last++;
-  if (last != k) {
-    list[k] = list[last];
-    shear[3 * k] = shear[3 * last];
-    shear[3 * k + 1] = shear[3 * last + 1];
-    shear[3 * k + 2] = shear[3 * last + 2];
-  }
-  list[last] = 0;
-  shear[3 * last] = shear[3 * last + 1] = shear[3 * last + 2] = 0.0;
+  list[k] = 0;
+  shear[3 * k] = shear[3 * k + 1] = shear[3 * k + 2] = 0.0;
+  if (last != k) move_slot(list, shear, last, k);
 }
 
 // Every local atom's slots made compact once per run setup: restart files written before the
@@ -258,14 +264,7 @@ void PairGranmixContact::compact_all()
     int n = 0;
     for (int k = 0; k < max_partners; k++)
       if (p[k] != 0) {
-        if (k != n) {
-          p[n] = p[k];
-          s[3 * n] = s[3 * k];
-          s[3 * n + 1] = s[3 * k + 1];
-          s[3 * n + 2] = s[3 * k + 2];
-          p[k] = 0;
-          s[3 * k] = s[3 * k + 1] = s[3 * k + 2] = 0.0;
-        }
+        if (k != n) move_slot(p, s, k, n);
         n++;
       }
   }
