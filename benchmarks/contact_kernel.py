@@ -21,9 +21,9 @@ from pathlib import Path
 import yaml
 
 from _common import OUT, ROOT, arguments, interleaved, write
-from granmix import config, deck, scene
+import dataclasses
 
-deck_module = deck
+from granmix import config, deck, scene
 
 VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_style)
     "dry granular": (0, "granular"),
@@ -37,14 +37,14 @@ VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_sty
 REGION_WALL = "region wall"      # stop 12's granmix decks: the turning region of the reference styles
 
 
-def region_wall(deck: str, s) -> str:
-    """The granmix deck with the wall of stop 12 (fix wall/gran/region on a turning region)
-    in place of fix granmix/drum: what the wall fix alone buys."""
-    line = next(l for l in deck.splitlines() if l.startswith("fix             wall all granmix/drum"))
-    return deck.replace(line, (
-        f"region          drum cylinder z 0 0 {s.drum_radius:.10g} INF INF side in open 1 open 2 rotate v_theta "
-        f"0 0 0 0 0 1\nfix             wall all wall/gran/region {deck_module.wall_args(s, s.wall_friction)} "
-        "region drum"))
+def region_wall(text: str, s) -> str:
+    """The granmix deck with the wall of stop 12 (fix wall/gran/region on a turning region,
+    as the template writes it for the reference styles) in place of fix granmix/drum: what
+    the wall fix alone buys."""
+    reference = deck.render_deck(dataclasses.replace(s, contact_style="granular")).splitlines()
+    region = "\n".join(l for l in reference if l.startswith(("region          drum", "fix             wall all ")))
+    line = next(l for l in text.splitlines() if l.startswith("fix             wall all granmix/drum"))
+    return text.replace(line, region)
 
 
 def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir: Path, pair) -> dict:

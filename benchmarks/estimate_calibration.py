@@ -99,12 +99,13 @@ def main() -> None:
             print(f"{k}: {v:.3f} us per atom-step over {sum((r['contact_style'], r['wet']) == k and r['priced'] for r in rows)} runs")
     holdout_line = ""
     if args.holdout:
+        held_factor, held_us = fit(rows, args.holdout)
         held = [dict(r) for r in rows if r["tree"] == args.holdout]
-        estimate(held, *fit(rows, args.holdout))
+        flat = [dict(r) for r in held]
+        estimate(held, held_factor, held_us)
         holdout_line = (f"Out of sample, `{args.holdout}` against factors learned without it (its style costs "
                         f"in sample): {summary(held)}; without any mixture factor: ")
-        flat = [dict(r) for r in held]
-        estimate(flat, {}, fit(rows, args.holdout)[1])
+        estimate(flat, {}, held_us)
         holdout_line += summary(flat) + ".\n\n"
     estimate(rows, factor, us)
     priced = [r for r in rows if r["priced"]]

@@ -25,15 +25,20 @@ def raw(raw_config) -> dict:
     return copy.deepcopy(raw_config)
 
 
-def two_body_box(ntypes: int) -> str:
-    """Head of a LAMMPS deck for a few spheres in a closed 2 cm box, SI units, newton off."""
+def sphere_deck_head(boundary: str) -> str:
+    """First lines of every granular test deck: SI units, spheres, newton off, ghost velocities."""
     return f"""units si
 atom_style sphere
 atom_modify map array
-boundary f f f
+boundary {boundary}
 newton off
 comm_modify vel yes
-region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
+"""
+
+
+def two_body_box(ntypes: int) -> str:
+    """Head of a LAMMPS deck for a few spheres in a closed 2 cm box, SI units, newton off."""
+    return sphere_deck_head("f f f") + f"""region box block -0.01 0.01 -0.01 0.01 -0.01 0.01
 create_box {ntypes} box
 """
 

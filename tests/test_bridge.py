@@ -7,7 +7,7 @@ import pytest
 from granmix import config, pipeline, scene
 from granmix.capillary import BridgeLaw
 from granmix.engine import lammps, plugin
-from conftest import two_body_box
+from conftest import sphere_deck_head, two_body_box
 
 pytestmark = pytest.mark.engine
 
@@ -223,13 +223,7 @@ print "CONTINUED $(c_bridges[1]) $(ke:%.10g)"
     # hybrid styles keep their settings in the restart file but not their coefficients
     coeff_lines = "\n".join(ln for ln in deck.splitlines() if ln.startswith("pair_coeff"))
     plugin_line = deck[deck.index("plugin          load"):].split("\n")[0]
-    second = f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f p
-newton off
-comm_modify vel yes
-{plugin_line}
+    second = sphere_deck_head("f f p") + f"""{plugin_line}
 read_restart settled.restart
 fix             bridges all property/atom i2_bridge {s.max_bridges} ghost no
 {coeff_lines}
@@ -269,13 +263,7 @@ def test_bridge_in_a_thin_periodic_slab(tmp_path, plugin_path, style):
     law = BridgeLaw(r, r, GAMMA, COS[1])
     dt, v = 1e-7, V_APPROACH
     steps = int(round(1.5 * law.rupture_distance / (v * dt)))
-    deck = f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f p
-newton off
-comm_modify vel yes
-region box block -0.01 0.01 -0.01 0.01 0 {L}
+    deck = sphere_deck_head("f f p") + f"""region box block -0.01 0.01 -0.01 0.01 0 {L}
 create_box 2 box
 create_atoms 1 single 0 0 0.0002
 create_atoms 1 single 0 0 {0.0002 + 2 * r - 1e-9:.12g}

@@ -89,6 +89,21 @@ def _place(r1, r2, n1, n2, seed=11):
     return "\n".join(lines)
 
 
+def restart_head(plugin_path, restart, slots):
+    """First lines of a deck that reads a granmix/contact restart back: the plugin before the
+    file, the contact state re-declared after it, the neighbour settings of these tests."""
+    return f"""units si
+atom_style sphere
+newton off
+comm_modify vel yes
+plugin load {plugin_path}
+read_restart {restart}
+fix contacts all property/atom i2_contact {slots} d2_shear {3 * slots} ghost no
+neighbor 0.00012 bin
+neigh_modify delay 0 every 1 check yes
+"""
+
+
 def _frames(path):
     out = {}
     for block in path.read_text().split("ITEM: TIMESTEP\n")[1:]:
@@ -160,17 +175,7 @@ def test_a_restart_in_the_middle_of_contacts_brings_back_every_contact(tmp_path,
     d1.mkdir()
     (d1 / "in.x").write_text(first)
     lammps.run(d1 / "in.x", d1, label="first")
-    slots = 40
-    second = f"""units si
-atom_style sphere
-newton off
-comm_modify vel yes
-plugin load {plugin_path}
-read_restart ../first/half.restart
-fix contacts all property/atom i2_contact {slots} d2_shear {3 * slots} ghost no
-neighbor 0.00012 bin
-neigh_modify delay 0 every 1 check yes
-fix w all wall/gran granular {_granular(0.5)} zplane 0 NULL
+    second = restart_head(plugin_path, "../first/half.restart", 40) + f"""fix w all wall/gran granular {_granular(0.5)} zplane 0 NULL
 fix g all gravity 9.81 vector 0 0 -1
 fix nve all nve/sphere
 timestep {DT}

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from granmix.engine import lammps, plugin
-from test_contact_kernel import _frames, _worst, DT, E, MIXTURES, MU, NU
+from conftest import sphere_deck_head
+from test_contact_kernel import _frames, _worst, restart_head, DT, E, MIXTURES, MU, NU
 
 pytestmark = pytest.mark.engine
 
@@ -52,9 +53,9 @@ def _place_in_drum(r1, r2, n1, n2, depth, seed=5):
 
 
 def _drum_body(kind, plugin_path, radii, e, depth, atoms):
-    """The part of a drum deck after `comm_modify`: box, atoms of two sizes, granmix/contact,
-    the wall of `kind`, gravity and integration."""
-    return f"""region box block {-1.1 * R_DRUM} {1.1 * R_DRUM} {-1.1 * R_DRUM} {1.1 * R_DRUM} 0 {depth}
+    """A drum deck up to its output: box, atoms of two sizes, granmix/contact, the wall of
+    `kind`, gravity and integration."""
+    return sphere_deck_head("f f p") + f"""region box block {-1.1 * R_DRUM} {1.1 * R_DRUM} {-1.1 * R_DRUM} {1.1 * R_DRUM} 0 {depth}
 create_box 2 box
 {atoms}
 set type 1 diameter {2 * radii[0]}
@@ -79,13 +80,7 @@ def _drum(kind, plugin_path, radii, steps, e=0.5, extra="", dump_every=500):
     r1, r2 = radii
     depth = 4 * r1
     n2 = 30 if r2 > 0.00015 else 90
-    return f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f p
-newton off
-comm_modify vel yes
-{_drum_body(kind, plugin_path, (r1, r2), e, depth, _place_in_drum(r1, r2, 30, n2, depth))}thermo 5000
+    return f"""{_drum_body(kind, plugin_path, (r1, r2), e, depth, _place_in_drum(r1, r2, 30, n2, depth))}thermo 5000
 {extra}dump d all custom {dump_every} forces.txt id fx fy fz tqx tqy tqz
 dump_modify d sort id format float %.15g
 run {steps}
@@ -115,13 +110,7 @@ def _on_the_wall(kind, plugin_path, radii, steps, e=0.5):
         lines.append(f"create_atoms {k % 2 + 1} single {rho * math.sin(phi):.12g} {-rho * math.cos(phi):.12g} {z:.12g}")
     depth = z + 2.5 * max(radii)
     atoms = "\n".join(lines)
-    return f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f p
-newton off
-comm_modify vel yes
-{_drum_body(kind, plugin_path, radii, e, depth, atoms)}dump d all custom 1000 forces.txt id fx fy fz tqx tqy tqz
+    return f"""{_drum_body(kind, plugin_path, radii, e, depth, atoms)}dump d all custom 1000 forces.txt id fx fy fz tqx tqy tqz
 dump_modify d sort id format float %.15g
 run {steps}
 """
@@ -167,13 +156,7 @@ def test_a_sphere_hitting_the_wall_rebounds_with_the_configured_restitution(tmp_
     r, v = 0.0004, 0.05
     got = {}
     for kind in ("ref", "drum"):
-        deck = f"""units si
-atom_style sphere
-atom_modify map array
-boundary f f p
-newton off
-comm_modify vel yes
-region box block {-1.1 * R_DRUM} {1.1 * R_DRUM} {-1.1 * R_DRUM} {1.1 * R_DRUM} 0 0.002
+        deck = sphere_deck_head("f f p") + f"""region box block {-1.1 * R_DRUM} {1.1 * R_DRUM} {-1.1 * R_DRUM} {1.1 * R_DRUM} 0 0.002
 create_box 1 box
 create_atoms 1 single {R_DRUM - r - 2e-6} 0 0.001
 set atom 1 diameter {2 * r} density 2500
@@ -215,16 +198,7 @@ def test_a_restart_brings_back_every_wall_contact(tmp_path, plugin_path):
                   "dump_modify s sort id format float %.15g\nrun 0\n")
     radii = MIXTURES["1.33:1"]
     d1 = _run(tmp_path, "first", _drum("drum", plugin_path, radii, 8000) + "write_restart half.restart\n" + setup_dump)
-    second = f"""units si
-atom_style sphere
-newton off
-comm_modify vel yes
-plugin load {plugin_path}
-read_restart ../first/half.restart
-fix contacts all property/atom i2_contact {SLOTS} d2_shear {3 * SLOTS} ghost no
-neighbor 0.00012 bin
-neigh_modify delay 0 every 1 check yes
-{_wall("drum", 0.5)}fix g all gravity 9.81 vector 0 -1 0
+    second = restart_head(plugin_path, "../first/half.restart", SLOTS) + f"""{_wall("drum", 0.5)}fix g all gravity 9.81 vector 0 -1 0
 fix nve all nve/sphere
 timestep {DT}
 dump d all custom 1 forces.txt id fx fy fz tqx tqy tqz
