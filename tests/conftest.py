@@ -76,13 +76,23 @@ def run_and_kill(d: Path, when, timeout=120.0, ranks: int = 0) -> int:
     part = d / "frames.part"
 
     seen = set()
+    first_seen = {}                      # (file, mtime, size) -> when this state was first seen
+    written = set()
 
     def reached() -> bool:
+        now = time.time()
         for c in ("checkpoint.a", "checkpoint.b"):
             if (d / c).exists():
-                seen.add((c, (d / c).stat().st_mtime_ns))
+                st = (d / c).stat()
+                seen.add((c, st.st_mtime_ns))
+                # a write counts once the file has stayed as it is for 50 ms: the engine creates
+                # it before writing it, and a kill in between leaves a file no restart can read
+                # (the resume then rightly falls back to an older state)
+                since = first_seen.setdefault((c, st.st_mtime_ns, st.st_size), now)
+                if st.st_size > 0 and now - since >= 0.05:
+                    written.add((c, st.st_mtime_ns))
         if isinstance(when, int):
-            return len(seen) >= when
+            return len(written) >= when
         if when == "settling":           # thermo runs, rotation (and its frames) not yet started
             log = d / "log.lammps"
             return log.exists() and "Step" in log.read_text(errors="replace") and not part.exists()
