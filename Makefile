@@ -6,7 +6,7 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 JOBS   ?= 2
 
-.PHONY: all install test
+.PHONY: all install test liggghts
 
 all: install
 	$(BIN)/python -m granmix unlock
@@ -14,12 +14,23 @@ all: install
 
 install: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml $(wildcard granmix/engine/lammps_plugin/*.cpp granmix/engine/lammps_plugin/*.h)
+$(VENV)/.installed: pyproject.toml $(wildcard granmix/engines/lammps/plugin_src/*.cpp granmix/engines/lammps/plugin_src/*.h)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
-	$(BIN)/python -m granmix.engine.plugin --force
+	$(BIN)/python -m granmix.engines.lammps.plugin --force
+	@$(MAKE) --no-print-directory liggghts
 	touch $@
+
+# LIGGGHTS 3.8 from Debian, the second engine (`engines` target, engine: liggghts): installed when
+# this runs as root with apt-get; otherwise one line says how, and everything else still works
+liggghts:
+	@if command -v liggghts >/dev/null; then echo "LIGGGHTS: $$(command -v liggghts) (Debian $$(dpkg-query -W -f '$${Version}' liggghts 2>/dev/null))"; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	  echo "LIGGGHTS: installing Debian's liggghts (apt-get, a few minutes)"; \
+	  (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends liggghts openmpi-bin) >/dev/null \
+	    || { echo "LIGGGHTS: apt-get install liggghts failed; engine: liggghts will not run (tests skip it)"; }; \
+	else echo "LIGGGHTS: not installed and not root: run 'sudo apt-get install liggghts' for engine: liggghts (tests skip it)"; fi
 
 test: install
 	$(BIN)/python -m pytest -q

@@ -1,4 +1,4 @@
-# granmix workflow: config.yaml -> decks -> LAMMPS -> IS -> verdicts.
+# granmix workflow: config.yaml -> decks -> engine (LAMMPS or LIGGGHTS) -> IS -> verdicts.
 #   snakemake -j2 all                       every case, profile from config.yaml
 #   snakemake -j2 all --config fidelity=smoke
 #   snakemake -j2 results/4h/is.json        one case's chain only
@@ -20,14 +20,13 @@ include: "rules/studies.smk"
 rule prepare:
     priority: lambda w: engine_priority(SCENES[w.sim])
     output:
-        deck=sim_path("in.lammps"),
         data=sim_path("data.init"),
         scene=sim_path("scene.json"),
     params:
         # reruns when anything that reaches the deck changes (not on every config edit)
         digest=lambda w: DIGEST[w.sim],
     run:
-        pipeline.prepare(CFG, wildcards.sim, SIMS / wildcards.sim)
+        pipeline.prepare(CFG, wildcards.sim, sim_dir(wildcards))
 
 
 rule simulate:
@@ -37,12 +36,12 @@ rule simulate:
         run=sim_path("run.json"),
     input:
         rules.prepare.output,
-    # no `log:` here: Snakemake deletes a job's log before it reruns it, and log.lammps is what
+    # no `log:` here: Snakemake deletes a job's log before it reruns it, and the engine's log is what
     # prices a killed engine call (progress.json) and shows its progress (status)
     threads: lambda w: SCENES[w.sim].mpi_ranks  # serial unless the profile asks for MPI ranks
     run:
         # as many MPI ranks as cores Snakemake granted (-j1 caps a 2-rank profile at 1)
-        pipeline.simulate(SIMS / wildcards.sim, label=f"simulation {wildcards.sim} (profile {PROFILE})",
+        pipeline.simulate(sim_dir(wildcards), label=f"simulation {wildcards.sim} (profile {PROFILE})",
                           ranks=threads)
 
 
@@ -55,7 +54,7 @@ rule measure:
     params:
         settings=ANALYSIS,
     run:
-        pipeline.measure(CFG, SIMS / wildcards.sim, output[0])
+        pipeline.measure(CFG, sim_dir(wildcards), output[0])
 
 
 rule case_is:
@@ -116,7 +115,7 @@ rule report:
     input:
         rules.summary.output,
         rules.summary.input,
-        expand(sim_path("dump.txt"), sim=[s for s in CFG.sims() if s not in SKIPPED]),
+        [run_path(s, "dump.txt") for s in CFG.sims() if s not in SKIPPED],
     params:
         settings=ANALYSIS,
     run:

@@ -192,3 +192,18 @@ cohesion:
   pairs: [[4c, 4i], [5a, 5b]]
   ladder:
     cohesion_rule: [drum]         # surface tension x D_sim / D_experiment: keeps Bo_g d / D
+
+# The same scenes on every engine (`snakemake -j2 engines`, results/engines/): the M pair 4c/4i
+# and the E pair 5a/5b on LAMMPS (granmix's kernel and bridge) and on LIGGGHTS (its own Hertz-
+# Mindlin and easo/capillary/viscous bridge), same scene, timestep and seeds. Fixed before any
+# LIGGGHTS run: the default protocol (window, verdict rule, 5 revolutions: the cohesion study
+# found no plateau at 12 either, so no affordable length gives verdicts), with each bridge
+# holding 0.1 % of its own pair's larger particle, the volume rule LIGGGHTS' one liquid content
+# can express (README: Engines).
+engines:
+  base: default
+  common:
+    bridge_volume: pair
+  pairs: [[4c, 4i], [5a, 5b]]
+  ladder:
+    engine: [liggghts]

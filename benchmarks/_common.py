@@ -31,7 +31,7 @@ def loop_time(log: str) -> float:
 def interleaved(decks: dict, repeats: int, label: str) -> dict[str, list[float]]:
     """Loop time of each {name: run folder holding in.lammps}, `repeats` rounds of every deck in
     turn, so that the machine's noise hits them alike."""
-    from granmix.engine import lammps
+    from granmix.engines import lammps
     times = {v: [] for v in decks}
     for _ in range(repeats):
         for v, d in decks.items():
@@ -67,7 +67,8 @@ def kept_run(run_json: Path, tree: str | None = None) -> dict:
     (granmix/cost.py); `priced` is False for a style and wall the model no longer describes
     (granmix/contact on the region wall, before stop 13: its estimate is today's)."""
     import json
-    from granmix import cost, pipeline
+    from granmix import cost
+    from granmix.engines import lammps
     r = json.loads(run_json.read_text())
     isj = run_json.parent / "is.json"
     wet = json.loads(isj.read_text()).get("capillary") is not None if isj.is_file() else bool(r.get("wet"))
@@ -77,7 +78,7 @@ def kept_run(run_json: Path, tree: str | None = None) -> dict:
     earlier_wall = "granmix/drum" if style == "granmix" and tree in DRUM_WALL_TREES else "wall/gran/region"
     wall = r.get("drum_wall", earlier_wall)
     radii = r.get("radius_m") or _radii_of_sim(r["sim"])
-    priced = wall == pipeline.DRUM_WALL[style]
+    priced = wall == lammps.drum_wall({"contact_style": style})
     return {"record": r, "contact_style": style, "wet": wet, "drum_wall": wall, "radii": radii, "priced": priced,
             "estimated_s": cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet, radii)}
 

@@ -16,7 +16,8 @@ from pathlib import Path
 import yaml
 
 from _common import OUT, ROOT, arguments, interleaved, write
-from granmix import config, deck, scene
+from granmix import config, scene
+from granmix.engines.lammps import deck
 VARIANTS = {                     # name: (dry or wet sim of the pair, capillary, keep viscosity)
     "dry": (0, "bridge", True),
     "table": (1, "table", True),

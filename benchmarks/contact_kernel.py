@@ -23,7 +23,9 @@ import yaml
 from _common import OUT, ROOT, arguments, interleaved, write
 import dataclasses
 
-from granmix import config, deck, scene
+from granmix import config, scene
+
+from granmix.engines.lammps import deck
 
 VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_style)
     "dry granular": (0, "granular"),

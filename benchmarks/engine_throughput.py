@@ -18,8 +18,9 @@ from pathlib import Path
 import yaml
 
 from _common import OUT, ROOT, arguments, loop_time, write
-from granmix import config, deck, scene
-from granmix.engine import lammps
+from granmix import config, scene
+from granmix.engines.lammps import deck
+from granmix.engines import lammps
 SCENES = {"dry": "4c", "wet": "4i"}
 
 MINIMAL = """units si

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from . import config, pipeline
 from .config import Config
-from .engine.lammps import GuardTripped
+from .engines import GuardTripped
 from .phase import classify_case
 from .pipeline import read_json, write_csv, write_json
 from .scene import derive, not_simulated
@@ -63,13 +63,13 @@ def _label(v) -> str:
 
 def points(raw: dict, cfg: Config, study: str = "accuracy") -> dict[str, Point]:
     """Base and ladder points, each a Config whose profile is the base with one knob changed
-    (profiles named '{study}-{point}')."""
+    (profiles named '{study}-{point}'); the study's `common` knobs are set on every point."""
     st = cfg.studies[study]
     base_d = {str(k): v for k, v in raw["profiles"].items()}[st.base]     # parse names keys as strings
 
     def build(name, over):
         r = copy.deepcopy(raw)
-        r["profiles"][name] = dict(base_d) | over
+        r["profiles"][name] = dict(base_d) | st.common | over
         return config.parse(r, name)
 
     out = {BASE: Point(BASE, None, None, build(f"{study}-{BASE}", {}), study)}

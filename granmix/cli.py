@@ -196,16 +196,15 @@ def _protocols(args) -> int:
     from collections import Counter
     from pathlib import Path
     from . import compare
-    from .pipeline import ResultError, read_json, sims_root, unjudged_change, write_csv
+    from .pipeline import ResultError, read_json, sim_dir, unjudged_change, write_csv
     cfg = load(args.config, args.fidelity)
     res = Path(args.results)
-    sims = sims_root(res, cfg.fidelity)
     k = cfg.analysis.verdict_measure.removesuffix("_corr")
     rows = []
 
     def runs(case):
         """Per-replicate is.json of the case's simulation, in seed order."""
-        return [read_json(sims / run / "is.json") for run in cfg.replicates(cfg.sim_of[case])]
+        return [read_json(sim_dir(res, cfg, run) / "is.json") for run in cfg.replicates(cfg.sim_of[case])]
 
     def plateau(j):
         t0 = j[k].get("t0")

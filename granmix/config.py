@@ -21,6 +21,8 @@ from typing import Any
 
 import yaml
 
+from .engines import NAMES as engine_names
+
 MM = 1e-3
 G_CM3 = 1e3
 DEG = math.pi / 180.0
@@ -85,6 +87,7 @@ class Case:
     liquid: Liquid | None
     dry_partner: str | None
     capillary: str | None = None     # overrides the profile's model for this wet case
+    engine: str | None = None        # overrides the profile's engine for this case
 
     @property
     def wet(self) -> bool:
@@ -92,7 +95,7 @@ class Case:
 
     def physics_key(self) -> tuple:
         """What makes two cases the same simulation (names do not)."""
-        return (self.particles, self.liquid, self.capillary)
+        return (self.particles, self.liquid, self.capillary, self.engine)
 
     def capillary_model(self, profile: "Profile") -> str | None:
         if not self.wet:
@@ -131,6 +134,7 @@ class Profile:
     capillary: str
     seed: int
     mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
+    engine: str = "lammps"    # granmix.engines: which DEM code runs the decks (a case may override it)
     max_particles: int = MAX_PARTICLES  # refuse a scene estimated to hold more (check_particle_budget)
     # the paper's bridge model, and its deviations as switches (README: Wet)
     bridge_volume: str = "system"     # "system": 0.1 % of the largest particle, every bridge; "pair": of its pair's larger
@@ -172,8 +176,9 @@ class Guards:
 
 # the studies around a base profile (granmix/accuracy.py): `accuracy` prices each fidelity knob,
 # `switches` shows what each of the DEM's deviations from the paper's model changes, `cohesion`
-# sets full cohesion against the scaling rule (README: Studies)
-STUDIES = ("accuracy", "switches", "cohesion")
+# sets full cohesion against the scaling rule, `engines` runs the same scenes on every engine
+# (README: Studies)
+STUDIES = ("accuracy", "switches", "cohesion", "engines")
 
 
 @dataclass(frozen=True)
@@ -184,6 +189,7 @@ class Study:
     pairs: tuple[tuple[str, str], ...]     # (dry case, wet case)
     ladder: dict[str, tuple]               # profile key -> values tried
     combos: tuple[dict, ...] = ()          # knobs changed together (e.g. drum size with cohesion rule)
+    common: dict = field(default_factory=dict)   # knobs set on every point, the base too
 
 
 @dataclass(frozen=True)
@@ -227,6 +233,10 @@ class Config:
 
     def wet_cases(self) -> list[str]:
         return [n for n, c in self.cases.items() if c.wet]
+
+    def engine_of(self, run: str) -> str:
+        """The engine that runs a simulation (or one replicate of it): its case's, else the profile's."""
+        return self.cases[split_run(run)[0]].engine or self.profile.engine
 
 
 # --------------------------------------------------------------------------
@@ -342,18 +352,19 @@ def _list(v: Any, where: str, what: str) -> list:
 
 
 CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2_deg",
-             "liquid", "dry_partner", "capillary"}
+             "liquid", "dry_partner", "capillary", "engine"}
 PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
                 "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "contact_style",
                 "capillary", "mpi_ranks", "max_particles", "bridge_volume", "bridge_viscosity", "wetting_rule",
                 "replicates", "run_unresolved", "affordable_particles",
-                "seed"}
+                "seed", "engine"}
 TOP_KEYS = {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
             "profiles", *STUDIES}
 CAPILLARY_MODELS = ("bridge", "table")
 COHESION_RULES = ("none", "drum")
 CONTACT_STYLES = ("granular", "granmix", "hertz_history")
+ENGINES = engine_names
 BRIDGE_VOLUMES = ("system", "pair")
 WETTING_RULES = ("min", "mean")
 
@@ -458,7 +469,8 @@ def _case(name: str, d: dict, liquids: dict[str, Liquid]) -> Case:
         if liquid is None:
             raise ConfigError(f"{_where(sec, 'capillary')}: only wet cases have a capillary model")
         cap = _choice(d, "capillary", sec, CAPILLARY_MODELS, None)
-    return Case(name, (parts[0], parts[1]), liquid, partner, cap)
+    engine = _choice(d, "engine", sec, ENGINES, None) if "engine" in d else None
+    return Case(name, (parts[0], parts[1]), liquid, partner, cap, engine)
 
 
 def _profile(name: str, d: dict) -> Profile:
@@ -497,6 +509,7 @@ def _profile(name: str, d: dict) -> Profile:
         capillary=cap,
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
         mpi_ranks=_num(d, "mpi_ranks", sec, lo=1, hi=4096, integer=True, default=1),
+        engine=_choice(d, "engine", sec, ENGINES, "lammps"),
         max_particles=_num(d, "max_particles", sec, lo=1, hi=100_000_000, integer=True, default=MAX_PARTICLES),
         bridge_volume=_choice(d, "bridge_volume", sec, BRIDGE_VOLUMES, "system"),
         bridge_viscosity=_flag(d, "bridge_viscosity", sec, False),
@@ -528,7 +541,7 @@ def _study(name: str, d, cases: dict, profiles: dict) -> Study | None:
     if d is None:
         return None
     d = _mapping(d, name)
-    _no_unknown(d, {"base", "pairs", "ladder", "combos"}, name)
+    _no_unknown(d, {"base", "pairs", "ladder", "combos", "common"}, name)
     base = _case_ref(d.get("base"))
     if not isinstance(base, str) or base not in profiles:
         raise ConfigError(f"config.yaml: {name}: base = {_show(base)}: no such profile")
@@ -562,7 +575,12 @@ def _study(name: str, d, cases: dict, profiles: dict) -> Study | None:
                 raise ConfigError(f"config.yaml: {name}: combos[{k}]: {_key(key)}: not a profile knob")
             _knob_value(v, f"config.yaml: {name}: combos[{k}]: {key}")
         combos.append(dict(combo))
-    return Study(name, base, tuple(pairs), ladder, tuple(combos))
+    common = {}
+    for key, v in _mapping(d.get("common", {}), f"{name}: common").items():
+        if key not in PROFILE_KEYS or key in ("seed",):
+            raise ConfigError(f"config.yaml: {name}: common: {_key(key)}: not a profile knob")
+        common[key] = _knob_value(v, f"config.yaml: {name}: common: {key}")
+    return Study(name, base, tuple(pairs), ladder, tuple(combos), common)
 
 
 def parse(raw: dict, fidelity: str | None = None) -> Config:

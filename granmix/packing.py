@@ -122,10 +122,12 @@ def build(scene: Scene) -> Packing:
                    np.concatenate(pos))
 
 
-def write_data(pk: Packing, scene: Scene, path) -> None:
-    """LAMMPS data file, atom_style sphere: id type diameter density x y z."""
+def write_data(pk: Packing, scene: Scene, path, atom_types: int = 2) -> None:
+    """Data file of the LAMMPS family (LAMMPS atom_style sphere, LIGGGHTS granular): id type
+    diameter density x y z. atom_types: more than the two particle types when an engine gives
+    its walls a material type of their own."""
     half = scene.drum_radius * 1.02
-    lines = ["granmix initial state (SI)", "", f"{pk.n} atoms", "2 atom types", "",
+    lines = ["granmix initial state (SI)", "", f"{pk.n} atoms", f"{atom_types} atom types", "",
              f"{-half:.10g} {half:.10g} xlo xhi", f"{-half:.10g} {half:.10g} ylo yhi",
              f"0 {scene.slab_depth:.10g} zlo zhi", "", "Atoms # sphere", ""]
     for k in range(pk.n):

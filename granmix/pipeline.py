@@ -6,7 +6,6 @@ import hashlib
 import json
 import math
 import os
-import re
 import shutil
 import time
 from dataclasses import asdict, is_dataclass
@@ -14,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import compare, contacts, deck, dump, flow, mixing, phase, stats
+from . import compare, contacts, dump, engines, flow, mixing, phase, stats
 from .config import IS_MEASURES, Config
-from .engine import lammps
+from .engines import EngineError, GuardTripped
 from .scene import derive
 
 
@@ -78,9 +77,15 @@ def read_json(path) -> dict:
     return obj
 
 
-def sims_root(results, profile: str) -> Path:
-    """Simulation folders of one profile: results/sims/{profile}/{sim}. Profiles never share one."""
-    return Path(results) / "sims" / profile
+def sims_root(results, profile: str, engine: str) -> Path:
+    """Simulation folders of one profile and engine: results/sims/{profile}/{engine}/{sim}.
+    Neither two profiles nor two engines ever share one."""
+    return Path(results) / "sims" / profile / engine
+
+
+def sim_dir(results, cfg: Config, sim: str) -> Path:
+    """The folder of one simulation (or replicate) of the configured profile, under its engine."""
+    return sims_root(results, cfg.fidelity, cfg.engine_of(sim)) / sim
 
 
 def settings_digest(*settings) -> str:
@@ -105,7 +110,7 @@ def prepare(cfg: Config, sim: str, outdir) -> None:
     s = derive(cfg, sim)
     if not _continuable(Path(outdir), s.lineage(), s.rotate_steps):
         discard_run_state(outdir)
-    counts = deck.write(s, outdir)
+    counts = engines.get(s.engine).write(s, outdir)
     write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"digest": s.digest(), "lineage": s.lineage()})
 
 
@@ -117,11 +122,6 @@ PROGRESS = "progress.json"       # the digest the run state belongs to, and ever
 FINISHED = "frames.done"         # a hard link to dump.txt: Snakemake deletes a job's outputs before
                                  # it reruns it (a kill before it noted the job done, a code change),
                                  # and this (with progress.json's record) rebuilds them, no engine run
-
-
-# the drum wall each contact style's deck uses (templates/drum.lammps.j2): the cost model tells
-# them apart (granmix/cost.py)
-DRUM_WALL = {"granmix": "granmix/drum", "granular": "wall/gran/region", "hertz_history": "wall/gran/region"}
 
 
 def _discard_checkpoints(sim_dir: Path) -> None:
@@ -147,6 +147,8 @@ def _continuable(sim_dir: Path, lineage: str, rotate_steps: int) -> dict | None:
         prog = read_json(sim_dir / PROGRESS)
     except ResultError:
         return None
+    if engines.get(prog.get("engine", "lammps")).RESUME_DECK is None:
+        return None                          # an engine granmix cannot resume: no continuation
     fin = _base_run(prog)
     if (prog.get("lineage") != lineage or fin.get("rotate_steps") is None or fin["rotate_steps"] > rotate_steps
             or not (sim_dir / FINAL).exists() or not (sim_dir / FINISHED).exists()):
@@ -185,7 +187,7 @@ def _continue_finished(sim_dir: Path, scene: dict) -> None:
                                     "attempts": prog["attempts"], "continued": cont, "base": base})
 
 
-def _settle_final(sim_dir: Path, prog: dict, engine_ok: bool) -> None:
+def _settle_final(sim_dir: Path, prog: dict, engine_ok: bool, engine) -> None:
     """The engine writes the final state to final.restart.new; it becomes final.restart only
     once the call that wrote it is known to have ended (its log's last line), never torn."""
     new, final = sim_dir / FINAL_NEW, sim_dir / FINAL
@@ -195,7 +197,7 @@ def _settle_final(sim_dir: Path, prog: dict, engine_ok: bool) -> None:
             final.unlink()
         return
     last = prog["attempts"][-1]["log"] if prog.get("attempts") else None
-    if not engine_ok and last and "Total wall time" not in (sim_dir / last).read_text(errors="replace")[-500:]:
+    if not engine_ok and last and not engine.call_completed((sim_dir / last).read_text(errors="replace")):
         new.unlink()                         # killed while writing it, or before: no state to continue
         final.unlink(missing_ok=True)
         return
@@ -237,7 +239,7 @@ def _finished(sim_dir: Path, scene: dict) -> bool:
     return True
 
 
-def _progress(sim_dir: Path, digest: str, lineage: str | None) -> dict:
+def _progress(sim_dir: Path, digest: str, lineage: str | None, engine: str) -> dict:
     """The record of engine calls for this digest. Run state without one, or of another deck
     (the config changed after a kill), is discarded: it would mix two physics in one result."""
     try:
@@ -246,7 +248,7 @@ def _progress(sim_dir: Path, digest: str, lineage: str | None) -> dict:
         prog = {}
     if prog.get("digest") != digest:
         discard_run_state(sim_dir)
-        prog = {"digest": digest, "lineage": lineage, "attempts": []}
+        prog = {"digest": digest, "lineage": lineage, "engine": engine, "attempts": []}
     for a in prog["attempts"]:               # a call the kill interrupted: up to its last log write
         if a.get("wall_s") is None:
             log = sim_dir / a["log"]
@@ -255,7 +257,7 @@ def _progress(sim_dir: Path, digest: str, lineage: str | None) -> dict:
     return prog
 
 
-def _engine(sim_dir: Path, prog: dict, deck_name: str, log_name: str, label: str, ranks: int,
+def _engine(engine, sim_dir: Path, prog: dict, deck_name: str, log_name: str, label: str, ranks: int,
             variables: dict | None = None) -> float:
     """One engine call, recorded in progress.json before it starts and after it ends."""
     attempt = {"deck": deck_name, "log": log_name, "ranks": ranks, "started": time.time(),
@@ -264,11 +266,11 @@ def _engine(sim_dir: Path, prog: dict, deck_name: str, log_name: str, label: str
     write_json(sim_dir / PROGRESS, prog)
     t0 = time.perf_counter()
     try:
-        wall = lammps.run(sim_dir / deck_name, sim_dir, log_name=log_name, label=label, ranks=ranks,
+        wall = engine.run(sim_dir / deck_name, sim_dir, log_name=log_name, label=label, ranks=ranks,
                           variables=variables)
         attempt |= {"wall_s": wall, "outcome": "ok"}
         return wall
-    except lammps.EngineError as err:
+    except EngineError as err:
         attempt |= {"wall_s": time.perf_counter() - t0, "outcome": "failed", "error": str(err)}
         raise
     finally:
@@ -286,14 +288,15 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     sim_dir = Path(sim_dir)
     scene = read_json(sim_dir / "scene.json")
     ranks = ranks or scene.get("mpi_ranks", 1)
+    engine = engines.get(scene.get("engine", "lammps"))
     if _finished(sim_dir, scene):
-        _repair_finished(sim_dir, scene)
+        _repair_finished(sim_dir, scene, engine)
         _discard_checkpoints(sim_dir)
         return
     for stale in ("dump.txt", "run.json"):
         (sim_dir / stale).unlink(missing_ok=True)
     _continue_finished(sim_dir, scene)
-    prog = _progress(sim_dir, scene["digest"], scene.get("lineage"))
+    prog = _progress(sim_dir, scene["digest"], scene.get("lineage"), engine.NAME)
     if _restore_finished(sim_dir, scene, prog):
         return
     expected = expected_steps(scene)
@@ -303,43 +306,43 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     resumed = []
     # newest checkpoint first; a continued run's final.restart (older than its checkpoints) last
     starts = _checkpoints_newest_first(sim_dir) + ([sim_dir / FINAL] if (sim_dir / FINAL).exists() else [])
-    for ck in [] if done or not kept else starts:
-        log_name = f"log.resume{sum(1 for a in prog['attempts'] if a['deck'] == 'resume.lammps') + 1}.lammps"
+    for ck in [] if done or not kept or engine.RESUME_DECK is None else starts:
+        log_name = engine.resume_log(sum(1 for a in prog['attempts'] if a['deck'] == engine.RESUME_DECK) + 1)
         try:
-            _engine(sim_dir, prog, "resume.lammps", log_name, label, ranks, {"checkpoint": ck.name})
+            _engine(engine, sim_dir, prog, engine.RESUME_DECK, log_name, label, ranks, {"checkpoint": ck.name})
             resumed.append({"checkpoint": ck.name, "frames_kept": kept, "log": log_name})
             done = True
             break
-        except lammps.EngineError as err:
-            if not re.search(r"Last (command|input line): read_restart", str(err)):
+        except EngineError as err:
+            if not engine.checkpoint_unreadable(str(err)):
                 raise              # the resumed run itself failed (a write error too: keep the state)
             resumed.append({"checkpoint": ck.name, "unreadable": str(err)})
     engine_ok = bool(resumed) and "log" in resumed[-1]
     if not done:                                       # nothing to resume from: start over
         for leftover in (*CHECKPOINTS, FINAL, FINAL_NEW, "frames.part"):
             (sim_dir / leftover).unlink(missing_ok=True)
-        _engine(sim_dir, prog, "in.lammps", "log.lammps", label, ranks)
+        _engine(engine, sim_dir, prog, engine.FRESH_DECK, engine.LOG, label, ranks)
         engine_ok = True
-    _settle_final(sim_dir, prog, engine_ok)
+    _settle_final(sim_dir, prog, engine_ok, engine)
     blocks = dump.blocks_by_step(part.read_text())
     try:
         check_frames(list(blocks), scene, f"{label}: {part}")
     except ResultError as err:                         # the engine does not check its writes
         free = shutil.disk_usage(sim_dir).free
-        raise lammps.EngineError(f"{err} ({free / 1e6:.1f} MB free on the disk of {sim_dir}; "
+        raise EngineError(f"{err} ({free / 1e6:.1f} MB free on the disk of {sim_dir}; "
                                  "a full disk cuts frames short)") from None
     # order matters: dump.txt, then run.json, and only then the run state that could rebuild them
     write_text(sim_dir / "dump.txt", dump.join_blocks(blocks.values()))
     steps = scene["settle_steps"] + scene["rotate_steps"]
-    last_log = next((a["log"] for a in reversed(prog["attempts"]) if a.get("outcome") == "ok"), "log.lammps")
-    thermo = lammps.last_thermo((sim_dir / last_log).read_text()) if (sim_dir / last_log).exists() else {}
+    last_log = next((a["log"] for a in reversed(prog["attempts"]) if a.get("outcome") == "ok"), engine.LOG)
+    thermo = engine.last_thermo((sim_dir / last_log).read_text()) if (sim_dir / last_log).exists() else {}
     wall = sum(a["wall_s"] for a in prog["attempts"])
     record = {
         "final_thermo": thermo,
-        "sim": scene["sim"], "profile": scene["profile"], "engine": f"lammps {lammps.version()}",
+        "sim": scene["sim"], "profile": scene["profile"], "engine": f"{engine.NAME} {engine.version()}",
         # what the cost model (granmix/cost.py) is calibrated by
         "contact_style": scene.get("contact_style", "granular"), "wet": bool(scene.get("wet")),
-        "drum_wall": DRUM_WALL[scene.get("contact_style", "granular")],
+        "drum_wall": engine.drum_wall(scene),
         "radius_m": list(scene["radius"]),
         "wall_s": wall, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
@@ -355,7 +358,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     _discard_checkpoints(sim_dir)
 
 
-def _repair_finished(sim_dir: Path, scene: dict) -> None:
+def _repair_finished(sim_dir: Path, scene: dict, engine) -> None:
     """A run killed after run.json but before its record: the record and the frames' second
     link (what restores or continues it later) are made from the finished outputs."""
     try:
@@ -364,7 +367,7 @@ def _repair_finished(sim_dir: Path, scene: dict) -> None:
         return
     if prog.get("digest") != scene["digest"] or prog.get("finished"):
         return
-    _settle_final(sim_dir, prog, engine_ok=False)
+    _settle_final(sim_dir, prog, engine_ok=False, engine=engine)
     _link_or_copy(sim_dir / "dump.txt", sim_dir / FINISHED)
     write_json(sim_dir / PROGRESS, prog | {"finished": read_json(sim_dir / "run.json")})
 
@@ -422,7 +425,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
         pos = np.column_stack([f["x"], f["y"], f["z"]])
         ovl.append(contacts.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R))
         if ovl[-1].size and ovl[-1].max() > bound:
-            raise lammps.GuardTripped(
+            raise GuardTripped(
                 f"simulation {scene['sim']}: guard max_overlap tripped at step {f.step}: a pair overlaps "
                 f"{ovl[-1].max():.1%} of its smaller radius > guards.max_overlap_fraction {bound:g} "
                 "(stiffen the particles, lower timestep_fraction, or raise the bound knowingly)")

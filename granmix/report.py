@@ -16,7 +16,7 @@ import numpy as np
 
 from . import dump, mixing
 from .config import Config
-from .pipeline import sims_root
+from .pipeline import sim_dir as sim_folder
 
 COMPONENT_COLOURS = ("#d95f02", "#1b9e77")      # component 1, component 2
 VERDICT_STYLE = {"agree": ("o", "#1a9850"), "disagree": ("X", "#d73027"),
@@ -170,7 +170,7 @@ def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
     fig, axes = plt.subplots(len(pairs), 4, figsize=(11, 2.9 * len(pairs)), squeeze=False)
     for row, (dry, wet) in zip(axes, pairs):
         for k, case in enumerate((dry, wet)):
-            sim_dir = sims_root(results, cfg.fidelity) / cfg.sim_of[case]
+            sim_dir = sim_folder(results, cfg, cfg.sim_of[case])
             isj = _read(results / case / "is.json")
             if not isj.get("replicates"):                  # below the resolution floor: not simulated
                 for ax in row[2 * k: 2 * k + 2]:

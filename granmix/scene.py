@@ -5,15 +5,13 @@ limit that set it, rotation rate, which effects are on). Templates only read it.
 """
 from __future__ import annotations
 
-import functools
 import hashlib
-import importlib.metadata
 from pathlib import Path
 import json
 import math
 from dataclasses import dataclass, asdict, field
 
-from . import contact, timestep
+from . import contact, engines, timestep
 from .capillary import BridgeLaw
 from .config import (Case, Config, ConfigError, expected_count, max_bridges_per_particle, scene_size, split_run,
                      unaffordable)
@@ -76,6 +74,7 @@ class Scene:
     radius_min: tuple = (0.0, 0.0)       # smallest radius per type (m), spread included
     checkpoint_every: int = 0            # steps between restart files while the drum turns; 0 = none
     contact_style: str = "granmix"       # or "granular", "hertz_history" (granmix/contact.py)
+    engine: str = "lammps"               # granmix.engines: the DEM code that runs this scene
     mpi_ranks: int = 1                   # >1: comm_style tiled, RCB rebalanced at every dump
     hertz_history: dict = field(default_factory=dict)   # its Kn, Kt, gamma_n, gamma_t
 
@@ -122,13 +121,13 @@ class Scene:
         for key in leave_out:
             physics.pop(key)
         h = hashlib.sha256(json.dumps(physics, sort_keys=True).encode())
-        for f in _engine_inputs(self.capillary == "bridge" or self.contact_style == "granmix"):
+        eng = engines.get(self.engine)
+        for f in eng.inputs(self):
             h.update(f.name.encode() + f.read_bytes())
-        h.update(_engine_version().encode())   # another engine build: another trajectory
+        h.update(eng.version().encode())       # another engine build: another trajectory
         return h.hexdigest()[:16]
 
 
-_PKG = Path(__file__).resolve().parent
 
 
 def wetting_cosine(theta_i: float, theta_j: float, rule: str) -> float:
@@ -139,26 +138,6 @@ def wetting_cosine(theta_i: float, theta_j: float, rule: str) -> float:
     builds part of the prediction into the test: "mean" is its sensitivity check."""
     ci, cj = math.cos(theta_i), math.cos(theta_j)
     return min(ci, cj) if rule == "min" else 0.5 * (ci + cj)
-
-
-@functools.cache
-def _engine_version() -> str:
-    try:
-        return importlib.metadata.version("lammps")
-    except importlib.metadata.PackageNotFoundError:
-        return "unknown"
-
-
-def _engine_inputs(plugin: bool) -> list[Path]:
-    """The code whose output reaches the engine: the deck template and its renderer (number
-    formats, contact arguments), the packing, the capillary table and, for decks that load it
-    (bridges, or the granmix contact style), the plugin."""
-    files = sorted((_PKG.parent / "templates").glob("*.j2")) + [
-        _PKG / name for name in ("packing.py", "deck.py", "capillary.py", "contact.py")]
-    if plugin:
-        src = _PKG / "engine" / "lammps_plugin"
-        files += sorted(src.glob("*.cpp")) + sorted(src.glob("*.h"))
-    return files
 
 
 def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges) -> None:
@@ -307,8 +286,8 @@ def derive(cfg: Config, run: str) -> Scene:
     thermo_every = max(1, round(steps_per_rev / 100))
     t_r = next(lim.dt for lim in lims if lim.name == "rayleigh") / prof.timestep_fraction
 
-    return Scene(
-        sim=sim, profile=prof.name,
+    scene = Scene(
+        sim=sim, profile=prof.name, engine=case.engine or prof.engine,
         radius=(p1.radius, p2.radius), density=(p1.density, p2.density),
         size_spread=prof.size_spread, drum_radius=drum_radius, slab_depth=slab,
         packing_fraction=prof.packing_fraction, youngs_modulus=prof.youngs_modulus,
@@ -340,3 +319,8 @@ def derive(cfg: Config, run: str) -> Scene:
         checkpoint_every=(max(dump_every, round(steps_per_rev / gd.checkpoints_per_revolution / dump_every)
                               * dump_every) if gd.checkpoints_per_revolution > 0 else 0),
     )
+    why = engines.get(scene.engine).unsupported(scene)
+    if why:
+        key = "engine" if case.engine else f"profile {prof.name}: engine"
+        raise ConfigError(f"config.yaml: case {sim}: {key} = {scene.engine!r}: {why}")
+    return scene

@@ -1,6 +1,6 @@
 """What each case of the workflow is doing: done, running (with progress), waiting, stopped or failed.
 
-Reads only results/ of the configured profile (results/sims/{profile}/...) and never crashes on
+Reads only results/ of the configured profile (results/sims/{profile}/{engine}/...) and never crashes on
 a damaged file: it names the file instead.
 """
 from __future__ import annotations
@@ -8,20 +8,20 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from . import engines
 from .config import Config
-from .engine.lammps import error_from_log, last_thermo
-from .pipeline import ResultError, read_json, sims_root
+from .pipeline import ResultError, read_json, sim_dir
 
 RUNNING_WITHIN_S = 120      # a log written this recently belongs to a live engine
 
 
-def newest_log(sim_dir: Path) -> Path | None:
-    """The engine log being written: a resumed run writes log.resumeN.lammps, not log.lammps."""
-    logs = [p for p in sim_dir.glob("log*.lammps") if p.is_file()]
+def newest_log(sim_dir: Path, engine) -> Path | None:
+    """The engine log being written: a resumed run writes its own log, not the fresh run's."""
+    logs = [p for p in sim_dir.glob(engine.LOGS) if p.is_file()]
     return max(logs, key=lambda p: p.stat().st_mtime) if logs else None
 
 
-def sim_state(sim_dir: Path, now: float) -> dict:
+def sim_state(sim_dir: Path, now: float, engine) -> dict:
     if (sim_dir / "run.json").exists():
         try:
             run = read_json(sim_dir / "run.json")
@@ -30,17 +30,17 @@ def sim_state(sim_dir: Path, now: float) -> dict:
         if "failed" in run:
             return {"state": "failed", "detail": run["failed"]}
         return {"state": "simulated", "detail": f"{run['wall_s']:.0f} s, {run['n_particles']} particles"}
-    log = newest_log(sim_dir)
+    log = newest_log(sim_dir, engine)
     if log is None:
         return {"state": "waiting", "detail": ""}
     text = log.read_text(errors="replace")
-    err = error_from_log(text)
+    err = engine.error_from_log(text)
     if err:
         return {"state": "failed", "detail": f"{log.name}: {err}"}
     if now - log.stat().st_mtime > RUNNING_WITHIN_S:
         return {"state": "stopped", "detail": f"{log.name} not written for a while: killed or interrupted; "
                 "`make all` (or snakemake --unlock, then snakemake -j2 all) resumes it"}
-    row = last_thermo(text)
+    row = engine.last_thermo(text)
     total = None
     try:
         total = read_json(sim_dir / "scene.json")["revolutions"]
@@ -51,7 +51,7 @@ def sim_state(sim_dir: Path, now: float) -> dict:
     detail = "settling" if settling else f"{rev:.2f} of {total:.3g} revolutions" if total else f"{rev:.2f} rev"
     if left is not None and not settling:
         detail += f", ETA {left / 60:.1f} min"
-    if log.name != "log.lammps":
+    if log.name != engine.LOG:
         detail += f" (resumed, {log.name})"
     return {"state": "running", "detail": detail}
 
@@ -84,11 +84,10 @@ def _case_done(cfg: Config, results: Path, case: str) -> dict | None:
 
 def table(cfg: Config, results: Path = Path("results")) -> list[dict]:
     now = time.time()
-    sims = sims_root(results, cfg.fidelity)
     rows = []
     for case in cfg.cases:
         sim = cfg.sim_of[case]
-        row = _case_done(cfg, results, case) or sim_state(sims / sim, now)
+        row = _case_done(cfg, results, case) or sim_state(sim_dir(results, cfg, sim), now, engines.get(cfg.engine_of(sim)))
         rows.append({"case": case, "sim": sim} | row)
     return rows
 

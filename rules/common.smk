@@ -14,6 +14,7 @@ from granmix.config import ConfigError, load_workflow, parse as parse_config
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive, not_simulated
 from granmix import cost, pipeline
+from granmix.engines import NAMES as ENGINE_NAMES
 
 SNAPSHOT_ENV = "GRANMIX_CONFIG_SNAPSHOT"
 
@@ -44,7 +45,6 @@ PROFILE = CFG.fidelity
 CASES = list(CFG.cases)
 WET = CFG.wet_cases()
 RESULTS = Path("results")
-SIMS = pipeline.sims_root(RESULTS, PROFILE)       # results/sims/{profile}: no profile touches another's
 # what each analysis output was computed with: a change reruns it (Snakemake's params trigger)
 ANALYSIS = pipeline.settings_digest(CFG.analysis, CFG.guards, PROFILE)
 
@@ -61,8 +61,22 @@ def engine_priority(scene):
 
 
 def sim_path(name):
-    """Pattern of a file in a simulation folder of the configured profile."""
-    return str(SIMS / "{sim}" / name)
+    """Pattern of a file in a simulation folder of the configured profile:
+    results/sims/{profile}/{engine}/{sim}, so that no profile or engine touches another's."""
+    return str(pipeline.sims_root(RESULTS, PROFILE, "{engine}") / "{sim}" / name)
+
+
+def sim_dir(w):
+    """The simulation folder a job's wildcards name; only under the engine the config gives it."""
+    if w.engine != CFG.engine_of(w.sim):
+        raise ConfigError(f"{w.sim} runs on {CFG.engine_of(w.sim)} under profile {PROFILE}, not {w.engine}: "
+                          f"ask for {run_path(w.sim, 'is.json')}")
+    return pipeline.sims_root(RESULTS, PROFILE, w.engine) / w.sim
+
+
+def run_path(run, name):
+    """A file of one run (a simulation's replicate) under its engine's folder."""
+    return str(pipeline.sim_dir(RESULTS, CFG, run) / name)
 
 
 def sim_of(w):
@@ -73,7 +87,7 @@ def sim_is(w):
     """is.json of every replicate of the case's simulation, in seed order."""
     if sim_of(w) in SKIPPED:
         return []                     # unresolved: case_is records why, nothing is simulated
-    return [str(SIMS / run / "is.json") for run in CFG.replicates(sim_of(w))]
+    return [run_path(run, "is.json") for run in CFG.replicates(sim_of(w))]
 
 
 def partner_is(w):
@@ -83,4 +97,5 @@ def partner_is(w):
 wildcard_constraints:
     case="[A-Za-z0-9_.-]+",
     sim="[A-Za-z0-9_.+-]+",   # a simulation, or replicate k of it: 4c+r2
+    engine="|".join(ENGINE_NAMES),
     point="[^/]+",   # generated from knob values (e.g. youngs_modulus_Pa-2e+06)

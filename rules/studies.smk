@@ -65,7 +65,6 @@ rule cohesion:
 rule study_prepare:
     priority: lambda w: engine_priority(STUDY_SCENES[w.study][(w.point, w.sim)])
     output:
-        deck="results/{study}/{point}/sims/{sim}/in.lammps",
         data="results/{study}/{point}/sims/{sim}/data.init",
         scene="results/{study}/{point}/sims/{sim}/scene.json",
     params:
@@ -98,3 +97,22 @@ rule study_measure:
     run:
         accuracy.measure_or_record(STUDY_POINTS[wildcards.study][wildcards.point].cfg, study_dir(wildcards),
                                    output[0])
+
+
+rule engines_table:
+    input:
+        lambda w: study_targets("engines"),
+    output:
+        csv="results/engines/engines.csv",
+        agreement="results/engines/agreement.csv",
+        md="results/engines/engines.md",
+    run:
+        from granmix import crossengine
+
+        crossengine.build(STUDY_POINTS["engines"], STUDY_RUNS["engines"], Path("results") / "engines",
+                          Path(output.csv), Path(output.md))
+
+
+rule engines:
+    input:
+        rules.engines_table.output.csv,

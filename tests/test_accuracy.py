@@ -5,7 +5,7 @@ import json
 import pytest
 
 from granmix import accuracy, compare, config, pipeline
-from granmix.engine import lammps
+from granmix.engines import lammps
 
 
 def _raw(raw, ladder, base="smoke", pairs=(("4c", "4i"),)):

@@ -6,7 +6,8 @@ import pytest
 
 from granmix import config, pipeline, scene
 from granmix.capillary import BridgeLaw
-from granmix.engine import lammps, plugin
+from granmix.engines import lammps
+from granmix.engines.lammps import plugin
 from conftest import sphere_deck_head, two_body_box
 
 pytestmark = pytest.mark.engine

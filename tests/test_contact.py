@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from granmix import contact
-from granmix.engine import lammps
+from granmix.engines import lammps
 from conftest import two_body_box
 
 

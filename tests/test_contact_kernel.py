@@ -6,7 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from granmix.engine import lammps, plugin
+from granmix.engines import lammps
+
+from granmix.engines.lammps import plugin
 from conftest import two_body_box
 
 pytestmark = pytest.mark.engine

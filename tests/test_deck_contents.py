@@ -3,7 +3,9 @@ import re
 
 import pytest
 
-from granmix import config, deck, scene
+from granmix import config, scene
+
+from granmix.engines.lammps import deck
 
 
 @pytest.fixture

@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from granmix.engine import lammps, plugin
+from granmix.engines import lammps
+
+from granmix.engines.lammps import plugin
 from conftest import sphere_deck_head
 from test_contact_kernel import _frames, _worst, restart_head, DT, E, MIXTURES, MU, NU
 

@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from granmix import compare, config, pipeline
-from granmix.engine import lammps
+from granmix.engines import lammps
 from conftest import ROOT, run_and_kill
 
 pytestmark = pytest.mark.engine
@@ -114,19 +114,19 @@ def test_multi_rank_profile_books_its_cores(tmp_path, raw_config):
     raw["profiles"]["smoke"]["mpi_ranks"] = 2
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(raw))
     proc = subprocess.run([sys.executable, "-m", "snakemake", "-j2", "--config", "fidelity=smoke", "--",
-                           "results/sims/smoke/4c/run.json"], cwd=tmp_path, capture_output=True, text=True)
+                           "results/sims/smoke/lammps/4c/run.json"], cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
     job = (proc.stdout + proc.stderr).split("rule simulate:")[1].split("\n\n")[0]
     assert re.search(r"^\s+threads: 2$", job, re.M), job
-    assert json.loads((tmp_path / "results/sims/smoke/4c/run.json").read_text())["mpi_ranks"] == 2
+    assert json.loads((tmp_path / "results/sims/smoke/lammps/4c/run.json").read_text())["mpi_ranks"] == 2
     # -j1 grants one core: the same profile then runs on the one rank it was given (the
     # finished run is removed first: a rerun of the same deck would be kept, not redone)
-    shutil.rmtree(tmp_path / "results/sims/smoke/4c")
+    shutil.rmtree(tmp_path / "results/sims/smoke/lammps/4c")
     proc = subprocess.run([sys.executable, "-m", "snakemake", "-j1", "--config", "fidelity=smoke",
-                           "--", "results/sims/smoke/4c/run.json"],
+                           "--", "results/sims/smoke/lammps/4c/run.json"],
                           cwd=tmp_path, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert json.loads((tmp_path / "results/sims/smoke/4c/run.json").read_text())["mpi_ranks"] == 1
+    assert json.loads((tmp_path / "results/sims/smoke/lammps/4c/run.json").read_text())["mpi_ranks"] == 1
 
 
 def test_engine_error_reaches_the_user(tmp_path):
@@ -174,7 +174,7 @@ def test_smoke_all_target(tmp_path):
         else:
             assert ph["phase"] is None
     # 7a/7b/7c reuse 4c/4i/5a: no simulation of their own
-    sims = sorted(p.name for p in (res / "sims" / "smoke").iterdir())
+    sims = sorted(p.name for p in (res / "sims" / "smoke" / "lammps").iterdir())
     assert sims == sorted(cfg.sims()) and "7a" not in sims
     rows = (res / "summary.csv").read_text().strip().splitlines()
     assert len(rows) == 1 + len(cfg.cases)
@@ -201,8 +201,8 @@ def test_smoke_all_target(tmp_path):
 
 def test_plugin_loads_from_a_path_with_spaces(tmp_path):
     """The deck quotes the plugin path: a checkout under a folder with a space still loads it."""
-    from granmix import deck
-    from granmix.engine import plugin
+    from granmix.engines.lammps import deck
+    from granmix.engines.lammps import plugin
     spaced = tmp_path / "my checkout"
     spaced.mkdir()
     so = spaced / "granmix_bridge.so"

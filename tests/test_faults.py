@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from granmix import config, dump, pipeline
-from granmix.engine import lammps
+from granmix.engines import lammps
 from conftest import run_and_kill
 
 pytestmark = pytest.mark.engine

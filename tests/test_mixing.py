@@ -112,7 +112,7 @@ def test_overlaps_across_the_periodic_boundary():
 
 
 def test_last_thermo_row_of_a_log():
-    from granmix.engine.lammps import last_thermo
+    from granmix.engines.lammps import last_thermo
     log = """   Step          Time          v_rev          Atoms         KinEng       c_bridges    c_bridges[1]   CPULeft
          0   0              0                   300   1e-06          -1e-08         0              0
        100   0.01           0.5                 300   2e-06          -2e-08         512            3.5

@@ -11,7 +11,7 @@ def test_a_failed_checkpoint_write_keeps_the_run_state(raw, tmp_path, monkeypatc
     """Only a failure of read_restart means 'this checkpoint is unreadable, try the older one,
     else start over'. Any other engine error of a resume (a full disk failing a restart write,
     say) fails the rule and keeps every checkpoint and frame for the next try."""
-    from granmix.engine import lammps
+    from granmix.engines import lammps
     cfg = config.parse(raw, "smoke")
     pipeline.prepare(cfg, "4c", tmp_path)
     sc = json.loads((tmp_path / "scene.json").read_text())

@@ -1,11 +1,14 @@
 """Scene derivation, initial packing and rendered decks (no engine needed)."""
 import math
+import dataclasses
 import re
 
 import numpy as np
 import pytest
 
-from granmix import config, deck, packing, scene, timestep
+from granmix import config, engines, packing, scene, timestep
+
+from granmix.engines.lammps import deck
 
 
 @pytest.fixture
@@ -202,14 +205,17 @@ def test_digest_changes_with_profile(raw):
 
 
 def test_digest_follows_what_reaches_the_engine(cfg, tmp_path, monkeypatch):
-    """A sim reruns when its scene, the deck template or (wet) the plugin changes."""
-    dry, wet = scene.derive(cfg, "4c"), scene.derive(cfg, "4i")
-    names = lambda bridge: {p.name for p in scene._engine_inputs(bridge)}
-    assert "drum.lammps.j2" in names(False) and "pair_granmix_bridge.cpp" in names(True)
-    assert not any(n.endswith((".cpp", ".h")) for n in names(False))
+    """A sim reruns when its scene, the deck template or (when its deck loads it) the plugin
+    changes. The dry case runs under contact_style granular here, whose deck loads no plugin."""
+    lam = engines.get("lammps")
+    dry = dataclasses.replace(scene.derive(cfg, "4c"), contact_style="granular")
+    wet = scene.derive(cfg, "4i")
+    names = lambda s: {p.name for p in lam.inputs(s)}
+    assert "drum.lammps.j2" in names(dry) and "pair_granmix_bridge.cpp" in names(wet)
+    assert not any(n.endswith((".cpp", ".h")) for n in names(dry))
     fake = tmp_path / "drum.lammps.j2"
     fake.write_text("deck v1")
-    monkeypatch.setattr(scene, "_engine_inputs", lambda bridge: [fake])
+    monkeypatch.setattr(lam, "inputs", lambda s: [fake])
     d1 = wet.digest()
     assert wet.digest() == d1 and dry.digest() != d1
     fake.write_text("deck v2")

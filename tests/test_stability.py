@@ -5,8 +5,10 @@ import re
 
 import pytest
 
-from granmix import config, deck, pipeline, scene
-from granmix.engine import lammps
+from granmix import config, pipeline, scene
+
+from granmix.engines.lammps import deck
+from granmix.engines import lammps
 from conftest import run_and_kill
 
 pytestmark = pytest.mark.engine

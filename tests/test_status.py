@@ -17,7 +17,7 @@ def test_states_from_the_results_tree(raw, tmp_path):
     (res / "4k").mkdir()
     (res / "4k" / "is.json").write_text("")
     (res / "4h" / "check.json").write_text(json.dumps({"verdict": "agree"}))
-    sims = res / "sims" / "smoke"
+    sims = res / "sims" / "smoke" / "lammps"
     for sim in ("4b", "4c", "4i", "4f", "3a", "4a"):
         (sims / sim).mkdir(parents=True)
     (sims / "4b" / "run.json").write_text(json.dumps({"wall_s": 12.0, "n_particles": 300}))

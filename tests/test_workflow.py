@@ -74,4 +74,4 @@ def test_replicates_multiply_the_simulations_not_the_cases(tmp_path):
     jobs = {m[0]: int(m[1]) for m in re.findall(r"^(\w+)\s+(\d+)\s*$", stats, re.M) if m[0] != "total"}
     assert jobs["simulate"] == jobs["prepare"] == jobs["measure"] == 2 * 17
     assert jobs["case_is"] == 20 and jobs["check"] == 13
-    assert "results/sims/smoke/4c+r2/in.lammps" in proc.stdout + proc.stderr
+    assert "results/sims/smoke/lammps/4c+r2/data.init" in proc.stdout + proc.stderr

@@ -53,7 +53,7 @@ def test_configfile_is_honoured_and_typos_are_refused(tmp_path, raw):
     wd = workdir(tmp_path, raw)                                   # config.yaml says fidelity: default
     (wd / "alt.yaml").write_text("fidelity: smoke\n")
     proc = smk(wd, "-n", "results/4h/is.json", "--configfile", "alt.yaml")
-    assert "results/sims/smoke/4h/in.lammps" in proc.stdout + proc.stderr
+    assert "results/sims/smoke/lammps/4h/data.init" in proc.stdout + proc.stderr
     proc = smk(wd, "-n", "results/4h/is.json", "--config", "fidelty=smoke", check=False)
     out = proc.stdout + proc.stderr
     assert proc.returncode != 0 and "Job stats" not in out
@@ -81,7 +81,7 @@ def test_settings_rerun_outputs_profiles_keep_theirs_config_edits_do_not_leak(tm
     # 1. a config edit while the workflow runs reaches none of its jobs
     proc = subprocess.Popen([sys.executable, "-m", "snakemake", "-j1", "results/4h/check.json"], cwd=wd,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    log = wd / "results/sims/smoke/4b/log.lammps"
+    log = wd / "results/sims/smoke/lammps/4b/log.lammps"
     t0 = time.time()
     while not log.exists() and time.time() - t0 < 120:
         time.sleep(0.05)
@@ -98,10 +98,10 @@ def test_settings_rerun_outputs_profiles_keep_theirs_config_edits_do_not_leak(tm
     smk(wd, "-j2", "results/4h/check.json")
     assert json.loads((wd / "results/4h/is.json").read_text())["grid"]["radial_bins"] == 5
     # 3. another profile runs beside this one and leaves its results alone
-    smoke_run = (wd / "results/sims/smoke/4h/run.json").read_text()
+    smoke_run = (wd / "results/sims/smoke/lammps/4h/run.json").read_text()
     smk(wd, "-j2", "results/4h/is.json", "--config", "fidelity=smoke2")
     assert json.loads((wd / "results/4h/is.json").read_text())["profile"] == "smoke2"
-    assert (wd / "results/sims/smoke/4h/run.json").read_text() == smoke_run
+    assert (wd / "results/sims/smoke/lammps/4h/run.json").read_text() == smoke_run
     plan = planned(smk(wd, "-n", "results/4h/is.json"))             # back to smoke: only the view
     assert "simulate" not in plan and "prepare" not in plan and plan.get("case_is") == 1, plan
     # status reports the configured profile and the view's profile
@@ -116,20 +116,20 @@ def test_sigkilled_snakemake_resumes_with_make_all_s_commands(tmp_path, raw_smok
     wd = workdir(tmp_path, raw_smoke)
     proc = subprocess.Popen([sys.executable, "-m", "snakemake", "-j1", "results/4i/is.json"], cwd=wd,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    ck = wd / "results/sims/smoke/4i/checkpoint.b"
+    ck = wd / "results/sims/smoke/lammps/4i/checkpoint.b"
     t0 = time.time()
     while not ck.exists() and time.time() - t0 < 300:
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    assert ck.exists() and not (wd / "results/sims/smoke/4i/run.json").exists()
+    assert ck.exists() and not (wd / "results/sims/smoke/lammps/4i/run.json").exists()
     # plain snakemake names the lock; `granmix unlock` (what `make all` runs first) clears a stale one
     proc2 = smk(wd, "-j1", "results/4i/is.json", check=False)
     assert proc2.returncode != 0 and "unlock" in (proc2.stdout + proc2.stderr).lower()
     un = subprocess.run([sys.executable, "-m", "granmix", "unlock"], cwd=wd, capture_output=True, text=True)
     assert un.returncode == 0 and "stale" in un.stdout, un.stdout + un.stderr
     smk(wd, "-j1", "results/4i/is.json")      # profiles/default: rerun-incomplete, resumes
-    run = json.loads((wd / "results/sims/smoke/4i/run.json").read_text())
+    run = json.loads((wd / "results/sims/smoke/lammps/4i/run.json").read_text())
     assert run["resumed"], run
     assert json.loads((wd / "results/4i/is.json").read_text())["IS_radial"]["mean"] is not None
 
@@ -140,7 +140,7 @@ def test_raising_revolutions_in_the_config_continues_the_runs(tmp_path, raw_smok
     raw_smoke["profiles"]["smoke"]["revolutions"] = 0.25
     wd = workdir(tmp_path, raw_smoke)
     smk(wd, "-j1", "results/4c/is.json")
-    sim = wd / "results" / "sims" / "smoke" / "4c"
+    sim = wd / "results" / "sims" / "smoke" / "lammps" / "4c"
     short = json.loads((sim / "run.json").read_text())
     (wd / "longer.yaml").write_text("profiles:\n  smoke:\n    revolutions: 0.5\n")
     proc = smk(wd, "-j1", "results/4c/is.json", "--configfile", "longer.yaml")

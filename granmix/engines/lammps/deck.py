@@ -5,11 +5,11 @@ from pathlib import Path
 
 import jinja2
 
-from . import capillary, packing
-from .engine import plugin
-from .scene import Scene
+from ... import capillary, packing
+from ...scene import Scene
+from . import plugin
 
-TEMPLATES = Path(__file__).resolve().parent.parent / "templates"
+TEMPLATES = Path(__file__).resolve().parents[3] / "templates" / "lammps"
 
 
 class DeckError(ValueError):

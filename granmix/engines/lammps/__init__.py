@@ -1,4 +1,4 @@
-"""Run LAMMPS from the PyPI wheel and turn its failures into one clear error."""
+"""LAMMPS from the PyPI wheel: decks from templates/lammps, granmix's plugin, its log and errors."""
 from __future__ import annotations
 
 import os
@@ -9,13 +9,63 @@ import sys
 import time
 from pathlib import Path
 
+from .. import EngineError, GuardTripped, last_thermo  # noqa: F401  (last_thermo: this engine's too)
 
-class EngineError(RuntimeError):
-    pass
+NAME = "lammps"
+FRESH_DECK = "in.lammps"
+RESUME_DECK = "resume.lammps"      # continues from `-var checkpoint FILE`
+LOG = "log.lammps"
+LOGS = "log*.lammps"               # the fresh run's log and every resume's (resume_log)
+_HERE = Path(__file__).resolve().parent
 
 
-class GuardTripped(EngineError):
-    """A guard stopped the run: the scene is numerically inadmissible, the engine itself is fine."""
+def write(scene, outdir) -> dict:
+    """Deck, resume deck, initial data and (wet) tables of one simulation; the particle counts."""
+    from . import deck
+    return deck.write(scene, outdir)
+
+
+def inputs(scene) -> list[Path]:
+    """The code whose output reaches LAMMPS: the template and its renderer, the shared packing
+    and capillary code and, for decks that load it, the plugin's sources."""
+    from .deck import TEMPLATES
+    from ... import capillary, contact, packing
+    files = sorted(TEMPLATES.glob("*.j2")) + [_HERE / "deck.py"] + [
+        Path(m.__file__) for m in (packing, capillary, contact)]
+    if scene.capillary == "bridge" or scene.contact_style == "granmix":
+        src = _HERE / "plugin_src"
+        files += sorted(src.glob("*.cpp")) + sorted(src.glob("*.h"))
+    return files
+
+
+def resume_log(k: int) -> str:
+    return f"log.resume{k}.lammps"
+
+
+def unsupported(scene) -> str | None:
+    """LAMMPS runs every scene granmix derives (its contact styles are checked in scene.derive)."""
+    return None
+
+
+def drum_wall(scene: dict) -> str:
+    """The wall command of the deck (the cost model tells them apart, granmix/cost.py)."""
+    return "granmix/drum" if scene.get("contact_style", "granular") == "granmix" else "wall/gran/region"
+
+
+def checkpoint_unreadable(message: str) -> bool:
+    return bool(re.search(r"Last (command|input line): read_restart", message))
+
+
+def call_completed(log_text: str) -> bool:
+    return "Total wall time" in log_text[-500:]
+
+
+def missing() -> str | None:
+    try:
+        lmp, _ = paths()
+    except ImportError:
+        return "the lammps wheel is not installed (make install)"
+    return None if lmp.exists() else f"{lmp} is missing: reinstall the lammps wheel (make install)"
 
 
 def paths() -> tuple[Path, Path]:
@@ -109,21 +159,9 @@ def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
     return wall
 
 
-def last_thermo(log: str) -> dict:
-    """The last thermo row of the last run, keyed by the thermo header."""
-    header, last = None, None
-    for line in log.splitlines():
-        words = line.split()
-        if words[:1] == ["Step"]:
-            header, last = words, None
-        elif header and len(words) == len(header):
-            try:
-                last = [float(w) for w in words]
-            except ValueError:
-                continue
-    return dict(zip(header, last)) if header and last else {}
-
-
 def version() -> str:
-    import lammps
-    return getattr(lammps, "__version__", "unknown")
+    import importlib.metadata
+    try:
+        return importlib.metadata.version("lammps")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"
