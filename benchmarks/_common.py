@@ -24,19 +24,21 @@ def arguments(work: str, steps: int = 3000, settle: float | None = 0.15) -> argp
 
 
 def loop_time(log: str) -> float:
-    """Wall time of the last run of a LAMMPS log (the timed, rotating one)."""
+    """Wall time of the last run of a LAMMPS-family log (the timed, rotating one)."""
     return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
 
 
-def interleaved(decks: dict, repeats: int, label: str) -> dict[str, list[float]]:
-    """Loop time of each {name: run folder holding in.lammps}, `repeats` rounds of every deck in
-    turn, so that the machine's noise hits them alike."""
-    from granmix.engines import lammps
+def interleaved(decks: dict, repeats: int, label: str, engine_of: dict | None = None) -> dict[str, list[float]]:
+    """Loop time of each {name: run folder holding the engine's fresh deck}, `repeats` rounds of
+    every deck in turn, so that the machine's noise hits them alike. engine_of: {name: engine
+    name} for decks not of LAMMPS."""
+    from granmix import engines
     times = {v: [] for v in decks}
     for _ in range(repeats):
         for v, d in decks.items():
-            lammps.run(d / "in.lammps", d, label=f"benchmark {v} {label}")
-            times[v].append(loop_time((d / "log.lammps").read_text()))
+            eng = engines.get((engine_of or {}).get(v, "lammps"))
+            eng.run(d / eng.FRESH_DECK, d, label=f"benchmark {v} {label}")
+            times[v].append(loop_time((d / eng.LOG).read_text()))
     return times
 
 
@@ -67,18 +69,19 @@ def kept_run(run_json: Path, tree: str | None = None) -> dict:
     (granmix/cost.py); `priced` is False for a style and wall the model no longer describes
     (granmix/contact on the region wall, before stop 13: its estimate is today's)."""
     import json
-    from granmix import cost
-    from granmix.engines import lammps
+    from granmix import cost, engines
     r = json.loads(run_json.read_text())
     isj = run_json.parent / "is.json"
     wet = json.loads(isj.read_text()).get("capillary") is not None if isj.is_file() else bool(r.get("wet"))
     # run.json names its contact style since stop 12; earlier kept runs were pair granular
     # (contact_style granmix was opt-in) except the profiles named above
     style = r.get("contact_style", STYLE_OF_EARLIER_PROFILES.get(r["profile"], "granular"))
+    engine = engines.get(r.get("engine", "lammps").split()[0])
     earlier_wall = "granmix/drum" if style == "granmix" and tree in DRUM_WALL_TREES else "wall/gran/region"
     wall = r.get("drum_wall", earlier_wall)
     radii = r.get("radius_m") or _radii_of_sim(r["sim"])
-    priced = wall == lammps.drum_wall({"contact_style": style})
+    priced = wall == engine.drum_wall({"contact_style": style})
+    style = r.get("cost_style") or engine.cost_style(style)      # the cost model's row
     return {"record": r, "contact_style": style, "wet": wet, "drum_wall": wall, "radii": radii, "priced": priced,
             "estimated_s": cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet, radii)}
 

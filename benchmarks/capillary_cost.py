@@ -17,7 +17,7 @@ import yaml
 
 from _common import OUT, ROOT, arguments, interleaved, write
 from granmix import config, scene
-from granmix.engines.lammps import deck
+from granmix.engines import lammps
 VARIANTS = {                     # name: (dry or wet sim of the pair, capillary, keep viscosity)
     "dry": (0, "bridge", True),
     "table": (1, "table", True),
@@ -38,7 +38,7 @@ def prepare(raw: dict, n: int, variant: str, steps: int, workdir: Path, pair=("4
         s.viscosity, s.viscous_min_gap = 0.0, 0.0
     s.rotate_steps = steps
     s.dump_every = steps                       # one frame at the start and the end
-    counts = deck.write(s, workdir)
+    counts = lammps.write(s, workdir)
     return counts | {"steps": steps}
 
 

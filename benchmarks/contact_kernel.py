@@ -25,6 +25,7 @@ import dataclasses
 
 from granmix import config, scene
 
+from granmix.engines import lammps
 from granmix.engines.lammps import deck
 
 VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_style)
@@ -59,7 +60,7 @@ def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir:
     s = scene.derive(cfg, pair[k])
     s.rotate_steps = steps
     s.dump_every = steps                       # one frame at the start and the end
-    info = deck.write(s, workdir) | {"steps": steps}
+    info = lammps.write(s, workdir) | {"steps": steps}
     if variant.endswith(REGION_WALL):
         path = Path(workdir) / "in.lammps"
         path.write_text(region_wall(path.read_text(), s))

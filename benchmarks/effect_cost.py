@@ -19,7 +19,6 @@ import yaml
 
 from _common import OUT, ROOT, arguments, loop_time, write
 from granmix import config, scene
-from granmix.engines.lammps import deck
 from granmix.engines import lammps
 
 
@@ -54,7 +53,7 @@ def main() -> None:
     prepared = {}
     for name, s in variants(cfg_bridge, cfg_table, args.steps).items():
         d = Path(args.work) / re.sub(r"[^a-z0-9]+", "_", name).strip("_")
-        counts = deck.write(s, d)
+        counts = lammps.write(s, d)
         prepared[name] = (d, counts["n_particles"], s.settle_steps)
     times = {v: [] for v in prepared}
     for _ in range(args.repeats):

@@ -77,7 +77,7 @@ def main() -> None:
         s.dump_every = args.steps
         s.checkpoint_every = 0
         base = Path(args.work) / kind
-        counts = deck.write(s, base)
+        counts = lammps.write(s, base)
         plugin_path = None
         if s.capillary == "bridge":
             plugin_path = re.search(r"^plugin +load (\S+)", (base / "in.lammps").read_text(), re.M)[1]

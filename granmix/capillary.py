@@ -1,7 +1,7 @@
-"""Pendular liquid bridge between two spheres: Willett force, Lian rupture, tables.
+"""Pendular liquid bridge between two spheres: Willett force, Lian rupture.
 
-One pair of particle types gets one `BridgeLaw`; the table model writes it as a
-LAMMPS `pair_style table` section. SI throughout.
+One pair of particle types gets one `BridgeLaw`; the engines turn it into their own input (the
+LAMMPS table model into a `pair_style table` section, engines/lammps/deck.py). SI throughout.
 """
 from __future__ import annotations
 
@@ -61,27 +61,3 @@ class BridgeLaw:
         q = math.sqrt(4 * a * c - b * b)
         prim = lambda s: 2.0 / q * math.atan((2 * a * s + b) / q)  # noqa: E731
         return self.contact_force * (prim(self.rupture_distance) - prim(0.0))
-
-
-def table_section(law: BridgeLaw, key: str, n: int, spread: float = 0.0) -> tuple[str, float]:
-    """A LAMMPS pair-table section for the law; returns (text, cutoff).
-
-    The table runs from an overlap of half the smaller radius of the smallest
-    pair the size spread allows (LAMMPS stops with an error below it: no sane
-    overlap gets there) to contact + rupture distance, with constant force in
-    overlap. LAMMPS' sign: positive force is repulsive, so the bridge is negative.
-    """
-    contact = law.R_i + law.R_j
-    r_lo = (contact - 0.5 * min(law.R_i, law.R_j)) * (1 - spread)
-    r_hi = contact + law.rupture_distance
-    r = np.linspace(r_lo, r_hi, n)
-    f_attr = law.force(r - contact)
-    f_attr[-1] = 0.0              # the bridge is gone at the cutoff
-    # E(r) = -int_r^rhi F_attr dr', trapezoid from the outer end
-    seg = 0.5 * (f_attr[1:] + f_attr[:-1]) * np.diff(r)
-    energy = -np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
-    lines = [f"# Willett bridge: R_eff={law.R_eff:.6g} m cos={law.cos_theta:.6f} "
-             f"V={law.volume:.6g} m3 s_rup={law.rupture_distance:.6g} m F_c={law.contact_force:.6g} N",
-             key, f"N {n} R {r_lo:.10g} {r_hi:.10g}", ""]
-    lines += [f"{k + 1} {r[k]:.10g} {energy[k]:.10g} {-f_attr[k]:.10g}" for k in range(n)]
-    return "\n".join(lines) + "\n", r_hi

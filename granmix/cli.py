@@ -106,7 +106,7 @@ def _estimate_study(args, cfg) -> int:
     written down before it runs and checked against its measured times after."""
     from . import accuracy, cost as engine_cost, packing
     from .config import load_raw
-    from .pipeline import write_csv
+    from .records import write_csv
     if args.study not in cfg.studies:
         print(f"estimate: config.yaml has no study section {args.study!r}", file=sys.stderr)
         return 2
@@ -152,7 +152,7 @@ def _floor(args) -> int:
     verdict averages frames (stats.asymptotic_corrected)."""
     import numpy as np
     from . import mixing, packing, stats
-    from .pipeline import write_csv
+    from .records import write_csv
     from .scene import derive
     cfg = load(args.config, args.fidelity)
     a = cfg.analysis
@@ -191,12 +191,13 @@ def _floor(args) -> int:
 
 def _protocols(args) -> int:
     """Every wet case: the verdict under the protocol in force (check.json) next to the one stop
-    8's protocol gives from the same runs (compare.previous_protocol, replicate 1), with each
+    8's protocol gives from the same runs (verdict.previous_protocol, replicate 1), with each
     replicate's regime and plateau, and the counts of each verdict under both."""
     from collections import Counter
     from pathlib import Path
-    from . import compare
-    from .pipeline import ResultError, read_json, sim_dir, unjudged_change, write_csv
+    from . import verdict
+    from .pipeline import sim_dir, unjudged_change
+    from .records import ResultError, read_json, write_csv
     cfg = load(args.config, args.fidelity)
     res = Path(args.results)
     k = cfg.analysis.verdict_measure.removesuffix("_corr")
@@ -233,7 +234,7 @@ def _protocols(args) -> int:
             rows.append(row | {"verdict": "pending", "old_verdict": "pending", "reason": str(err)})
             print(f"{case:>4}     pending ({err})")
             continue
-        old = compare.previous_protocol(dry, wet, ck.get("predicted_phase"))
+        old = verdict.previous_protocol(dry, wet, ck.get("predicted_phase"))
         # a case without a verdict still has a number: its change over the (too short) window,
         # shown beside, never used as a verdict
         row |= dict(zip(("change_unjudged", "change_unjudged_sem"),
@@ -255,7 +256,7 @@ def _protocols(args) -> int:
               f"K={row['K']}, N={row['N']}, engine wall {row['wall_s'] / 60:.0f} min (dry and wet runs)")
     for label, key in (("now", "verdict"), ("stop 8's protocol", "old_verdict")):
         counts = Counter(r[key] for r in rows)
-        print(f"{label}: " + ", ".join(f"{counts.get(v, 0)} {v}" for v in (*compare.VERDICTS, "pending")))
+        print(f"{label}: " + ", ".join(f"{counts.get(v, 0)} {v}" for v in (*verdict.VERDICTS, "pending")))
     if args.csv and rows:
         write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions", "wall_s", "regime_dry_wet",
                                    "plateau_rev_dry_wet", "change_pct", "change_sem", "verdict",
@@ -297,7 +298,7 @@ def _equivalence(args) -> int:
     means, their difference and whether it is within the verdict's n sigma (granmix/equivalence)."""
     from pathlib import Path
     from . import equivalence
-    from .pipeline import write_csv, write_text
+    from .records import write_csv, write_text
     cfg = load(args.config)
     try:
         rows = equivalence.compare_folders(Path(args.reference), Path(args.candidate), args.sims,

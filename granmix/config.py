@@ -21,7 +21,7 @@ from typing import Any
 
 import yaml
 
-from .engines import NAMES as engine_names
+from .engines import DEFAULT as DEFAULT_ENGINE, NAMES as engine_names
 
 MM = 1e-3
 G_CM3 = 1e3
@@ -134,7 +134,7 @@ class Profile:
     capillary: str
     seed: int
     mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
-    engine: str = "lammps"    # granmix.engines: which DEM code runs the decks (a case may override it)
+    engine: str = DEFAULT_ENGINE  # granmix.engines: which DEM code runs the decks (a case may override it)
     max_particles: int = MAX_PARTICLES  # refuse a scene estimated to hold more (check_particle_budget)
     # the paper's bridge model, and its deviations as switches (README: Wet)
     bridge_volume: str = "system"     # "system": 0.1 % of the largest particle, every bridge; "pair": of its pair's larger
@@ -509,7 +509,7 @@ def _profile(name: str, d: dict) -> Profile:
         capillary=cap,
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
         mpi_ranks=_num(d, "mpi_ranks", sec, lo=1, hi=4096, integer=True, default=1),
-        engine=_choice(d, "engine", sec, ENGINES, "lammps"),
+        engine=_choice(d, "engine", sec, ENGINES, DEFAULT_ENGINE),
         max_particles=_num(d, "max_particles", sec, lo=1, hi=100_000_000, integer=True, default=MAX_PARTICLES),
         bridge_volume=_choice(d, "bridge_volume", sec, BRIDGE_VOLUMES, "system"),
         bridge_viscosity=_flag(d, "bridge_viscosity", sec, False),

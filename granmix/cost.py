@@ -22,6 +22,7 @@ particles, so the 26,500-particle 4:1 scenes of `overnight` are an extrapolation
 times the ratio of the two in docs/benchmarks/contact_kernel.md (0.228 / 0.393 at N = 2000)."""
 from __future__ import annotations
 
+from . import engines
 from .config import expected_count_of_radii
 
 # (contact_style, wet) -> us per atom-step (medians, see the module docstring)
@@ -77,4 +78,5 @@ def atom_step_seconds(n_particles: float, steps: int, contact_style: str, wet: b
 def core_seconds(scene, n_particles: float | None = None) -> float:
     """Engine core-seconds of one run of the scene (n_particles: the packing's count when known)."""
     n = expected_particles(scene) if n_particles is None else n_particles
-    return atom_step_seconds(n, scene.total_steps, scene.contact_style, scene.wet, scene.radius)
+    style = engines.get(scene.engine).cost_style(scene.contact_style)
+    return atom_step_seconds(n, scene.total_steps, style, scene.wet, scene.radius)

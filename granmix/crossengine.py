@@ -15,7 +15,7 @@ import numpy as np
 
 from . import pipeline
 from .phase import classify_case
-from .pipeline import read_json, write_csv, write_text
+from .records import read_json, write_csv, write_text
 
 COLUMNS = ["pair", "engine", "predicted_phase", "replicates", "n_dry", "n_wet", "IS_dry", "IS_dry_sem",
            "IS_wet", "IS_wet_sem", "change_pct", "change_sem", "verdict", "regime_dry", "regime_wet",

@@ -34,7 +34,7 @@ from statistics import NormalDist
 
 from . import flow, stats
 from .config import split_run
-from .pipeline import read_json
+from .records import read_json
 
 MEASURES = ("IS_cells_corr", "IS_radial_corr", "surface_angle_deg", "wall_following")
 

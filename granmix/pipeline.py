@@ -1,7 +1,6 @@
 """The steps the Snakefile calls, one function per rule; all file I/O of the workflow."""
 from __future__ import annotations
 
-import csv
 import hashlib
 import json
 import math
@@ -13,68 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import compare, contacts, dump, engines, flow, mixing, phase, stats
+from . import dump, engines, flow, mixing, overlaps, phase, stats, verdict
 from .config import IS_MEASURES, Config
+from .records import ResultError, read_json, write_csv, write_json, write_text
 from .engines import EngineError, GuardTripped
 from .scene import derive
-
-
-class ResultError(RuntimeError):
-    """A file of results/ that cannot be used, named with what to do about it (one line)."""
-
-
-def _fsync_dir(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def write_text(path, text: str) -> None:
-    """Write new, fsync, rename: at every instant the old file or the complete new one exists."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    try:
-        with open(tmp, "w") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    _fsync_dir(path.parent)
-
-
-def write_json(path, obj) -> None:
-    write_text(path, json.dumps(obj, indent=1, default=float) + "\n")
-
-
-def write_csv(rows: list[dict], path, columns: list[str] | None = None) -> None:
-    """Rows as CSV, floats to 6 significant digits, missing cells empty."""
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        wr = csv.DictWriter(fh, columns or list(rows[0]), restval="")
-        wr.writeheader()
-        for r in rows:
-            wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-
-
-def read_json(path) -> dict:
-    """A JSON result, or one line naming the file that is unreadable and what to do."""
-    path = Path(path)
-    try:
-        obj = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise ResultError(f"{path}: missing (rerun snakemake to make it)") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise ResultError(f"{path}: not valid JSON ({e}); it is damaged: delete it and rerun snakemake "
-                          "to make it again") from None
-    if not isinstance(obj, dict):
-        raise ResultError(f"{path}: holds {type(obj).__name__}, not an object; delete it and rerun snakemake")
-    return obj
 
 
 def sims_root(results, profile: str, engine: str) -> Path:
@@ -147,7 +89,7 @@ def _continuable(sim_dir: Path, lineage: str, rotate_steps: int) -> dict | None:
         prog = read_json(sim_dir / PROGRESS)
     except ResultError:
         return None
-    if engines.get(prog.get("engine", "lammps")).RESUME_DECK is None:
+    if engines.get(prog.get("engine", engines.DEFAULT)).RESUME_DECK is None:
         return None                          # an engine granmix cannot resume: no continuation
     fin = _base_run(prog)
     if (prog.get("lineage") != lineage or fin.get("rotate_steps") is None or fin["rotate_steps"] > rotate_steps
@@ -288,7 +230,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     sim_dir = Path(sim_dir)
     scene = read_json(sim_dir / "scene.json")
     ranks = ranks or scene.get("mpi_ranks", 1)
-    engine = engines.get(scene.get("engine", "lammps"))
+    engine = engines.get(scene.get("engine", engines.DEFAULT))
     if _finished(sim_dir, scene):
         _repair_finished(sim_dir, scene, engine)
         _discard_checkpoints(sim_dir)
@@ -342,6 +284,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"{engine.NAME} {engine.version()}",
         # what the cost model (granmix/cost.py) is calibrated by
         "contact_style": scene.get("contact_style", "granular"), "wet": bool(scene.get("wet")),
+        "cost_style": engine.cost_style(scene.get("contact_style", "granular")),
         "drum_wall": engine.drum_wall(scene),
         "radius_m": list(scene["radius"]),
         "wall_s": wall, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
@@ -423,7 +366,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
     for k, f in enumerate(frames):
         # the exact overlap guard: every pair of every frame (the deck's guard sees like pairs only)
         pos = np.column_stack([f["x"], f["y"], f["z"]])
-        ovl.append(contacts.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R))
+        ovl.append(overlaps.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R))
         if ovl[-1].size and ovl[-1].max() > bound:
             raise GuardTripped(
                 f"simulation {scene['sim']}: guard max_overlap tripped at step {f.step}: a pair overlaps "
@@ -452,7 +395,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
         "revolution_series": revs, "surface_angle_deg": angles, "wall_following": follow,
         "flow": flow.regime(angles[tail]) | {
             "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None},
-        "contacts": contacts.overlap_summary(ovl),
+        "contacts": overlaps.overlap_summary(ovl),
         "grid": {"radial_bins": a.radial_bins, "sector_bins": a.sector_bins,
                  "min_cell_particles": a.min_cell_particles, "cell_size": cell_size,
                  "cell_size_in_large_d": a.cell_size_in_large_d, "floor_shuffles": a.floor_shuffles,
@@ -556,7 +499,7 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     else:
         pc = stats.paired_change([a[key]["mean"] for a, _ in pairs], [b[key]["mean"] for _, b in pairs],
                                  [a[key]["sem"] for a, _ in pairs], [b[key]["sem"] for _, b in pairs])
-        res |= compare.verdict_from_change(pc["change_pct"], pc["change_sem"], phase_predicted,
+        res |= verdict.verdict_from_change(pc["change_pct"], pc["change_sem"], phase_predicted,
                                            analysis.verdict_sigma) | {
             "sem_source": pc["sem_source"], "per_seed_change_pct": pc["per_seed_change_pct"],
             "replicate_spread": pc["replicate_spread"]}

@@ -59,6 +59,13 @@ def case_points(cfg: Config, results: Path) -> list[dict]:
     return pts
 
 
+def series_shown(cfg: Config) -> list[str]:
+    """The IS series a case's panel shows: every raw measure of the registry (mixing.MEASURES)
+    and the verdict's measure."""
+    raw = [n for n, m in mixing.MEASURES.items() if m.kind == "raw"]
+    return list(dict.fromkeys(raw + [cfg.analysis.verdict_measure]))
+
+
 def fig_phase_diagrams(cfg: Config, results: Path, out: Path) -> None:
     plt = _plt()
     pts = case_points(cfg, results)
@@ -209,9 +216,9 @@ def fig_is_series(cfg: Config, results: Path, out: Path) -> None:
             ax.set_title(f"{case}: unresolved (not simulated)", fontsize=8)
             continue
         rev = isj["revolution_series"]
-        for key, col in (("IS_cells", "C0"), ("IS_cells_corr", "C3"), ("IS_radial", "C1"), ("IS_sector", "C2")):
+        for k, key in enumerate(series_shown(cfg)):
             y = [np.nan if v is None else v for v in isj[key]["series"]]
-            ax.plot(rev, y, color=col, lw=1, label=key[3:])
+            ax.plot(rev, y, color=f"C{k}", lw=1, label=key[3:])
         t0 = isj[cfg.analysis.verdict_measure].get("t0") or 0
         start = rev[min(t0, len(rev) - 1)] if rev else 0
         ax.axvspan(start, rev[-1] if rev else 1, color="0.92")
@@ -254,7 +261,7 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
                    for r in rows)
     profile = rows[0]["profile"] if rows else cfg.fidelity
     parts = [f"<h1>granmix: cohesive mixing in a rotating drum</h1>",
-             f"<p>Li &amp; McCarthy, Phys. Rev. E 71, 021305 (2005), reproduced with DEM (LAMMPS). "
+             f"<p>Li &amp; McCarthy, Phys. Rev. E 71, 021305 (2005), reproduced with DEM (LAMMPS, or LIGGGHTS where a profile says so: each run.json names its engine). "
              f"Profile <b>{html.escape(profile)}</b>; verdicts on <b>{cfg.analysis.verdict_measure}</b>, "
              f"inconclusive unless dry and wet differ by more than {cfg.analysis.verdict_sigma:g} combined "
              f"standard errors of the change paired by packing seed. IS column: the case's own asymptotic IS "

@@ -74,7 +74,7 @@ class Scene:
     radius_min: tuple = (0.0, 0.0)       # smallest radius per type (m), spread included
     checkpoint_every: int = 0            # steps between restart files while the drum turns; 0 = none
     contact_style: str = "granmix"       # or "granular", "hertz_history" (granmix/contact.py)
-    engine: str = "lammps"               # granmix.engines: the DEM code that runs this scene
+    engine: str = engines.DEFAULT        # granmix.engines: the DEM code that runs this scene
     mpi_ranks: int = 1                   # >1: comm_style tiled, RCB rebalanced at every dump
     hertz_history: dict = field(default_factory=dict)   # its Kn, Kt, gamma_n, gamma_t
 
@@ -220,6 +220,54 @@ def resolving_drum_in_large_d(cfg: Config, case: Case) -> float:
     return max(a.resolution_min_drum_in_large_d, math.sqrt(a.resolution_min_large_particles / per_r2) / r_large)
 
 
+def rotation_rate(cfg: Config, drum_radius: float) -> float:
+    """omega (rad/s): the profile's rpm, else its Froude number (else the experiment's) kept in
+    the smaller drum, Fr = omega^2 R / g (the rolling regime scales with Fr)."""
+    prof = cfg.profile
+    if prof.rpm is not None:
+        return prof.rpm * 2 * math.pi / 60
+    fr = prof.froude if prof.froude is not None else cfg.experiment.froude
+    return math.sqrt(fr * G / drum_radius)
+
+
+def cohesion_factor(cfg: Config, drum_radius: float) -> float:
+    """Surface tension x this. The drum rule weakens cohesion in a drum smaller than the
+    experiment's as D_sim / D_exp, keeping Bo_g x d / D (capillary stress over the bed's
+    hydrostatic stress) at its value; cohesion_scale multiplies either."""
+    prof = cfg.profile
+    factor = prof.cohesion_scale
+    if prof.cohesion_rule == "drum":
+        factor *= drum_radius / cfg.experiment.drum_radius
+    return factor
+
+
+def pair_bridges(cfg: Config, case: Case, gamma: float) -> list[PairBridge]:
+    """The bridge law of each type pair: its wetting cosine (the profile's rule for unlike
+    pairs) and its volume (0.1 % of the largest particle, or of the pair's larger)."""
+    prof = cfg.profile
+    r_large = max(p.radius for p in case.particles)
+    out = []
+    for i, j in ((1, 1), (1, 2), (2, 2)):
+        pi_, pj = case.particles[i - 1], case.particles[j - 1]
+        cos_ij = wetting_cosine(pi_.contact_angle, pj.contact_angle, prof.wetting_rule)
+        out.append(PairBridge(i, j, BridgeLaw(pi_.radius, pj.radius, gamma, cos_ij,
+                                              r_large if prof.bridge_volume == "system" else None)))
+    return out
+
+
+def step_counts(cfg: Config, dt: float, period: float) -> dict:
+    """Steps of the run at timestep dt: frames every 1/dumps_per_revolution, settling and
+    rotation as whole numbers of frames (so frames fall on the start and the end), thermo
+    output 100 times a revolution."""
+    prof = cfg.profile
+    steps_per_rev = period / dt
+    dump_every = max(1, round(steps_per_rev / prof.dumps_per_revolution))
+    return {"dump_every": dump_every,
+            "settle_steps": math.ceil(prof.settle_s / dt / dump_every) * dump_every,
+            "rotate_steps": math.ceil(prof.revolutions * steps_per_rev / dump_every) * dump_every,
+            "thermo_every": max(1, round(steps_per_rev / 100))}
+
+
 def derive(cfg: Config, run: str) -> Scene:
     """The scene of one run: a simulation, or replicate k of it ('4c+r2': seed + k - 1)."""
     sim, replicate = split_run(run)
@@ -230,38 +278,16 @@ def derive(cfg: Config, run: str) -> Scene:
     r_large = max(p1.radius, p2.radius)
     drum_radius, slab = scene_size(case, prof)
 
-    if prof.rpm is not None:
-        omega = prof.rpm * 2 * math.pi / 60
-    else:
-        fr = prof.froude if prof.froude is not None else cfg.experiment.froude
-        omega = math.sqrt(fr * G / drum_radius)
+    omega = rotation_rate(cfg, drum_radius)
     froude = omega ** 2 * drum_radius / G
     period = 2 * math.pi / omega
-
-    # a drum smaller than the experiment's: the drum rule weakens cohesion as D_sim / D_exp,
-    # keeping Bo_g x d / D (capillary stress over the bed's hydrostatic stress) at its value
-    cohesion = prof.cohesion_scale
-    if prof.cohesion_rule == "drum":
-        cohesion *= drum_radius / cfg.experiment.drum_radius
-    bridges: list[PairBridge] = []
-    gamma = None
-    if case.wet:
-        gamma = case.liquid.surface_tension * cohesion
-        for i, j in ((1, 1), (1, 2), (2, 2)):
-            pi_, pj = case.particles[i - 1], case.particles[j - 1]
-            cos_ij = wetting_cosine(pi_.contact_angle, pj.contact_angle, prof.wetting_rule)
-            bridges.append(PairBridge(i, j, BridgeLaw(pi_.radius, pj.radius, gamma, cos_ij,
-                                                      r_large if prof.bridge_volume == "system" else None)))
+    cohesion = cohesion_factor(cfg, drum_radius)
+    gamma = case.liquid.surface_tension * cohesion if case.wet else None
+    bridges = pair_bridges(cfg, case, gamma) if case.wet else []
 
     r_small = min(p1.radius, p2.radius) * (1 - prof.size_spread)
-    if prof.contact_style == "hertz_history" and case.wet:
-        raise ConfigError(f"config.yaml: case {sim}: profile {prof.name}: contact_style = 'hertz_history': "
-                          "only dry cases (its one global damping constant has no bridge; use granmix or granular)")
     model = case.capillary_model(prof)
     bridge = model == "bridge"
-    if prof.contact_style == "granmix" and model == "table":
-        raise ConfigError(f"config.yaml: case {sim}: profile {prof.name}: contact_style = 'granmix' computes "
-                          "its bridges itself: use capillary: bridge, or contact_style: granular with the table")
     viscosity = case.liquid.viscosity if bridge and prof.bridge_viscosity else 0.0
     viscous_min_gap = 0.01 * r_small if viscosity > 0 else 0.0
 
@@ -280,10 +306,8 @@ def derive(cfg: Config, run: str) -> Scene:
     bed_mass = sum(per_component * p.density for p in case.particles)
 
     steps_per_rev = period / dt
-    dump_every = max(1, round(steps_per_rev / prof.dumps_per_revolution))
-    settle = math.ceil(prof.settle_s / dt / dump_every) * dump_every
-    rotate = math.ceil(prof.revolutions * steps_per_rev / dump_every) * dump_every
-    thermo_every = max(1, round(steps_per_rev / 100))
+    counts = step_counts(cfg, dt, period)
+    dump_every, settle, rotate = counts["dump_every"], counts["settle_steps"], counts["rotate_steps"]
     t_r = next(lim.dt for lim in lims if lim.name == "rayleigh") / prof.timestep_fraction
 
     scene = Scene(
@@ -296,7 +320,7 @@ def derive(cfg: Config, run: str) -> Scene:
         timestep_limits={lim.name: lim.dt for lim in lims}, rayleigh_time=t_r,
         omega=omega, froude=froude, revolutions=rotate * dt / period,
         settle_steps=settle, rotate_steps=rotate, dump_every=dump_every,
-        thermo_every=thermo_every, skin=_skin(r_small, bridges if bridge else [], prof.size_spread), seed=prof.seed + replicate - 1,
+        thermo_every=counts["thermo_every"], skin=_skin(r_small, bridges if bridge else [], prof.size_spread), seed=prof.seed + replicate - 1,
         capillary=model, gamma=gamma,
         cohesion_scale=cohesion if case.wet else 1.0, bridges=bridges,
         viscosity=viscosity, viscous_min_gap=viscous_min_gap,
@@ -319,8 +343,10 @@ def derive(cfg: Config, run: str) -> Scene:
         checkpoint_every=(max(dump_every, round(steps_per_rev / gd.checkpoints_per_revolution / dump_every)
                               * dump_every) if gd.checkpoints_per_revolution > 0 else 0),
     )
-    why = engines.get(scene.engine).unsupported(scene)
-    if why:
-        key = "engine" if case.engine else f"profile {prof.name}: engine"
-        raise ConfigError(f"config.yaml: case {sim}: {key} = {scene.engine!r}: {why}")
+    # what the engine cannot run, named by the knob to change (the engine's folder knows)
+    refused = engines.get(scene.engine).unsupported(scene)
+    if refused:
+        key, why = refused
+        where = "engine" if key == "engine" and case.engine else f"profile {prof.name}: {key}"
+        raise ConfigError(f"config.yaml: case {sim}: {where} = {getattr(scene, key)!r}: {why}")
     return scene

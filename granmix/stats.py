@@ -183,7 +183,7 @@ def paired_change(dry_means, wet_means, dry_sems, wet_sems) -> dict:
     """change % = (dry - wet) / dry * 100 over K replicates paired by seed.
 
     Per seed k: c_k = (d_k - w_k) / d_k * 100, in-run sem e_k = 100 sqrt((sw_k/d_k)^2 +
-    (w_k sd_k / d_k^2)^2) (as compare.change_pct). Estimate: the mean of c_k. Its sem is the
+    (w_k sd_k / d_k^2)^2) (as verdict.change_pct). Estimate: the mean of c_k. Its sem is the
     larger of
       (a) the between-seed standard error std(c, ddof=1) / sqrt(K) (K >= 2): it contains
           every source of run-to-run scatter, including what the in-run sems cannot see

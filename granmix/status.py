@@ -10,7 +10,8 @@ from pathlib import Path
 
 from . import engines
 from .config import Config
-from .pipeline import ResultError, read_json, sim_dir
+from .pipeline import sim_dir
+from .records import ResultError, read_json
 
 RUNNING_WITHIN_S = 120      # a log written this recently belongs to a live engine
 

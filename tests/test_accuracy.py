@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from granmix import accuracy, compare, config, pipeline
+from granmix import accuracy, verdict, config, pipeline
 from granmix.engines import lammps
 
 
@@ -293,7 +293,7 @@ def test_tiny_ladder_end_to_end(tmp_path, raw):
     assert by["base"]["err_change_pct"] == 0.0
     assert by["revolutions-0.25"]["steps_wet"] < by["base"]["steps_wet"]
     for r in rows:
-        assert r["wall_s"] > 0 and r["n_wet"] > 0 and r["verdict"] in compare.VERDICTS
+        assert r["wall_s"] > 0 and r["n_wet"] > 0 and r["verdict"] in verdict.VERDICTS
     with open(out) as fh:
         assert len(list(csv.DictReader(fh))) == 3
     assert (tmp_path / "pareto.png").stat().st_size > 5000

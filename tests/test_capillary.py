@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from granmix.capillary import BridgeLaw, table_section
+from granmix.capillary import BridgeLaw
+from granmix.engines.lammps.deck import table_section
 
 
 def law(Ri=0.4e-3, Rj=0.75e-3, th=20.0):

@@ -226,7 +226,7 @@ def _timed(request):
 # the invariants
 
 HEAD = re.compile(r"(case \S+|profile \S+|liquid \S+|cases|profiles|liquids|experiment|contact|analysis|"
-                  r"guards|accuracy|switches|cohesion|engines|top level|fidelity = .+|line \d+|not valid YAML|cannot read)(: |$)")
+                  r"guards|" + "|".join(config.STUDIES) + r"|top level|fidelity = .+|line \d+|not valid YAML|cannot read)(: |$)")
 FORBIDDEN = set("\n\r\t $`'\";{}()/\\#%&|<>*?!~^=,:@[]") | {"\x00", "\u2028"}
 
 

@@ -163,7 +163,7 @@ def test_granmix_contact_style_deck_has_one_pair_style_and_its_state(raw):
         style = re.search(r"^pair_style +granmix/contact (.*)$", fresh, re.M).group(1).split()
         assert style[0] == str(s.contact_slots) and ("bridge" in style) == wet
     raw["profiles"]["default"]["capillary"] = "table"
-    with pytest.raises(config.ConfigError, match="case 4i: .*contact_style = 'granmix' computes its bridges"):
+    with pytest.raises(config.ConfigError, match="case 4i: .*contact_style = 'granmix': granmix/contact computes its bridges"):
         scene.derive(config.parse(raw, "default"), "4i")
 
 

@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from granmix import compare, config, pipeline
+from granmix import verdict, config, pipeline
 from granmix.engines import lammps
 from conftest import ROOT, run_and_kill
 
@@ -169,7 +169,7 @@ def test_smoke_all_target(tmp_path):
             assert ph["phase"] in ("M", "E") and {"Re1", "Re2", "Bo11", "Bo22", "Bo12"} <= set(ph)
             ck = json.loads((res / case / "check.json").read_text())
             # every smoke scene is below the resolution floor: simulated as plumbing, judged unresolved
-            assert ck["verdict"] == "unresolved" and ck["verdict_if_resolved"] in compare.VERDICTS
+            assert ck["verdict"] == "unresolved" and ck["verdict_if_resolved"] in verdict.VERDICTS
             assert {"change_pct", "change_sem", "predicted_phase"} <= set(ck)
         else:
             assert ph["phase"] is None
@@ -193,7 +193,7 @@ def test_smoke_all_target(tmp_path):
     assert out.returncode == 0, out.stderr[-2000:]
     table = list(csv.DictReader((tmp_path / "p.csv").open()))
     assert [r["case"] for r in table] == cfg.wet_cases()
-    assert all(r["verdict"] == "unresolved" and r["old_verdict"] in compare.VERDICTS for r in table)
+    assert all(r["verdict"] == "unresolved" and r["old_verdict"] in verdict.VERDICTS for r in table)
     assert all(r["regime_dry_wet"].count("/") == 1 and float(r["wall_s"]) > 0 for r in table)
     counts = dict(line.split(": ", 1) for line in out.stdout.splitlines()[-2:])
     assert counts["now"].startswith("0 agree") and f"{len(table)} unresolved" in counts["now"]

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from granmix import mixing, stats, compare
+from granmix import mixing, stats, verdict
 
 
 def test_equal_area_annuli():
@@ -87,27 +87,27 @@ def test_asymptotic_uses_the_last_part_only():
 
 def test_verdicts():
     # wet clearly more mixed than dry, predicted M: agree
-    v = compare.verdict(0.25, 0.01, 0.10, 0.01, "M", 2.0)
+    v = verdict.verdict(0.25, 0.01, 0.10, 0.01, "M", 2.0)
     assert v["verdict"] == "agree" and v["observed"] == "M"
     assert v["change_pct"] == pytest.approx(60.0)
     # change = 100 (1 - w/d): sem = 100 sqrt((sw/d)^2 + (w sd / d^2)^2)
     assert v["change_sem"] == pytest.approx(100 * math.hypot(0.01 / 0.25, 0.10 * 0.01 / 0.25 ** 2))
-    assert compare.verdict(0.25, 0.01, 0.10, 0.01, "E", 2.0)["verdict"] == "disagree"
+    assert verdict.verdict(0.25, 0.01, 0.10, 0.01, "E", 2.0)["verdict"] == "disagree"
     # within 2 combined sems: inconclusive, never agreement from noise
-    assert compare.verdict(0.25, 0.02, 0.21, 0.02, "M", 2.0)["verdict"] == "inconclusive"
-    assert compare.verdict(0.25, None, 0.1, 0.01, "M", 2.0)["verdict"] == "inconclusive"
-    assert compare.verdict(0.1, 0.005, 0.2, 0.005, "E", 2.0)["verdict"] == "agree"
+    assert verdict.verdict(0.25, 0.02, 0.21, 0.02, "M", 2.0)["verdict"] == "inconclusive"
+    assert verdict.verdict(0.25, None, 0.1, 0.01, "M", 2.0)["verdict"] == "inconclusive"
+    assert verdict.verdict(0.1, 0.005, 0.2, 0.005, "E", 2.0)["verdict"] == "agree"
 
 
 def test_overlaps_across_the_periodic_boundary():
-    from granmix import contacts
+    from granmix import overlaps
     L = 1.0
     pos = np.array([[0.0, 0.0, 0.05], [0.0, 0.0, 0.90], [0.5, 0.0, 0.5], [0.5, 0.19, 0.5]])
     r = np.array([0.1, 0.1, 0.1, 0.1])
-    ov = np.sort(contacts.overlaps(pos, r, L, 1.0))
+    ov = np.sort(overlaps.overlaps(pos, r, L, 1.0))
     # pair 0-1 across z: distance 0.15, overlap 0.05 / 0.1; pair 2-3: distance 0.19 -> 0.01 / 0.1
     assert ov == pytest.approx([0.1, 0.5])
-    s = contacts.overlap_summary([ov, np.zeros(0)])
+    s = overlaps.overlap_summary([ov, np.zeros(0)])
     assert s["max_overlap"] == pytest.approx(0.5) and s["frames_sampled"] == 2
 
 

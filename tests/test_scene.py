@@ -8,6 +8,7 @@ import pytest
 
 from granmix import config, engines, packing, scene, timestep
 
+from granmix.engines import lammps
 from granmix.engines.lammps import deck
 
 
@@ -172,7 +173,7 @@ def test_wet_deck_has_three_tabulated_bridges(raw, tmp_path):
     raw["profiles"]["default"]["capillary"] = "table"
     raw["profiles"]["default"]["contact_style"] = "granular"       # the table rides on pair granular
     s = scene.derive(config.parse(raw, "default"), "4e")
-    counts = deck.write(s, tmp_path)
+    counts = lammps.write(s, tmp_path)
     text = (tmp_path / "in.lammps").read_text()
     assert "pair_style      hybrid/overlay granular table linear" in text
     coeffs = re.findall(r"^pair_coeff\s+(\d) (\d) table capillary.table (CAP_\d_\d) ([0-9.e+-]+)$", text, re.M)

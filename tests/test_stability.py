@@ -7,7 +7,6 @@ import pytest
 
 from granmix import config, pipeline, scene
 
-from granmix.engines.lammps import deck
 from granmix.engines import lammps
 from conftest import run_and_kill
 
@@ -75,7 +74,7 @@ def test_too_large_timestep_trips_a_guard_with_a_clear_message(tmp_path, raw_con
     cfg = config.parse(json.loads(json.dumps(raw_config)), "smoke")
     s = scene.derive(cfg, "4i")
     s.timestep *= 3.0                                    # deliberately past every limit
-    deck.write(s, tmp_path)
+    lammps.write(s, tmp_path)
     (tmp_path / "scene.json").write_text(json.dumps(s.as_dict() | {"n_particles": 0, "digest": "x"}))
     with pytest.raises(lammps.GuardTripped) as err:       # a guard, not an engine failure
         pipeline.simulate(tmp_path, "simulation 4i")

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from granmix import compare, stats
+from granmix import verdict, stats
 
 
 def ar1(n, phi, sd, rng):
@@ -140,7 +140,7 @@ def test_paired_change_over_seeds():
     assert res["change_pct"] == pytest.approx(140 / 3)
     spread = np.std(c, ddof=1) / math.sqrt(3)            # 10 / 3
     assert res["replicate_spread"] == pytest.approx(spread) == pytest.approx(10 / 3)
-    e = [compare.change_pct(d, s1, w, s2)[1] for d, s1, w, s2 in zip(dry, sd, wet, sw)]
+    e = [verdict.change_pct(d, s1, w, s2)[1] for d, s1, w, s2 in zip(dry, sd, wet, sw)]
     assert res["per_seed_sem"] == pytest.approx(e)
     assert res["propagated_sem"] == pytest.approx(math.sqrt(sum(v * v for v in e)) / 3)
     assert res["change_sem"] == pytest.approx(max(spread, res["propagated_sem"]))
@@ -148,12 +148,12 @@ def test_paired_change_over_seeds():
     # seeds that agree by luck: the in-run sems are the floor
     res = stats.paired_change([0.2, 0.2], [0.1, 0.1], [0.02, 0.02], [0.02, 0.02])
     assert res["replicate_spread"] == pytest.approx(0.0) and res["sem_source"] == "in_run"
-    one = compare.change_pct(0.2, 0.02, 0.1, 0.02)[1]
+    one = verdict.change_pct(0.2, 0.02, 0.1, 0.02)[1]
     assert res["change_sem"] == pytest.approx(one / math.sqrt(2))
     # K = 1: the in-run sem only
     res = stats.paired_change([0.25], [0.10], [0.01], [0.01])
     assert res["replicate_spread"] is None and res["sem_source"] == "in_run"
-    assert (res["change_pct"], res["change_sem"]) == pytest.approx(compare.change_pct(0.25, 0.01, 0.10, 0.01))
+    assert (res["change_pct"], res["change_sem"]) == pytest.approx(verdict.change_pct(0.25, 0.01, 0.10, 0.01))
     # a missing in-run sem: K >= 2 falls back on the spread, K = 1 has none
     res = stats.paired_change([0.2, 0.3], [0.1, 0.1], [None, 0.01], [0.01, 0.01])
     assert res["propagated_sem"] is None and res["sem_source"] == "replicates"

@@ -19,6 +19,7 @@ import importlib
 from types import ModuleType
 
 NAMES = ("lammps", "liggghts")
+DEFAULT = "lammps"          # a profile that names no engine
 
 
 class EngineError(RuntimeError):

@@ -20,19 +20,21 @@ _HERE = Path(__file__).resolve().parent
 
 
 def write(scene, outdir) -> dict:
-    """Deck, resume deck, initial data and (wet) tables of one simulation; the particle counts."""
-    from . import deck
-    return deck.write(scene, outdir)
+    """Deck, resume deck, initial data and (wet) tables of one simulation (the plugin built
+    first when the deck loads it); the particle counts."""
+    from . import deck, plugin
+    return deck.write(scene, outdir, str(plugin.build()) if deck.needs_plugin(scene) else None)
 
 
 def inputs(scene) -> list[Path]:
     """The code whose output reaches LAMMPS: the template and its renderer, the shared packing
     and capillary code and, for decks that load it, the plugin's sources."""
+    from . import deck
     from .deck import TEMPLATES
     from ... import capillary, contact, packing
     files = sorted(TEMPLATES.glob("*.j2")) + [_HERE / "deck.py"] + [
         Path(m.__file__) for m in (packing, capillary, contact)]
-    if scene.capillary == "bridge" or scene.contact_style == "granmix":
+    if deck.needs_plugin(scene):
         src = _HERE / "plugin_src"
         files += sorted(src.glob("*.cpp")) + sorted(src.glob("*.h"))
     return files
@@ -42,9 +44,19 @@ def resume_log(k: int) -> str:
     return f"log.resume{k}.lammps"
 
 
-def unsupported(scene) -> str | None:
-    """LAMMPS runs every scene granmix derives (its contact styles are checked in scene.derive)."""
+def unsupported(scene) -> tuple[str, str] | None:
+    """(the knob to change, why) when a deck of this scene cannot be written, else None."""
+    if scene.contact_style == "hertz_history" and scene.capillary is not None:
+        return "contact_style", "only dry cases (its one global damping constant has no bridge; use granmix or granular)"
+    if scene.contact_style == "granmix" and scene.capillary == "table":
+        return "contact_style", ("granmix/contact computes its bridges itself: use capillary: bridge, or "
+                                 "contact_style: granular with the table")
     return None
+
+
+def cost_style(contact_style: str) -> str:
+    """The row of the cost model (granmix/cost.py) a run of this contact style is priced by."""
+    return contact_style
 
 
 def drum_wall(scene: dict) -> str:

@@ -4,10 +4,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import jinja2
+import numpy as np
 
-from ... import capillary, packing
+from ... import packing
+from ...capillary import BridgeLaw
 from ...scene import Scene
-from . import plugin
 
 TEMPLATES = Path(__file__).resolve().parents[3] / "templates" / "lammps"
 
@@ -97,10 +98,34 @@ def drum_wall_args(s: Scene) -> str:
     return f"{s.youngs_modulus:.6g} {s.restitution:.6g} {s.poisson:.6g} {s.wall_friction:.6g}"
 
 
+def table_section(law: BridgeLaw, key: str, n: int, spread: float = 0.0) -> tuple[str, float]:
+    """A LAMMPS pair-table section for the law; returns (text, cutoff).
+
+    The table runs from an overlap of half the smaller radius of the smallest
+    pair the size spread allows (LAMMPS stops with an error below it: no sane
+    overlap gets there) to contact + rupture distance, with constant force in
+    overlap. LAMMPS' sign: positive force is repulsive, so the bridge is negative.
+    """
+    contact = law.R_i + law.R_j
+    r_lo = (contact - 0.5 * min(law.R_i, law.R_j)) * (1 - spread)
+    r_hi = contact + law.rupture_distance
+    r = np.linspace(r_lo, r_hi, n)
+    f_attr = law.force(r - contact)
+    f_attr[-1] = 0.0              # the bridge is gone at the cutoff
+    # E(r) = -int_r^rhi F_attr dr', trapezoid from the outer end
+    seg = 0.5 * (f_attr[1:] + f_attr[:-1]) * np.diff(r)
+    energy = -np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
+    lines = [f"# Willett bridge: R_eff={law.R_eff:.6g} m cos={law.cos_theta:.6f} "
+             f"V={law.volume:.6g} m3 s_rup={law.rupture_distance:.6g} m F_c={law.contact_force:.6g} N",
+             key, f"N {n} R {r_lo:.10g} {r_hi:.10g}", ""]
+    lines += [f"{k + 1} {r[k]:.10g} {energy[k]:.10g} {-f_attr[k]:.10g}" for k in range(n)]
+    return "\n".join(lines) + "\n", r_hi
+
+
 def capillary_tables(s: Scene) -> tuple[str, dict]:
     texts, cutoffs = [], {}
     for b in s.bridges:
-        text, cut = capillary.table_section(b.law, f"CAP_{b.i}_{b.j}", s.table_points, s.size_spread)
+        text, cut = table_section(b.law, f"CAP_{b.i}_{b.j}", s.table_points, s.size_spread)
         texts.append(text)
         cutoffs[(b.i, b.j)] = cut
     return "\n".join(texts), cutoffs
@@ -117,16 +142,22 @@ def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None =
         resume=resume)
 
 
-def write(s: Scene, outdir: str | Path) -> dict:
-    """Write deck, data file and (wet) tables; returns the particle counts."""
+def needs_plugin(s: Scene) -> bool:
+    """The deck loads granmix's plugin: for its bridges or its contact kernel."""
+    return s.capillary == "bridge" or s.contact_style == "granmix"
+
+
+def write(s: Scene, outdir: str | Path, plugin_path: str | None = None) -> dict:
+    """Write deck, data file and (wet) tables; returns the particle counts. plugin_path: the
+    built plugin, for a deck that loads it (needs_plugin)."""
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
-    cutoffs, plugin_path = {}, None
+    cutoffs = {}
     if s.capillary == "table":
         text, cutoffs = capillary_tables(s)
         (out / "capillary.table").write_text(text)
-    if s.capillary == "bridge" or s.contact_style == "granmix":
-        plugin_path = str(plugin.build())
+    if needs_plugin(s) and plugin_path is None:
+        raise DeckError(f"simulation {s.sim}: its deck loads granmix's plugin: build it first (plugin.build)")
     pk = packing.build(s)
     packing.write_data(pk, s, out / "data.init")
     (out / "in.lammps").write_text(render_deck(s, cutoffs, plugin_path))

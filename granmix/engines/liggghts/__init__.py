@@ -53,16 +53,21 @@ def version() -> str:
         return "unknown"
 
 
-def unsupported(scene) -> str | None:
-    """What LIGGGHTS cannot run of a scene, in words naming the config key to change."""
+def unsupported(scene) -> tuple[str, str] | None:
+    """(the knob to change, why) for what LIGGGHTS cannot run of a scene, else None."""
     if scene.capillary == "table":
-        return "LIGGGHTS has no tabulated capillary force: use capillary: bridge (its easo/capillary/viscous)"
+        return "engine", "LIGGGHTS has no tabulated capillary force: use capillary: bridge (its easo/capillary/viscous)"
     if scene.viscosity > 0:
-        return ("easo/capillary/viscous's viscous force is not granmix's Nase force: set bridge_viscosity: "
-                "false for LIGGGHTS")
+        return "engine", ("easo/capillary/viscous's viscous force is not granmix's Nase force: set "
+                          "bridge_viscosity: false for LIGGGHTS")
     if scene.contact_style == "hertz_history":
-        return "LIGGGHTS runs Hertz-Mindlin from the material (contact_style granmix or granular), not hertz_history"
+        return "engine", "LIGGGHTS runs Hertz-Mindlin from the material (contact_style granmix or granular), not hertz_history"
     return None
+
+
+def cost_style(contact_style: str) -> str:
+    """The row of the cost model (granmix/cost.py): LIGGGHTS' own kernels, whatever LAMMPS style."""
+    return "liggghts"
 
 
 def drum_wall(scene: dict) -> str:

@@ -14,7 +14,8 @@ def segments(radius: float, smallest_radius: float, max_sagitta_fraction: float 
 
 def drum_stl(radius: float, z0: float, z1: float, n: int) -> str:
     """A cylinder of n flat facets about the z axis from z0 to z1, normals pointing inward
-    (to the bed), open at both ends: two triangles per facet, ASCII STL."""
+    (to the bed) and vertices wound counter-clockwise about them, open at both ends: two
+    triangles per facet, ASCII STL."""
     out = ["solid drum"]
     for k in range(n):
         a, b = 2 * math.pi * k / n, 2 * math.pi * (k + 1) / n
@@ -22,7 +23,7 @@ def drum_stl(radius: float, z0: float, z1: float, n: int) -> str:
         mid = 0.5 * (a + b)
         normal = (-math.cos(mid), -math.sin(mid), 0.0)
         (xa, ya), (xb, yb) = p
-        for tri in (((xa, ya, z0), (xb, yb, z0), (xb, yb, z1)), ((xa, ya, z0), (xb, yb, z1), (xa, ya, z1))):
+        for tri in (((xa, ya, z0), (xb, yb, z1), (xb, yb, z0)), ((xa, ya, z0), (xa, ya, z1), (xb, yb, z1))):
             out.append(f"  facet normal {normal[0]:.9e} {normal[1]:.9e} {normal[2]:.9e}")
             out.append("    outer loop")
             out += [f"      vertex {x:.12e} {y:.12e} {z:.12e}" for x, y, z in tri]
