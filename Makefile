@@ -15,9 +15,13 @@ all: install
 install: $(VENV)/.installed
 
 $(VENV)/.installed: pyproject.toml $(wildcard granmix/engines/lammps/plugin_src/*.cpp granmix/engines/lammps/plugin_src/*.h)
+	@command -v $(PYTHON) >/dev/null || { echo "granmix needs Python >= 3.11: $(PYTHON) not found (make PYTHON=python3.12 ... picks another)"; exit 1; }
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 11))' || { echo "granmix needs Python >= 3.11: $(PYTHON) is $$($(PYTHON) -V)"; exit 1; }
+	@command -v $${CXX:-g++} >/dev/null || { echo "granmix needs a C++ compiler for its LAMMPS plugin: apt-get install g++ (or set CXX)"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --upgrade pip --progress-bar off
+	@echo "installing granmix and its dependencies (LAMMPS, Snakemake, numpy, ...) into $(VENV): a few minutes"
+	$(BIN)/pip install --progress-bar off -e '.[test]'
 	$(BIN)/python -m granmix.engines.lammps.plugin --force
 	@$(MAKE) --no-print-directory liggghts
 	touch $@

@@ -6,6 +6,7 @@ include: "rules/common.smk"
 
 
 rule all:
+    """Every case of Table I, dry and wet: IS, phase, verdicts, summary and report."""
     input:
         expand("results/{case}/is.json", case=CASES),
         expand("results/{case}/phase.json", case=CASES),
@@ -18,69 +19,83 @@ include: "rules/studies.smk"
 
 
 rule prepare:
+    """Deck, initial packing and scene.json of one simulation, for its engine."""
     priority: lambda w: engine_priority(SCENES[w.sim])
     output:
         data=sim_path("data.init"),
         scene=sim_path("scene.json"),
+    log:
+        rule_log("prepare", "engine", "sim"),
     params:
         # reruns when anything that reaches the deck changes (not on every config edit)
         digest=lambda w: DIGEST[w.sim],
     run:
-        pipeline.prepare(CFG, wildcards.sim, sim_dir(wildcards))
+        sim_step("prepare", wildcards, log[0])
 
 
 rule simulate:
+    """Run the engine (resuming a killed run); dump.txt and run.json only after a complete run."""
     priority: lambda w: engine_priority(SCENES[w.sim])  # longest first
     output:
         dump=sim_path("dump.txt"),
         run=sim_path("run.json"),
     input:
         rules.prepare.output,
-    # no `log:` here: Snakemake deletes a job's log before it reruns it, and the engine's log is what
-    # prices a killed engine call (progress.json) and shows its progress (status)
+    # the rule's log, outside the simulation folder: Snakemake deletes a job's log before it
+    # reruns it, and the engine's own logs there price a killed call and show progress (status)
+    log:
+        rule_log("simulate", "engine", "sim"),
     threads: lambda w: SCENES[w.sim].mpi_ranks  # serial unless the profile asks for MPI ranks
     run:
-        # as many MPI ranks as cores Snakemake granted (-j1 caps a 2-rank profile at 1)
-        pipeline.simulate(sim_dir(wildcards), label=f"simulation {wildcards.sim} (profile {PROFILE})",
-                          ranks=threads)
+        sim_step("simulate", wildcards, log[0], threads)  # as many MPI ranks as cores granted
 
 
 rule measure:
+    """Per-frame IS, surface angle and wall following of one run; their plateau statistics."""
     priority: ANALYSIS_PRIORITY  # seconds of work: run before the next engine starts
     output:
         sim_path("is.json"),
     input:
         rules.simulate.output,
+    log:
+        rule_log("measure", "engine", "sim"),
     params:
         settings=ANALYSIS,
     run:
-        pipeline.measure(CFG, sim_dir(wildcards), output[0])
+        sim_step("measure", wildcards, log[0], out=output[0])
 
 
 rule case_is:
+    """A case's IS: every replicate of its simulation (cases of the same physics share one)."""
     priority: ANALYSIS_PRIORITY  # seconds of work: run before the next engine starts
     output:
         "results/{case}/is.json",
     input:
         sim_is,
+    log:
+        rule_log("case_is", "case"),
     params:
         settings=ANALYSIS,
         sim=sim_of,
     run:
-        pipeline.case_is(CFG, wildcards.case, list(input), output[0], SCENES[sim_of(wildcards)].unresolved)
+        logged(log, pipeline.case_is, CFG, wildcards.case, list(input), output[0], SCENES[params.sim].unresolved)
 
 
 rule phase:
+    """The classifier's phase (M or E) of a wet case, with its Bond and Reynolds numbers."""
     priority: ANALYSIS_PRIORITY  # seconds of work: run before the next engine starts
     output:
         "results/{case}/phase.json",
+    log:
+        rule_log("phase", "case"),
     params:
         case=lambda w: repr(CFG.cases[w.case]),
     run:
-        pipeline.phase_json(CFG, wildcards.case, output[0])
+        logged(log, pipeline.phase_json, CFG, wildcards.case, output[0])
 
 
 rule check:
+    """The verdict of a wet case against its dry partner and the predicted phase."""
     priority: ANALYSIS_PRIORITY  # seconds of work: run before the next engine starts
     output:
         "results/{case}/check.json",
@@ -88,37 +103,43 @@ rule check:
         wet="results/{case}/is.json",
         dry=partner_is,
         phase="results/{case}/phase.json",
+    log:
+        rule_log("check", "case"),
     params:
         settings=ANALYSIS,
         case=lambda w: repr(CFG.cases[w.case]),
     run:
-        pipeline.check(CFG, wildcards.case, input.wet, input.dry, input.phase, output[0])
+        logged(log, pipeline.check, CFG, wildcards.case, input.wet, input.dry, input.phase, output[0])
 
 
 rule summary:
+    """One row per case: classifier numbers, IS dry and wet, change, verdict, cost."""
     output:
         "results/summary.csv",
     input:
         expand("results/{case}/is.json", case=CASES),
         expand("results/{case}/phase.json", case=CASES),
         expand("results/{case}/check.json", case=WET),
+    log:
+        rule_log("summary"),
     params:
         settings=ANALYSIS,
         cases=repr(CFG.cases),
     run:
-        pipeline.summary(CFG, RESULTS, output[0])
+        logged(log, pipeline.summary, CFG, RESULTS, output[0])
 
 
 rule report:
+    """results/report.html: phase diagrams, verdicts, snapshots and IS series on one page."""
     output:
         "results/report.html",
     input:
         rules.summary.output,
         rules.summary.input,
         [run_path(s, "dump.txt") for s in CFG.sims() if s not in SKIPPED],
+    log:
+        rule_log("report"),
     params:
         settings=ANALYSIS,
     run:
-        from granmix import report
-
-        report.build(CFG, RESULTS, Path(input[0]), Path(output[0]))
+        logged(log, report.build, CFG, RESULTS, Path(input[0]), Path(output[0]))

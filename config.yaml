@@ -74,6 +74,7 @@ guards:
 # hertz_history (dry only) (README: What the numbers mean, Contacts).
 profiles:
   smoke:                        # CI: small scenes, half a revolution; checks the plumbing, not the physics
+    plumbing_only: true           # its report carries a banner saying so
     run_unresolved: true          # every smoke scene is below the resolution floor: simulated anyway, verdicts `unresolved`
     drum_diameter_in_large_d: 8
     min_particles: 300

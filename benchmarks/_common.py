@@ -82,8 +82,12 @@ def kept_run(run_json: Path, tree: str | None = None) -> dict:
     radii = r.get("radius_m") or _radii_of_sim(r["sim"])
     priced = wall == engine.drum_wall({"contact_style": style})
     style = r.get("cost_style") or engine.cost_style(style)      # the cost model's row
+    try:
+        estimated = cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet, radii)
+    except ValueError:                    # a style the model has no cost for yet (before its fit)
+        estimated = float("nan")
     return {"record": r, "contact_style": style, "wet": wet, "drum_wall": wall, "radii": radii, "priced": priced,
-            "estimated_s": cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet, radii)}
+            "estimated_s": estimated}
 
 
 def write(rows: list[dict], stem: str, intro: str, header: list[str], line) -> None:

@@ -1,7 +1,7 @@
 """How well `estimate` predicts what the workflow's simulations really took (#12 item 3).
 
-Every kept run of the workflow (docs/results/<tree>/sims/<point>/<run>/run.json with its
-is.json) gives its measured engine wall time, its steps, particle count and mixture;
+Every kept run of the workflow (docs/results/<tree>/sims/[<point>/]<run>/run.json, or
+<tree>/<point>/sims/<run>/ for the studies kept in the results layout, with its is.json) gives its measured engine wall time, its steps, particle count and mixture;
 granmix/cost.py's model predicts N x steps x us(contact_style, wet) x factor(mixture).
 
 The fit, in two steps, both medians:
@@ -26,13 +26,22 @@ from collections import defaultdict
 from _common import ROOT, kept_run, write
 
 TREES = ROOT / "docs" / "results"
+# the accuracy study's points change the stiffness, the slab and the timestep (its neighbour
+# counts and list rebuilds): its runs would teach the mixture factors what is not the mixture
+OUTSIDE_THE_MODEL = {"accuracy"}
 
 
 def runs() -> list[dict]:
     """Every kept run with its measured core-seconds, group and mixture."""
     from granmix import cost
     out = []
-    for run_json in sorted(TREES.glob("*/sims/**/run.json")):
+    # both layouts of kept trees: <tree>/sims/[<point>/]<run> (all, older studies) and
+    # <tree>/<point>/sims/<run> (the studies' results layout), except the trees whose points
+    # change what an atom-step costs for reasons the model does not describe
+    found = set(TREES.glob("*/sims/**/run.json")) | set(TREES.glob("*/*/sims/*/run.json"))
+    for run_json in sorted(found):
+        if run_json.relative_to(TREES).parts[0] in OUTSIDE_THE_MODEL:
+            continue
         if not (run_json.parent / "is.json").is_file():
             continue
         tree = run_json.relative_to(TREES).parts[0]
@@ -40,7 +49,8 @@ def runs() -> list[dict]:
         r = k["record"]
         n, steps, ranks = r["n_particles"], r["steps"], r.get("mpi_ranks", 1)
         small, large = cost.mixture_key(k["radii"])
-        out.append({"tree": tree, "run": "/".join(run_json.parent.relative_to(TREES).parts[2:]),
+        parts = run_json.parent.relative_to(TREES).parts
+        out.append({"tree": tree, "run": "/".join(parts[2:] if parts[1] == "sims" else (parts[1], *parts[3:])),
                     "contact_style": k["contact_style"], "wet": k["wet"], "drum_wall": k["drum_wall"],
                     "priced": k["priced"], "mixture": f"{small:g}/{large:g}", "n_particles": n, "steps": steps,
                     # core-seconds and core-us per atom-step: wall x ranks

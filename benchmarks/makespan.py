@@ -4,7 +4,7 @@ the engines' makespan (first start to last end) against core-seconds / cores, an
 estimate (granmix/cost.py) against the measured time per run. Writes
 docs/benchmarks/makespan_<name>.{csv,md,png}. No simulation: it reads kept JSON only.
 
-    .venv/bin/python benchmarks/makespan.py --sims docs/results/default_granmix/sims/default \\
+    .venv/bin/python benchmarks/makespan.py --sims docs/results/default_granmix/sims/default/lammps \\
         --name default_granmix [--cores 2] [--dag-wall-s 3600]
 """
 from __future__ import annotations

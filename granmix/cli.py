@@ -321,7 +321,7 @@ def _equivalence(args) -> int:
 
 
 def main(argv=None) -> int:
-    ap = _Parser(prog="python -m granmix")
+    ap = _Parser(prog="granmix")
     sub = ap.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("classify", help="Li & McCarthy phase of a case or of any pair")
     c.add_argument("case", nargs="?")

@@ -134,6 +134,7 @@ class Profile:
     capillary: str
     seed: int
     mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
+    plumbing_only: bool = False  # the report says in a banner that it shows no physics (smoke)
     engine: str = DEFAULT_ENGINE  # granmix.engines: which DEM code runs the decks (a case may override it)
     max_particles: int = MAX_PARTICLES  # refuse a scene estimated to hold more (check_particle_budget)
     # the paper's bridge model, and its deviations as switches (README: Wet)
@@ -358,7 +359,7 @@ PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_larg
                 "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "contact_style",
                 "capillary", "mpi_ranks", "max_particles", "bridge_volume", "bridge_viscosity", "wetting_rule",
                 "replicates", "run_unresolved", "affordable_particles",
-                "seed", "engine"}
+                "seed", "engine", "plumbing_only"}
 TOP_KEYS = {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
             "profiles", *STUDIES}
 CAPILLARY_MODELS = ("bridge", "table")
@@ -510,6 +511,7 @@ def _profile(name: str, d: dict) -> Profile:
         seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
         mpi_ranks=_num(d, "mpi_ranks", sec, lo=1, hi=4096, integer=True, default=1),
         engine=_choice(d, "engine", sec, ENGINES, DEFAULT_ENGINE),
+        plumbing_only=_flag(d, "plumbing_only", sec, False),
         max_particles=_num(d, "max_particles", sec, lo=1, hi=100_000_000, integer=True, default=MAX_PARTICLES),
         bridge_volume=_choice(d, "bridge_volume", sec, BRIDGE_VOLUMES, "system"),
         bridge_viscosity=_flag(d, "bridge_viscosity", sec, False),

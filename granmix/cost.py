@@ -5,7 +5,7 @@ core-seconds = N x (settle + rotate steps) x the cost of one atom-step of its co
 dry or wet, x the factor of its mixture. The costs are those of granmix's own decks inside
 `snakemake -j2` on this 2-core machine class: both cores busy, guards, dumps and checkpoints
 included. `benchmarks/estimate_calibration.py` fits them from every kept run of the workflow
-(docs/results/*/sims, each run.json's wall_s / (steps x N)), medians both: a mixture's factor
+(docs/results/*, each run.json's wall_s / (steps x N)), medians both: a mixture's factor
 is the median of its runs' cost over their group's median (style, wet, drum wall), learned
 across every style, since what a mixture costs (its contacts per atom: 3.1-3.9 neighbours per
 atom for 1:1 and 1.1:1, 5.3-5.5 for 1.3:1 and 1.9:1 in stop 12's logs) is a matter of its
@@ -25,20 +25,23 @@ from __future__ import annotations
 from . import engines
 from .config import expected_count_of_radii
 
-# (contact_style, wet) -> us per atom-step (medians, see the module docstring)
+# (cost style, wet) -> us per atom-step (medians, see the module docstring); the cost style is
+# the contact style for LAMMPS and the engine for LIGGGHTS (engines.<name>.cost_style)
 US_PER_ATOM_STEP = {
-    ("granular", False): 0.525,     # 16 runs (wall/gran/region)
-    ("granular", True): 0.666,      # 40 runs
-    ("granmix", False): 0.274,      # 8 runs (fix granmix/drum, stop 13)
-    ("granmix", True): 0.291,       # 18 runs
+    ("granular", False): 0.514,     # 16 runs (wall/gran/region)
+    ("granular", True): 0.654,      # 40 runs
+    ("granmix", False): 0.260,      # 12 runs (fix granmix/drum, stops 13 and 14)
+    ("granmix", True): 0.289,       # 22 runs
+    ("liggghts", False): 0.543,     # 4 runs (the engines study, stop 14: mesh drum)
+    ("liggghts", True): 0.931,      # 4 runs (easo/capillary/viscous)
 }
 # mixture (radii in mm, smaller first) -> its cost per atom-step over its style's median, from
-# every kept run of the mixture (114 runs, any style and wall)
+# every kept run of the mixture (130 runs, any style, engine and wall)
 MIXTURE_FACTOR: dict[tuple[float, float], float] = {
-    (0.4, 0.4): 0.731,              # 3a, 3b: 14 runs
+    (0.4, 0.4): 0.744,              # 3a, 3b: 14 runs
     (0.4, 0.75): 1.140,             # 4b, 4e, 4h, 4k: 24 runs
-    (0.75, 1.0): 1.048,             # 4c, 4f, 4i, 4l (7a, 7b): 42 runs
-    (0.9, 1.0): 0.760,              # 5a, 5b, 7d (7c): 34 runs
+    (0.75, 1.0): 1.071,             # 4c, 4f, 4i, 4l (7a, 7b): 50 runs
+    (0.9, 1.0): 0.774,              # 5a, 5b, 7d (7c): 42 runs
 }
 US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular", False)] * 0.228 / 0.393, 3)
 

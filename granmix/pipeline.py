@@ -1,6 +1,7 @@
 """The steps the Snakefile calls, one function per rule; all file I/O of the workflow."""
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import math
@@ -12,11 +13,30 @@ from pathlib import Path
 
 import numpy as np
 
-from . import dump, engines, flow, mixing, overlaps, phase, stats, verdict
+from . import dump, engines, flow, mixing, overlaps, phase, provenance, stats, verdict
 from .config import IS_MEASURES, Config
 from .records import ResultError, read_json, write_csv, write_json, write_text
 from .engines import EngineError, GuardTripped
 from .scene import derive
+
+
+@contextlib.contextmanager
+def step_log(path, what: str):
+    """A rule's log (Snakemake's `log:`): when the step ran, what it printed, how long it took
+    and, if it failed, the error Snakemake also shows. The engine's own log stays beside its run."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    with open(path, "a") as fh:
+        fh.write(f"{time.strftime('%Y-%m-%dT%H:%M:%S')} {what}: started\n")
+        fh.flush()
+        try:
+            with contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
+                yield
+        except BaseException as err:
+            fh.write(f"{what}: failed after {time.time() - t0:.1f} s: {err}\n")
+            raise
+        fh.write(f"{what}: done in {time.time() - t0:.1f} s\n")
 
 
 def sims_root(results, profile: str, engine: str) -> Path:
@@ -292,7 +312,8 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
         "timestep_limits": scene["timestep_limits"],
         "revolutions": scene["revolutions"], "rotate_steps": scene["rotate_steps"], "digest": scene["digest"],
-        "resumed": resumed, "continued": prog.get("continued", []), "engine_calls": prog["attempts"]}
+        "resumed": resumed, "continued": prog.get("continued", []), "engine_calls": prog["attempts"],
+        "provenance": provenance.block(engine, scene)}
     write_json(sim_dir / "run.json", record)
     # what rebuilds both outputs should Snakemake delete them before a rerun: the frames (a
     # second link, no second copy) and the record, then the run state that is no longer needed
@@ -400,6 +421,10 @@ def measure(cfg: Config, sim_dir, out) -> None:
                  "min_cell_particles": a.min_cell_particles, "cell_size": cell_size,
                  "cell_size_in_large_d": a.cell_size_in_large_d, "floor_shuffles": a.floor_shuffles,
                  "min_window_frames": a.min_window_frames, "min_window_fraction": a.min_window_fraction},
+        # the simulation's provenance, and the analysis': its code and its settings
+        "provenance": run.get("provenance", {}) | {
+            "analysis_commit": provenance.code_state()["commit"], "analysis_dirty": provenance.code_state()["dirty"],
+            "analysis_digest": settings_digest(cfg.analysis, cfg.guards, cfg.fidelity)},
     }
     write_json(out, out_d)
 

@@ -268,7 +268,12 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
              f"(wet: IS_wet). unjudged_change: the paired change of a case without a verdict (not_stationary, "
              f"regime_mismatch), shown for what it is and never judged. cohesion_scale: the surface tension's "
              f"factor (1 = the paper's material).</p>",
-             "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>"]
+             "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>",
+             "<h2>Provenance</h2>", _provenance_html(cfg, results)]
+    if profile in cfg.profiles and cfg.profiles[profile].plumbing_only:
+        parts.insert(0, f'<p style="background:#fdd;border:2px solid #c00;padding:.6em;font-weight:bold">'
+                        f"Profile {html.escape(profile)} checks the plumbing only (config.yaml: plumbing_only): "
+                        "scenes below the resolution floor, no physics to read from this page.</p>")
     for name, (_, caption) in FIGURES.items():
         data = base64.b64encode((figdir / name).read_bytes()).decode()
         parts += [f"<h2>{html.escape(caption)}</h2>",
@@ -279,6 +284,23 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
     out_html.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>granmix report</title>"
                         f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")
     return made
+
+
+def _provenance_html(cfg: Config, results: Path) -> str:
+    """What made the numbers of this page: each distinct code state and engine build of the
+    cases' runs (is.json: provenance), with the cases they made."""
+    made: dict[tuple, list[str]] = {}
+    for case in cfg.cases:
+        pv = _read(results / case / "is.json").get("provenance") or {}
+        key = tuple(str(pv.get(k, "?")) for k in ("granmix_commit", "granmix_dirty", "engine", "engine_version",
+                                                 "engine_build", "analysis_commit", "analysis_digest"))
+        made.setdefault(key, []).append(case)
+    cols = ("simulated by commit", "tree changed", "engine", "version", "build", "analysed by commit",
+            "analysis settings", "cases")
+    head = "".join(f"<th>{c}</th>" for c in cols)
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(v[:12] if k in (0, 5) else v)}</td>" for k, v in enumerate(key))
+                   + f"<td>{html.escape(' '.join(cases))}</td></tr>" for key, cases in made.items())
+    return f"<table><tr>{head}</tr>{body}</table>"
 
 
 def _fmt(v: str) -> str:

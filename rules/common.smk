@@ -13,7 +13,8 @@ from pathlib import Path
 from granmix.config import ConfigError, load_workflow, parse as parse_config
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive, not_simulated
-from granmix import cost, pipeline
+from granmix import accuracy, cost, crossengine, pipeline, report
+from granmix.config import STUDIES
 from granmix.engines import NAMES as ENGINE_NAMES
 
 SNAPSHOT_ENV = "GRANMIX_CONFIG_SNAPSHOT"
@@ -74,6 +75,24 @@ def sim_dir(w):
     return pipeline.sims_root(RESULTS, PROFILE, w.engine) / w.sim
 
 
+def logged(log, step, *args):
+    """Call a rule's step with its log (pipeline.step_log) named by the step."""
+    with pipeline.step_log(log[0], step.__name__):
+        step(*args)
+
+
+def sim_step(step, w, log, threads=1, out=None):
+    """prepare, simulate or measure one simulation of `all`, logged (the rules' bodies). simulate
+    runs on as many MPI ranks as cores Snakemake granted (-j1 caps a 2-rank profile at 1)."""
+    with pipeline.step_log(log, f"{step} {w.sim} on {w.engine}" + (f", {threads} rank(s)" if threads > 1 else "")):
+        if step == "prepare":
+            pipeline.prepare(CFG, w.sim, sim_dir(w))
+        elif step == "simulate":
+            pipeline.simulate(sim_dir(w), f"simulation {w.sim} (profile {PROFILE})", threads)
+        else:
+            pipeline.measure(CFG, sim_dir(w), out)
+
+
 def run_path(run, name):
     """A file of one run (a simulation's replicate) under its engine's folder."""
     return str(pipeline.sim_dir(RESULTS, CFG, run) / name)
@@ -95,7 +114,61 @@ def partner_is(w):
 
 
 wildcard_constraints:
+    study="|".join(STUDIES),
     case="[A-Za-z0-9_.-]+",
     sim="[A-Za-z0-9_.+-]+",   # a simulation, or replicate k of it: 4c+r2
     engine="|".join(ENGINE_NAMES),
     point="[^/]+",   # generated from knob values (e.g. youngs_modulus_Pa-2e+06)
+
+
+# ---- the studies (rules/studies.smk): their points, scenes and which run simulates each
+STUDY_POINTS, STUDY_SCENES, STUDY_RUNS = {}, {}, {}
+try:
+    for _name in CFG.studies:
+        STUDY_POINTS[_name] = accuracy.points(RAW, CFG, _name)
+        STUDY_SCENES[_name] = accuracy.scenes(STUDY_POINTS[_name])
+        STUDY_RUNS[_name] = accuracy.runs(STUDY_POINTS[_name], STUDY_SCENES[_name])
+        for _key in STUDY_RUNS[_name]:          # every scene that is built must fit its drum
+            check_fits(STUDY_SCENES[_name][_key])
+except (ConfigError, PackingError, ValueError) as err:
+    sys.stderr.write(f"{err}\n")
+    sys.exit(1)
+
+
+def study_targets(study):
+    """is.json of every run the study really simulates (shared scenes once)."""
+    if study not in STUDY_POINTS:
+        raise ConfigError(f"config.yaml: {study}: no such section; the `{study}` target needs one")
+    return [f"results/{study}/{p}/sims/{s}/is.json" for p, s in sorted(set(STUDY_RUNS.get(study, {}).values()))]
+
+
+def study_dir(w):
+    return str(Path("results") / w.study / w.point / "sims" / w.sim)
+
+
+def study_step(step, w, log, threads=1, out=None):
+    """prepare, simulate or measure one run of a study point, logged (the study rules' bodies)."""
+    label = f"{w.study} {w.point} {w.sim}"
+    cfg = STUDY_POINTS[w.study][w.point].cfg
+    with pipeline.step_log(log, f"{step} {label}"):
+        if step == "prepare":
+            pipeline.prepare(cfg, w.sim, study_dir(w))
+        elif step == "simulate":
+            accuracy.simulate_or_record(study_dir(w), label, threads)
+        else:
+            accuracy.measure_or_record(cfg, study_dir(w), out)
+
+
+def study_tables(study, output):
+    accuracy.build(STUDY_POINTS[study], STUDY_RUNS[study], Path("results") / study, Path(output.csv),
+                   Path(output.md), Path(output.png), STUDY_SCENES[study])
+
+
+def engines_tables(output):
+    crossengine.build(STUDY_POINTS["engines"], STUDY_RUNS["engines"], Path("results") / "engines",
+                      Path(output.csv), Path(output.md))
+
+
+def rule_log(rule, *wildcards):
+    """The log of one job: results/logs/{rule}/{wildcards}.log (what ran, how long, its error)."""
+    return str(Path("results") / "logs" / rule / ("-".join(f"{{{w}}}" for w in wildcards) or rule)) + ".log"

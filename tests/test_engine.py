@@ -185,7 +185,14 @@ def test_smoke_all_target(tmp_path):
         png = res / "figures" / name
         assert png.stat().st_size > 10_000, name
         assert f'alt="{name}" src="data:image/png;base64,' in page
-    assert page.count("<tr>") == 1 + len(cfg.cases)
+    assert page.split("<h2>Provenance")[0].count("<tr>") == 1 + len(cfg.cases)
+    # smoke is marked plumbing-only: the page says so first; every number says what made it
+    assert page.index("checks the plumbing only") < page.index("<h1>")
+    pv = json.loads((res / "4i" / "is.json").read_text())["provenance"]
+    assert pv["engine"] == "lammps" and pv["engine_version"].startswith("2025.7.22")
+    assert len(pv["granmix_commit"]) == 40 and pv["granmix_dirty"] in (True, False)
+    assert pv["engine_build"].startswith("granmix plugin sha256:") and pv["profile"] == "smoke"
+    assert pv["deck_digest"] and pv["analysis_digest"] and pv["analysis_commit"] == pv["granmix_commit"]
     # the side-by-side table of the closing notes: every wet case, both protocols, the counts
     out = subprocess.run([sys.executable, "-m", "granmix", "protocols", "--config", str(tmp_path / "config.yaml"),
                           "--fidelity", "smoke", "--results", str(res), "--csv", str(tmp_path / "p.csv")],

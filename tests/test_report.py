@@ -33,7 +33,10 @@ def test_report_rebuilds_the_summary_from_kept_json_without_dumps(tmp_path, caps
                 assert r["change_pct"] == "" and float(r["unjudged_change_pct"]) == pytest.approx(
                     ck["all_measures"][cfg.analysis.verdict_measure]["change_pct"], rel=1e-5)
     html = (dst / "report.html").read_text()
-    assert html.count("<tr>") == len(cfg.cases) + 1 and "data:image/png;base64," in html
+    summary, prov = html.split("<h2>Provenance</h2>")
+    assert summary.count("<tr>") == len(cfg.cases) + 1 and "data:image/png;base64," in html
+    # runs kept before run.json carried provenance: one row of unknowns naming every case
+    assert "<td>?</td>" in prov and " ".join(cfg.cases) in prov and "plumbing" not in summary
     assert (dst / "figures" / "snapshots.png").stat().st_size > 5000
 
 

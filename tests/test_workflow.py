@@ -75,3 +75,21 @@ def test_replicates_multiply_the_simulations_not_the_cases(tmp_path):
     assert jobs["simulate"] == jobs["prepare"] == jobs["measure"] == 2 * 17
     assert jobs["case_is"] == 20 and jobs["check"] == 13
     assert "results/sims/smoke/lammps/4c+r2/data.init" in proc.stdout + proc.stderr
+
+
+def test_the_workflow_is_lint_clean_and_every_rule_says_what_it_does():
+    """`snakemake --lint` has nothing to say (a log on every rule, no long run blocks, functions
+    in rules/common.smk), and `--list-rules` gives every rule its docstring."""
+    lint = subprocess.run([sys.executable, "-m", "snakemake", "--lint"], cwd=ROOT, capture_output=True, text=True)
+    assert "Congratulations, your workflow is in a good condition!" in lint.stdout + lint.stderr, \
+        (lint.stdout + lint.stderr)[-3000:]
+    rules = subprocess.run([sys.executable, "-m", "snakemake", "--list-rules"], cwd=ROOT, capture_output=True,
+                           text=True).stdout
+    listed = [ln for ln in rules.splitlines() if re.match(r"^\w+( |$)", ln)]
+    assert len(listed) >= 18 and all(re.match(r"^\w+ \(.+\)$", ln) for ln in listed), listed
+
+
+def test_engines_target_plans_both_engines_on_the_same_runs():
+    jobs = _plan("engines")
+    # 2 pairs x 2 cases x 2 seeds (default's replicates) on each of 2 engines
+    assert jobs["study_simulate"] == jobs["study_prepare"] == 16 and jobs["engines_table"] == 1

@@ -11,6 +11,10 @@ An engine is a module `granmix.engines.<name>` that provides:
     last_thermo(log_text) -> dict       the last thermo row (status, run.json)
     error_from_log(log_text)            the engine's own error line, or None
     version() -> str                    which build ran (run.json, the digest)
+    build_id(scene) -> str | None       granmix's own compiled part the deck loads (provenance)
+    unsupported(scene)                  (knob, why) for what the engine cannot run, else None
+    cost_style(contact_style)           the cost model's row (granmix/cost.py) for its runs
+    drum_wall(scene)                    the drum wall the deck uses (the cost model tells them apart)
     missing() -> str | None             why the engine cannot run on this machine
 """
 from __future__ import annotations

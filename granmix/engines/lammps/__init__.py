@@ -54,6 +54,18 @@ def unsupported(scene) -> tuple[str, str] | None:
     return None
 
 
+def build_id(scene: dict) -> str | None:
+    """The plugin build a deck loads: the digest of the library file, None for a deck without it."""
+    from . import plugin
+    if not (scene.get("capillary") == "bridge" or scene.get("contact_style") == "granmix"):
+        return None
+    lib = plugin.library_path()
+    if not lib.exists():
+        return "not built"
+    import hashlib
+    return "granmix plugin sha256:" + hashlib.sha256(lib.read_bytes()).hexdigest()[:16]
+
+
 def cost_style(contact_style: str) -> str:
     """The row of the cost model (granmix/cost.py) a run of this contact style is priced by."""
     return contact_style

@@ -65,6 +65,11 @@ def unsupported(scene) -> tuple[str, str] | None:
     return None
 
 
+def build_id(scene: dict) -> str | None:
+    """No plugin: Debian's build is the version."""
+    return None
+
+
 def cost_style(contact_style: str) -> str:
     """The row of the cost model (granmix/cost.py): LIGGGHTS' own kernels, whatever LAMMPS style."""
     return "liggghts"
