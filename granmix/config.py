@@ -664,7 +664,17 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     fid = _name(fid, f"config.yaml: fidelity = {_show(fid)}", "profile name", PROFILE_NAME_RE, PROFILE_NAME_CHARS)
     if fid not in profiles:
         raise ConfigError(f"config.yaml: fidelity = {fid!r}: no such profile (have: {', '.join(profiles)})")
+    for n, c in cases.items():        # a verdict compares two beds of one engine
+        if c.dry_partner and c.engine != cases[c.dry_partner].engine:
+            raise ConfigError(f"config.yaml: case {n}: engine = {_show(c.engine)}: its dry partner "
+                              f"{c.dry_partner} has engine = {_show(cases[c.dry_partner].engine)}; a wet case "
+                              "runs on its partner's engine (set the same on both, or on neither)")
     studies = {n: st for n in STUDIES if (st := _study(n, raw.get(n), cases, profiles)) is not None}
+    if "engines" in studies:          # its points set the engine: a case may not override it
+        fixed = [c for pair in studies["engines"].pairs for c in pair if cases[c].engine]
+        if fixed:
+            raise ConfigError(f"config.yaml: case {fixed[0]}: engine = {_show(cases[fixed[0]].engine)}: the "
+                              "engines study runs its pairs on every engine; remove the case's engine")
     cfg = Config(fid, experiment, contact, analysis, guards, cases, studies, profiles)
     first: dict[tuple, str] = {}
     for n, c in cases.items():

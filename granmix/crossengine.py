@@ -50,8 +50,8 @@ def rows(pts: dict, run_map: dict, root: Path) -> list[dict]:
     out = []
     for name, p in pts.items():
         measure = p.cfg.analysis.verdict_measure
-        engine = p.cfg.profile.engine
         for dry, wet in p.pairs:
+            engine = p.cfg.engine_of(wet)         # the scenes' engine (config: a pair runs on one)
             ph = classify_case(p.cfg.cases[wet])
             row = {"pair": f"{dry}/{wet}", "engine": engine, "predicted_phase": ph.phase, "failed": "", "reason": ""}
             got, missing = {}, []

@@ -109,13 +109,15 @@ def _continuable(sim_dir: Path, lineage: str, rotate_steps: int) -> dict | None:
         prog = read_json(sim_dir / PROGRESS)
     except ResultError:
         return None
-    if engines.get(prog.get("engine", engines.DEFAULT)).RESUME_DECK is None:
-        return None                          # an engine granmix cannot resume: no continuation
     fin = _base_run(prog)
     if (prog.get("lineage") != lineage or fin.get("rotate_steps") is None or fin["rotate_steps"] > rotate_steps
-            or not (sim_dir / FINAL).exists() or not (sim_dir / FINISHED).exists()):
+            or not (sim_dir / FINISHED).exists()):
         return None
-    return prog
+    if engines.get(prog.get("engine", engines.DEFAULT)).RESUME_DECK is None:
+        # an engine granmix does not resume: the finished run of this length is kept, no longer
+        # one continues it
+        return prog if fin["rotate_steps"] == rotate_steps else None
+    return prog if (sim_dir / FINAL).exists() else None
 
 
 def _base_run(prog: dict) -> dict:
@@ -139,14 +141,15 @@ def _continue_finished(sim_dir: Path, scene: dict) -> None:
     _discard_checkpoints(sim_dir)            # another length's checkpoints: frames would not join up
     if base["rotate_steps"] == scene["rotate_steps"]:
         write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
-                                        "attempts": base["engine_calls"], "continued": base.get("continued", []),
+                                        "engine": prog.get("engine", engines.DEFAULT), "attempts": base["engine_calls"], "continued": base.get("continued", []),
                                         "finished": base})
         return
     write_text(sim_dir / "frames.part", (sim_dir / FINISHED).read_text())
     cont = base.get("continued", []) + [{"from_revolutions": base["revolutions"], "from_step": base["steps"],
                                          "to_revolutions": scene["revolutions"]}]
     write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
-                                    "attempts": prog["attempts"], "continued": cont, "base": base})
+                                    "engine": prog.get("engine", engines.DEFAULT), "attempts": prog["attempts"],
+                                    "continued": cont, "base": base})
 
 
 def _settle_final(sim_dir: Path, prog: dict, engine_ok: bool, engine) -> None:
@@ -298,7 +301,11 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     steps = scene["settle_steps"] + scene["rotate_steps"]
     last_log = next((a["log"] for a in reversed(prog["attempts"]) if a.get("outcome") == "ok"), engine.LOG)
     thermo = engine.last_thermo((sim_dir / last_log).read_text()) if (sim_dir / last_log).exists() else {}
-    wall = sum(a["wall_s"] for a in prog["attempts"])
+    # the calls whose frames make the result: from the last fresh start on (a killed run of an
+    # engine that starts over, or with nothing to resume from, cost time but made no frame of it)
+    fresh = max((k for k, a in enumerate(prog["attempts"]) if a["deck"] == engine.FRESH_DECK), default=0)
+    wall = sum(a["wall_s"] for a in prog["attempts"][fresh:])
+    wall_all = sum(a["wall_s"] for a in prog["attempts"])
     record = {
         "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"{engine.NAME} {engine.version()}",
@@ -307,7 +314,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         "cost_style": engine.cost_style(scene.get("contact_style", "granular")),
         "drum_wall": engine.drum_wall(scene),
         "radius_m": list(scene["radius"]),
-        "wall_s": wall, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
+        "wall_s": wall, "wall_s_all_calls": wall_all, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
         "timestep_limits": scene["timestep_limits"],

@@ -3,6 +3,7 @@ never leaves half a file, read back with one line naming a damaged one."""
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 from pathlib import Path
@@ -42,13 +43,13 @@ def write_json(path, obj) -> None:
 
 
 def write_csv(rows: list[dict], path, columns: list[str] | None = None) -> None:
-    """Rows as CSV, floats to 6 significant digits, missing cells empty."""
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as fh:
-        wr = csv.DictWriter(fh, columns or list(rows[0]), restval="")
-        wr.writeheader()
-        for r in rows:
-            wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    """Rows as CSV, floats to 6 significant digits, missing cells empty; written as write_text."""
+    buf = io.StringIO(newline="")
+    wr = csv.DictWriter(buf, columns or list(rows[0]), restval="")
+    wr.writeheader()
+    for r in rows:
+        wr.writerow({k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
+    write_text(path, buf.getvalue())
 
 
 def read_json(path) -> dict:

@@ -143,6 +143,13 @@ def _draw_bed(ax, frame, drum_radius: float, title: str) -> None:
     ax.set_aspect("equal")
     ax.set_axis_off()
     ax.set_title(title, fontsize=9)
+    # which colour is which component (radius in mm), and the drum's size
+    radii = {t: 1e3 * float(np.median(frame["radius"][frame["type"] == t])) for t in (1, 2) if (frame["type"] == t).any()}
+    handles = [Circle((0, 0), 1, facecolor=COMPONENT_COLOURS[t - 1], edgecolor="k", lw=0.3,
+                      label=f"component {t} (R {r:.2g} mm)") for t, r in radii.items()]
+    ax.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, -0.16), ncol=2, fontsize=6,
+              frameon=False, handlelength=1)
+    ax.text(1.0, 0.0, f"D = {2e3 * drum_radius:.0f} mm", transform=ax.transAxes, ha="right", va="bottom", fontsize=6)
 
 
 def _draw_polar_map(ax, frame, drum_radius: float, cfg: Config) -> None:
@@ -168,6 +175,11 @@ def _draw_polar_map(ax, frame, drum_radius: float, cfg: Config) -> None:
     ax.set_aspect("equal")
     ax.set_axis_off()
     ax.set_title("C1 by cell (white: < %d particles)" % a.min_cell_particles, fontsize=8)
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+    bar = ax.figure.colorbar(ScalarMappable(Normalize(0, 1), cmap), ax=ax, fraction=0.046, pad=0.02)
+    bar.set_label("component 1, solid-volume fraction", fontsize=6)
+    bar.ax.tick_params(labelsize=6)
 
 
 def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:

@@ -40,7 +40,8 @@ def sim_state(sim_dir: Path, now: float, engine) -> dict:
         return {"state": "failed", "detail": f"{log.name}: {err}"}
     if now - log.stat().st_mtime > RUNNING_WITHIN_S:
         return {"state": "stopped", "detail": f"{log.name} not written for a while: killed or interrupted; "
-                "`make all` (or snakemake --unlock, then snakemake -j2 all) resumes it"}
+                "`make all` (or snakemake --unlock, then snakemake -j2 all) "
+                + ("resumes it" if engine.RESUME_DECK else f"runs it again from the start ({engine.NAME} runs are not resumed)")}
     row = engine.last_thermo(text)
     total = None
     try:

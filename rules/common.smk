@@ -170,5 +170,6 @@ def engines_tables(output):
 
 
 def rule_log(rule, *wildcards):
-    """The log of one job: results/logs/{rule}/{wildcards}.log (what ran, how long, its error)."""
-    return str(Path("results") / "logs" / rule / ("-".join(f"{{{w}}}" for w in wildcards) or rule)) + ".log"
+    """The log of one job: results/logs/{profile}/{rule}/{wildcards}.log (what ran, how long,
+    its error); a study's jobs name the study among their wildcards."""
+    return str(Path("results") / "logs" / PROFILE / rule / ("-".join(f"{{{w}}}" for w in wildcards) or rule)) + ".log"

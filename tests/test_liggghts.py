@@ -1,6 +1,7 @@
 """LIGGGHTS as granmix's second engine: its capillary force on two spheres against the closed
 form it implements, the wetting-angle workaround, the STL drum, and a short drum run through
 the pipeline. Engine-marked tests skip with the reason when LIGGGHTS is not installed."""
+import copy
 import dataclasses
 import json
 import math
@@ -10,19 +11,24 @@ import numpy as np
 import pytest
 
 from granmix import config, dump, engines, flow, pipeline, scene
-from granmix.engines.liggghts import mesh
+from granmix.engines.liggghts import deck as lig_deck, mesh
 
 LIG = engines.get("liggghts")
 needs_liggghts = pytest.mark.skipif(LIG.missing() is not None, reason=str(LIG.missing()))
 
 
 @pytest.fixture(scope="module")
-def cfg():
-    return config.load(fidelity="smoke")
+def cfg(raw_config):
+    """The smoke profile on LIGGGHTS, with the bridge volume rule it can express."""
+    raw = copy.deepcopy(raw_config)
+    raw["profiles"]["smoke"] |= {"engine": "liggghts", "bridge_volume": "pair"}
+    return config.parse(raw, "smoke")
 
 
 def lig_scene(cfg, sim: str):
-    return dataclasses.replace(scene.derive(cfg, sim), engine="liggghts")
+    s = scene.derive(cfg, sim)
+    assert s.engine == "liggghts"
+    return s
 
 
 # ---- the closed form LIGGGHTS 3.8 implements (cohesion_model_easo_capillary_viscous.h):
@@ -66,7 +72,7 @@ newton off
 communicate single vel yes
 units si
 region box block -0.01 0.01 -0.01 0.01 -0.01 0.01 units box
-create_box {LIG.NTYPES} box
+create_box {lig_deck.NTYPES} box
 {deck_lines}neighbor 0.0002 bin
 neigh_modify delay 0
 timestep 1e-8
@@ -98,8 +104,8 @@ def test_two_sphere_capillary_force_is_the_closed_form_at_the_intended_angle(cfg
     sqrt(2 theta) workaround; the unlike pair at the geometric mean LIGGGHTS' rule gives it)
     pulls with Soulie's force from touching to just before the Lian rupture, and not after."""
     s = lig_scene(cfg, sim)
-    deck_lines = material_lines(LIG.render(s))
-    content = LIG.liquid_content(s)
+    deck_lines = material_lines(lig_deck.render(s))
+    content = lig_deck.liquid_content(s)
     gamma = s.gamma
     theta = {(b.i, b.j): math.acos(b.law.cos_theta) for b in s.bridges}
     for (i, j), want in theta.items():
@@ -123,13 +129,13 @@ def test_two_sphere_capillary_force_is_the_closed_form_at_the_intended_angle(cfg
 def test_the_unlike_pair_angle_is_stated_in_the_deck(cfg):
     """5b (50/70 deg): LIGGGHTS cannot give the 1-2 pair granmix's min-cosine angle; the deck says
     which it gets. 4i (20/20): every pair at its own angle."""
-    angles, note = LIG.contact_angles_deg(lig_scene(cfg, "5b"))
+    angles, note = lig_deck.contact_angles_deg(lig_scene(cfg, "5b"))
     geo = math.degrees(math.sqrt(math.radians(50) * math.radians(70)))
     assert f"1-2 pair at {geo:.4g} deg (granmix's rule: 70 deg)" == note
     for t, deg in ((0, 50), (1, 70)):
         assert 0.5 * math.radians(angles[t]) ** 2 == pytest.approx(math.radians(deg), rel=1e-12)
-    assert LIG.contact_angles_deg(lig_scene(cfg, "4i"))[1] == "every pair at its own angle"
-    deck = LIG.render(lig_scene(cfg, "5b"))
+    assert lig_deck.contact_angles_deg(lig_scene(cfg, "4i"))[1] == "every pair at its own angle"
+    deck = lig_deck.render(lig_scene(cfg, "5b"))
     assert "1-2 pair at" in deck and "cohesion easo/capillary/viscous" in deck
 
 
@@ -137,7 +143,7 @@ def test_a_large_pair_bridge_holds_granmix_volume(cfg):
     """One liquid content for every sphere, set so that a large-large bridge starts with 0.1 %
     of a large sphere (and a small-small one with 0.1 % of a small one: the `pair` volume rule)."""
     s = lig_scene(cfg, "4i")
-    c = LIG.liquid_content(s)
+    c = lig_deck.liquid_content(s)
     for r in s.radius:
         assert bridge_volume(r, r, c) == pytest.approx(1e-3 * 4 / 3 * math.pi * r ** 3, rel=1e-12)
 
@@ -163,6 +169,10 @@ def test_drum_mesh_is_a_closed_ring_of_inward_facets():
 
 def test_what_liggghts_cannot_run_is_refused_with_the_case_and_key(raw):
     raw["profiles"]["smoke"]["engine"] = "liggghts"
+    with pytest.raises(config.ConfigError, match=r"^config.yaml: case 4i: profile smoke: engine = 'liggghts': "
+                       r"LIGGGHTS' one liquid content .*: set bridge_volume: pair$"):
+        scene.derive(config.parse(raw, "smoke"), "4i")
+    raw["profiles"]["smoke"]["engine"] = "liggghts"
     raw["profiles"]["smoke"]["capillary"] = "table"
     raw["profiles"]["smoke"]["contact_style"] = "granular"
     cfg = config.parse(raw, "smoke")
@@ -170,7 +180,13 @@ def test_what_liggghts_cannot_run_is_refused_with_the_case_and_key(raw):
         scene.derive(cfg, "4i")
     assert str(e.value).startswith("config.yaml: case 4i: profile smoke: engine = 'liggghts': LIGGGHTS has no")
     assert "\n" not in str(e.value)
-    raw["cases"]["4c"]["engine"] = "lammps"             # a case overrides the profile's engine
+    raw.pop("engines")                                   # (that study sets the engine itself)
+    raw["cases"]["4c"]["engine"] = "lammps"             # a case overrides the profile's engine...
+    with pytest.raises(config.ConfigError, match=r"^config.yaml: case 4f: engine = None: its dry partner 4c has "
+                       r"engine = 'lammps'; a wet case runs on its partner's engine"):
+        config.parse(raw, "smoke")
+    for c in ("4f", "4i", "4l"):                         # ...and its wet cases with it
+        raw["cases"][c]["engine"] = "lammps"
     assert scene.derive(config.parse(raw, "smoke"), "4c").engine == "lammps"
     raw["cases"]["4c"]["engine"] = "gromacs"
     with pytest.raises(config.ConfigError, match=r"^config.yaml: case 4c: engine = 'gromacs': must be one of"):
@@ -178,10 +194,13 @@ def test_what_liggghts_cannot_run_is_refused_with_the_case_and_key(raw):
 
 
 def test_engines_never_share_a_simulation_folder(raw):
-    raw["cases"]["4i"]["engine"] = "liggghts"
+    raw.pop("engines")
+    for c in ("4c", "4f", "4i", "4l"):
+        raw["cases"][c]["engine"] = "liggghts"
+    raw["profiles"]["smoke"]["bridge_volume"] = "pair"
     cfg = config.parse(raw, "smoke")
     assert pipeline.sim_dir("results", cfg, "4i").parts[-3:] == ("smoke", "liggghts", "4i")
-    assert pipeline.sim_dir("results", cfg, "4c+r2").parts[-3:] == ("smoke", "lammps", "4c+r2")
+    assert pipeline.sim_dir("results", cfg, "5a+r2").parts[-3:] == ("smoke", "lammps", "5a+r2")
     # another engine is another deck: the digest differs, the lineage too
     a = scene.derive(cfg, "4i")
     b = dataclasses.replace(a, engine="lammps")
@@ -193,8 +212,7 @@ def test_engines_never_share_a_simulation_folder(raw):
 def test_a_drum_on_liggghts_runs_through_the_pipeline(raw, tmp_path):
     """prepare, simulate and measure a smoke 4i on LIGGGHTS: every frame, a bed the turning mesh
     carries counter-clockwise (as the LAMMPS wall), the engine and no resume in run.json."""
-    raw["profiles"]["smoke"]["engine"] = "liggghts"
-    raw["profiles"]["smoke"]["revolutions"] = 0.5
+    raw["profiles"]["smoke"] |= {"engine": "liggghts", "bridge_volume": "pair", "revolutions": 0.5}
     cfg = config.parse(raw, "smoke")
     d = tmp_path / "4i"
     pipeline.prepare(cfg, "4i", d)

@@ -6,12 +6,15 @@ What it offers granmix differs from LAMMPS in three places, each stated in the d
 - a pair's wetting angle is 0.5 theta_i theta_j (radians) of per-type values given in degrees
   (measured, tests/test_liggghts.py): each type gets sqrt(2 theta_ii), so like pairs have
   their own angle exactly and an unlike pair the geometric mean of the two;
-- no resume: LIGGGHTS restarts do not carry a moving mesh's state, so a killed run starts over.
+- no resume: a killed run starts over. Measured (smoke 4c and 4i, a restart at step 15,000 read
+  back): the mesh comes back exactly where it was, but the trajectory departs from the
+  uninterrupted run's by 1e-5 to 8e-5 m within 960 steps, dry and wet (its restart does not
+  bring back every contact state), so a resumed result would depend on where it was killed;
+  LIGGGHTS' `time` also restarts at 0.
 """
 from __future__ import annotations
 
 import functools
-import math
 import os
 import shutil
 import signal
@@ -19,22 +22,15 @@ import subprocess
 import time
 from pathlib import Path
 
-import jinja2
-
-from .. import EngineError, last_thermo as _last_thermo
+from .. import EngineError, GuardTripped, last_thermo as _last_thermo
 from ... import packing
-from . import mesh
+from .deck import FRESH_DECK, NTYPES  # noqa: F401  (the interface's FRESH_DECK; NTYPES for tests)
 
 NAME = "liggghts"
-FRESH_DECK = "in.liggghts"
 RESUME_DECK = None
 LOG = "log.liggghts"
 LOGS = "log*.liggghts"
 SCREEN = "screen.liggghts"         # its stdout: `-screen none` segfaults once a mesh is read
-WALL, DIVIDER, NTYPES = 3, 4, 4    # material types of the drum wall and the settling divider
-TEMPLATES = Path(__file__).resolve().parents[3] / "templates" / "liggghts"
-BRIDGE_FRACTION = 1e-3             # granmix's bridge: 0.1 % of the larger sphere's volume
-_LIKE_PAIR_SHARE = 1.0 - math.sqrt(0.75)   # easo: a like pair's bridge takes this of each film
 
 
 def missing() -> str | None:
@@ -62,6 +58,9 @@ def unsupported(scene) -> tuple[str, str] | None:
                           "bridge_viscosity: false for LIGGGHTS")
     if scene.contact_style == "hertz_history":
         return "engine", "LIGGGHTS runs Hertz-Mindlin from the material (contact_style granmix or granular), not hertz_history"
+    if scene.capillary == "bridge" and scene.bridge_volume_radius > 0:
+        return "engine", ("LIGGGHTS' one liquid content gives each bridge the liquid of its own pair, not one "
+                          "volume for all: set bridge_volume: pair")
     return None
 
 
@@ -79,72 +78,17 @@ def drum_wall(scene: dict) -> str:
     return "mesh/surface + move/mesh"
 
 
-def contact_angles_deg(scene) -> tuple[list[float], str]:
-    """Per-type contactAngle (degrees) that gives each like pair its own angle under LIGGGHTS'
-    0.5 theta_i theta_j rule, and a note of the unlike pair's angle against the scene's."""
-    theta = {(b.i, b.j): math.acos(max(-1.0, min(1.0, b.law.cos_theta))) for b in scene.bridges}
-    per_type = [math.degrees(math.sqrt(2.0 * theta[(t, t)])) for t in (1, 2)]
-    got = 0.5 * math.radians(per_type[0]) * math.radians(per_type[1])
-    note = (f"1-2 pair at {math.degrees(got):.4g} deg (granmix's rule: {math.degrees(theta[(1, 2)]):.4g} deg)"
-            if abs(got - theta[(1, 2)]) > 1e-9 else "every pair at its own angle")
-    return per_type + [0.0, 0.0], note
-
-
-def liquid_content(scene) -> float:
-    """Liquid fraction of every particle's volume such that a large-large bridge starts with
-    0.1 % of a large sphere, as granmix's bridge (LIGGGHTS has one initial content for all)."""
-    return BRIDGE_FRACTION / _LIKE_PAIR_SHARE
-
-
-def render(scene) -> str:
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
-                             trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
-
-    def per_type(particle, wall=None):
-        return " ".join(f"{v:.6g}" for v in (particle, particle, particle if wall is None else wall, particle))
-
-    def pair_matrix(pp, pw, pd):
-        """NTYPES x NTYPES, row-major: particle pairs pp, particle-wall pw, particle-divider pd."""
-        def v(i, j):
-            if i <= 2 and j <= 2:
-                return pp
-            if WALL in (i, j):
-                return pw
-            return pd
-        return " ".join(f"{v(i, j):.6g}" for i in range(1, NTYPES + 1) for j in range(1, NTYPES + 1))
-
-    extra = {}
-    if scene.capillary == "bridge":
-        angles, note = contact_angles_deg(scene)
-        theta_max = max(math.radians(a) for a in angles[:2]) ** 2 / 2
-        v_max = liquid_content(scene) * _LIKE_PAIR_SHARE * 4 / 3 * math.pi * max(scene.radius) ** 3
-        rupture = (1 + 0.5 * theta_max) * v_max ** (1 / 3)
-        extra = {"contact_angles": " ".join(f"{a:.10g}" for a in angles), "angle_note": note,
-                 "liquid_content": liquid_content(scene), "bridge_fraction": BRIDGE_FRACTION,
-                 # the neighbour reach that covers the longest rupture distance
-                 "max_separation_ratio": 1.0 + 1.05 * rupture / (2 * min(scene.radius))}
-    return env.get_template("drum.liggghts.j2").render(
-        s=scene, WALL=WALL, DIVIDER=DIVIDER, NTYPES=NTYPES, per_type=per_type, pair_matrix=pair_matrix,
-        period=2 * math.pi / scene.omega, **extra)
-
-
 def write(scene, outdir) -> dict:
-    """Deck, initial data (4 atom types: particles, wall, divider) and the drum's STL."""
-    out = Path(outdir)
-    out.mkdir(parents=True, exist_ok=True)
-    pk = packing.build(scene)
-    packing.write_data(pk, scene, out / "data.init", atom_types=NTYPES)
-    r_small = min(scene.radius) * (1 - scene.size_spread)
-    mesh.write(out / "drum.stl", scene.drum_radius, 0.0, scene.slab_depth,
-               mesh.segments(scene.drum_radius, r_small))
-    (out / FRESH_DECK).write_text(render(scene))
-    return {"n_particles": pk.n, "n_type1": int((pk.type == 1).sum()), "n_type2": int((pk.type == 2).sum()),
-            "solid_volume_1": pk.solid_volume(1), "solid_volume_2": pk.solid_volume(2)}
+    """Deck, initial data and STL drum of one simulation (deck.py); the particle counts."""
+    from . import deck
+    return deck.write(scene, outdir)
 
 
 def inputs(scene) -> list[Path]:
+    """The code whose output reaches LIGGGHTS: the template, its renderer, the mesh and the packing."""
+    from . import deck
     here = Path(__file__).resolve().parent
-    return sorted(TEMPLATES.glob("*.j2")) + [here / "__init__.py", here / "mesh.py", Path(packing.__file__)]
+    return sorted(deck.TEMPLATES.glob("*.j2")) + [here / "deck.py", here / "mesh.py", Path(packing.__file__)]
 
 
 def error_from_log(text: str) -> str | None:
@@ -209,7 +153,8 @@ def run(deck, workdir, log_name: str = LOG, ranks: int = 1, label: str = "",
     msg = error_from_log(log) or error_from_log(screen_text)
     if proc.returncode != 0 or msg or not call_completed(log):
         tail = msg or (screen_text.strip().splitlines() or ["(no message)"])[-1]
-        if "Lost atoms" in tail:
-            tail += "; particles left the drum, usually a timestep too large for the stiffness"
+        if "Lost atoms" in tail:             # a guard, as LAMMPS' (the scene, not the engine)
+            raise GuardTripped(f"LIGGGHTS failed{where} (exit {proc.returncode}): guard lost_atoms tripped: "
+                               f"{tail}; particles left the drum, usually a timestep too large for the stiffness")
         raise EngineError(f"LIGGGHTS failed{where} (exit {proc.returncode}): {tail}")
     return wall
