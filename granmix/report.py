@@ -162,23 +162,27 @@ def _draw_polar_map(ax, frame, drum_radius: float, cfg: Config) -> None:
     count = np.bincount(cell, minlength=n)
     c1 = np.bincount(cell, weights=vol * (frame["type"] == 1), minlength=n) / \
         np.maximum(np.bincount(cell, weights=vol, minlength=n), 1e-300)
-    cmap = _plt().get_cmap("PuOr")
+    # from component 2's colour (fraction 0) through white (mixed) to component 1's (fraction 1):
+    # the map speaks the colours of the bed beside it
+    from matplotlib.colors import LinearSegmentedColormap
+    cmap = LinearSegmentedColormap.from_list("c2_to_c1", [COMPONENT_COLOURS[1], "#f7f7f7", COMPONENT_COLOURS[0]])
     edges = drum_radius * np.sqrt(np.arange(a.radial_bins + 1) / a.radial_bins)
     for k in range(n):
         rg, sc = divmod(k, a.sector_bins)
         th0, th1 = 360 * sc / a.sector_bins, 360 * (sc + 1) / a.sector_bins
         useful = count[k] >= a.min_cell_particles
         ax.add_patch(Wedge((0, 0), edges[rg + 1], th0, th1, width=edges[rg + 1] - edges[rg],
-                           facecolor=cmap(c1[k]) if useful else "white", edgecolor="0.7", lw=0.3))
+                           facecolor=cmap(c1[k]) if useful else "white", hatch=None if useful else "////",
+                           edgecolor="0.7", lw=0.3))
     ax.set_xlim(-drum_radius, drum_radius)
     ax.set_ylim(-drum_radius, drum_radius)
     ax.set_aspect("equal")
     ax.set_axis_off()
-    ax.set_title("C1 by cell (white: < %d particles)" % a.min_cell_particles, fontsize=8)
+    ax.set_title("C1 by cell (hatched: < %d particles)" % a.min_cell_particles, fontsize=8)
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
     bar = ax.figure.colorbar(ScalarMappable(Normalize(0, 1), cmap), ax=ax, fraction=0.046, pad=0.02)
-    bar.set_label("component 1, solid-volume fraction", fontsize=6)
+    bar.set_label("solid-volume fraction of component 1", fontsize=6)
     bar.ax.tick_params(labelsize=6)
 
 
@@ -291,7 +295,8 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
         parts += [f"<h2>{html.escape(caption)}</h2>",
                   f'<img alt="{name}" src="data:image/png;base64,{data}">']
     style = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222}"
-             "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #bbb;padding:2px 6px}"
+             "table{border-collapse:collapse;font-size:12px;display:block;overflow-x:auto;max-width:100%}"
+             "td,th{border:1px solid #bbb;padding:2px 6px}"
              "img{max-width:100%;border:1px solid #ddd}")
     out_html.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>granmix report</title>"
                         f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")

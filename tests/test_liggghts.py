@@ -234,3 +234,26 @@ def test_a_broken_liggghts_deck_fails_with_its_own_message(tmp_path):
     (tmp_path / "in.bad").write_text("units si\natom_style granular\nfrobnicate all\n")
     with pytest.raises(engines.EngineError, match=r"LIGGGHTS failed for a broken deck .*ERROR: Unknown command"):
         LIG.run(tmp_path / "in.bad", tmp_path, log_name="log.bad", label="a broken deck")
+
+
+@needs_liggghts
+@pytest.mark.engine
+def test_a_finished_liggghts_run_is_kept_and_two_ranks_run(raw, tmp_path):
+    """A rerun of prepare (the same deck) keeps a finished LIGGGHTS run: Snakemake's deleting
+    dump.txt/run.json restores them without an engine call. The deck runs on 2 ranks as well
+    (processors * 1 1), with every frame."""
+    raw["profiles"]["smoke"] |= {"engine": "liggghts", "bridge_volume": "pair", "revolutions": 0.25}
+    cfg = config.parse(raw, "smoke")
+    d = tmp_path / "4c"
+    pipeline.prepare(cfg, "4c", d)
+    pipeline.simulate(d, label="liggghts smoke", ranks=2)
+    first = json.loads((d / "run.json").read_text())
+    assert first["mpi_ranks"] == 2 and first["wall_s"] == first["wall_s_all_calls"] > 0
+    pipeline.prepare(cfg, "4c", d)                       # the rule reran: same digest, state kept
+    for out in ("dump.txt", "run.json"):
+        (d / out).unlink()
+    pipeline.simulate(d, label="liggghts smoke")
+    again = json.loads((d / "run.json").read_text())
+    assert again.get("restored") and again["engine_calls"] == first["engine_calls"]
+    steps = [f.step for f in dump.read(d / "dump.txt")]
+    assert steps == pipeline.expected_steps(json.loads((d / "scene.json").read_text()))
