@@ -1,6 +1,11 @@
-"""Read LAMMPS text `dump custom` files into per-frame arrays."""
+"""Read text `dump custom` files of the LAMMPS family into per-frame arrays.
+
+Files are read a snapshot at a time: `index` scans the snapshot headers (skipping bodies line by
+line) and `frames` parses one snapshot after the other, so memory stays one frame whatever the
+file's size. The whole-text functions (`blocks_by_step`, `parse_text`) remain for small texts."""
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,34 +34,89 @@ def blocks_by_step(text: str) -> dict[int, str]:
     return dict(sorted(by_step.items()))
 
 
-def join_blocks(blocks) -> str:
-    return "".join("ITEM: TIMESTEP\n" + b for b in blocks)
-
-
 def parse_text(text: str) -> list[Frame]:
     """Frames in step order, one per step (see blocks_by_step)."""
     return [_frame(b) for b in blocks_by_step(text).values()]
 
 
+TIMESTEP = b"ITEM: TIMESTEP\n"
+
+
+def index(path: str | Path) -> tuple[list[tuple[int, int, int]], int]:
+    """(step, start, end) byte offsets of every complete snapshot in file order, and the offset
+    where the complete part ends (after it: a snapshot a killed run cut mid-write, or nothing)."""
+    out = []
+    with open(path, "rb") as fh:
+        while True:
+            start = fh.tell()
+            head = [fh.readline() for _ in range(9)]
+            if not head[0]:
+                return out, start                      # the end of the file
+            try:
+                if head[0] != TIMESTEP or not head[8].startswith(b"ITEM: ATOMS") or not head[8].endswith(b"\n"):
+                    raise ValueError
+                step, n = int(head[1]), int(head[3])
+            except ValueError:
+                return out, start
+            for _ in range(n):
+                if not fh.readline().endswith(b"\n"):  # cut mid-line or short of lines
+                    return out, start
+            out.append((step, start, fh.tell()))
+
+
+def latest_per_step(snapshots: list[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
+    """One snapshot per step, in step order: a resumed run appends frames from its checkpoint on,
+    so a step can occur twice, and the later (the resumed run's) is kept."""
+    by_step = {s[0]: s for s in snapshots}
+    return [by_step[k] for k in sorted(by_step)]
+
+
+def steps(path: str | Path) -> list[int]:
+    """The steps of a file's frames, as `frames` would give them (one per step, in order)."""
+    return [s for s, _, _ in latest_per_step(index(path)[0])]
+
+
+def frames(path: str | Path):
+    """The frames of a file one at a time (one per step, in step order), bounded memory."""
+    with open(path, "rb") as fh:
+        for _, start, end in latest_per_step(index(path)[0]):
+            fh.seek(start)
+            yield _frame(fh.read(end - start).decode()[len("ITEM: TIMESTEP\n"):])
+
+
+def last_frame(path: str | Path) -> Frame:
+    snaps = latest_per_step(index(path)[0])
+    if not snaps:
+        raise ValueError(f"{path}: no complete frame")
+    with open(path, "rb") as fh:
+        fh.seek(snaps[-1][1])
+        return _frame(fh.read(snaps[-1][2] - snaps[-1][1]).decode()[len("ITEM: TIMESTEP\n"):])
+
+
+def copy_frames(src: str | Path, dst_fh) -> list[int]:
+    """Write src's frames (one per step, in step order) to an open binary file; their steps."""
+    snaps = latest_per_step(index(src)[0])
+    with open(src, "rb") as fh:
+        for _, start, end in snaps:
+            fh.seek(start)
+            left = end - start
+            while left:
+                chunk = fh.read(min(left, 1 << 20))
+                dst_fh.write(chunk)
+                left -= len(chunk)
+    return [s for s, _, _ in snaps]
+
+
 def keep_complete_frames(path: str | Path) -> int:
     """Cut a dump that a killed run left behind after its last complete frame; returns the
-    number of frames kept. Resuming appends to what is left."""
+    number of frames kept. Resuming appends to what is left (read a snapshot at a time)."""
     path = Path(path)
-    text = path.read_text() if path.exists() else ""
-    blocks = text.split("ITEM: TIMESTEP\n")[1:]
-    kept = []
-    for block in blocks:
-        if not block.endswith("\n"):            # the last line was cut mid-write
-            break
-        try:
-            _frame(block)
-        except (ValueError, IndexError):
-            break
-        kept.append(block)
-    tmp = path.with_suffix(".tmp")
-    tmp.write_text(join_blocks(kept))
-    tmp.replace(path)
-    return len(kept)
+    if not path.exists():
+        return 0
+    snaps, end = index(path)
+    if end < path.stat().st_size:
+        os.truncate(path, end)
+    return len(snaps)
 
 
 def _frame(block: str) -> Frame:
@@ -80,4 +140,5 @@ def _frame(block: str) -> Frame:
 
 
 def read(path: str | Path) -> list[Frame]:
-    return parse_text(Path(path).read_text())
+    """Every frame in memory at once: for small files and tests; the workflow streams (frames)."""
+    return list(frames(path))

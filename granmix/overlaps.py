@@ -23,10 +23,28 @@ def overlaps(pos: np.ndarray, radius: np.ndarray, slab_depth: float, half_width:
     return ov
 
 
-def overlap_summary(frames_overlaps: list[np.ndarray]) -> dict:
-    """Largest and 99th-percentile overlap over all sampled frames."""
-    allv = np.concatenate(frames_overlaps) if frames_overlaps else np.zeros(0)
-    if allv.size == 0:
-        return {"max_overlap": 0.0, "p99_overlap": 0.0, "frames_sampled": len(frames_overlaps)}
-    return {"max_overlap": float(allv.max()), "p99_overlap": float(np.percentile(allv, 99)),
-            "frames_sampled": len(frames_overlaps)}
+class OverlapStats:
+    """Largest and 99th-percentile overlap over all sampled frames, in memory that does not grow
+    with the frames: the largest exactly, the percentile from a histogram of log-spaced bins
+    (1e-9 to 10 of the smaller radius, 0.5 % wide: the percentile to 0.5 %)."""
+    EDGES = np.geomspace(1e-9, 10.0, int(np.log(1e10) / np.log(1.005)) + 1)
+
+    def __init__(self):
+        self.counts = np.zeros(len(self.EDGES) + 1, dtype=np.int64)
+        self.largest, self.n, self.frames = 0.0, 0, 0
+
+    def add(self, values: np.ndarray) -> None:
+        self.frames += 1
+        if values.size:
+            self.largest = max(self.largest, float(values.max()))
+            self.n += values.size
+            self.counts += np.bincount(np.searchsorted(self.EDGES, values), minlength=len(self.counts))
+
+    def summary(self) -> dict:
+        if self.n == 0:
+            return {"max_overlap": 0.0, "p99_overlap": 0.0, "frames_sampled": self.frames}
+        k = int(np.searchsorted(np.cumsum(self.counts), 0.99 * self.n))     # the bin holding p99
+        lo = self.EDGES[k - 1] if k > 0 else 0.0
+        hi = self.EDGES[k] if k < len(self.EDGES) else self.largest
+        return {"max_overlap": self.largest, "p99_overlap": float(min(np.sqrt(lo * hi) if lo > 0 else hi, self.largest)),
+                "frames_sampled": self.frames}

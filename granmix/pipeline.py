@@ -15,7 +15,7 @@ import numpy as np
 
 from . import dump, engines, flow, mixing, overlaps, phase, provenance, stats, verdict
 from .config import IS_MEASURES, Config
-from .records import ResultError, read_json, write_csv, write_json, write_text
+from .records import ResultError, read_json, write_csv, write_json, write_text, write_with
 from .engines import EngineError, GuardTripped
 from .scene import derive
 
@@ -198,7 +198,7 @@ def _finished(sim_dir: Path, scene: dict) -> bool:
         run = read_json(sim_dir / "run.json")
         if run.get("digest") != scene["digest"] or "failed" in run:
             return False
-        check_frames(list(dump.blocks_by_step((sim_dir / "dump.txt").read_text())), scene, "dump.txt")
+        check_frames(dump.steps(sim_dir / "dump.txt"), scene, "dump.txt")
     except (ResultError, OSError, ValueError):
         return False
     return True
@@ -267,7 +267,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     expected = expected_steps(scene)
     part = sim_dir / "frames.part"
     kept = dump.keep_complete_frames(part) if part.exists() else 0
-    done = kept and list(dump.blocks_by_step(part.read_text())) == expected
+    done = kept and dump.steps(part) == expected
     resumed = []
     # newest checkpoint first; a continued run's final.restart (older than its checkpoints) last
     starts = _checkpoints_newest_first(sim_dir) + ([sim_dir / FINAL] if (sim_dir / FINAL).exists() else [])
@@ -289,15 +289,14 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         _engine(engine, sim_dir, prog, engine.FRESH_DECK, engine.LOG, label, ranks)
         engine_ok = True
     _settle_final(sim_dir, prog, engine_ok, engine)
-    blocks = dump.blocks_by_step(part.read_text())
     try:
-        check_frames(list(blocks), scene, f"{label}: {part}")
+        check_frames(dump.steps(part), scene, f"{label}: {part}")
     except ResultError as err:                         # the engine does not check its writes
         free = shutil.disk_usage(sim_dir).free
         raise EngineError(f"{err} ({free / 1e6:.1f} MB free on the disk of {sim_dir}; "
                                  "a full disk cuts frames short)") from None
     # order matters: dump.txt, then run.json, and only then the run state that could rebuild them
-    write_text(sim_dir / "dump.txt", dump.join_blocks(blocks.values()))
+    write_with(sim_dir / "dump.txt", lambda fh: dump.copy_frames(part, fh))     # streamed
     steps = scene["settle_steps"] + scene["rotate_steps"]
     last_log = next((a["log"] for a in reversed(prog["attempts"]) if a.get("outcome") == "ok"), engine.LOG)
     thermo = engine.last_thermo((sim_dir / last_log).read_text()) if (sim_dir / last_log).exists() else {}
@@ -360,7 +359,7 @@ def _restore_finished(sim_dir: Path, scene: dict, prog: dict) -> bool:
     if not (prog.get("finished") and done.exists()):
         return False
     try:
-        check_frames(list(dump.blocks_by_step(done.read_text())), scene, str(done))
+        check_frames(dump.steps(done), scene, str(done))
     except ResultError:
         return False
     _link_or_copy(done, sim_dir / "dump.txt")
@@ -377,11 +376,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
         raise ResultError(f"{sim_dir / 'run.json'}: made by deck {run.get('digest')}, the folder's deck is "
                           f"{scene['digest']}: delete run.json and rerun snakemake")
     path = sim_dir / "dump.txt"
-    try:
-        frames = dump.read(path)
-    except (ValueError, IndexError) as err:
-        raise ResultError(f"{path}: unreadable ({err}): delete it and rerun snakemake") from None
-    check_frames([f.step for f in frames], scene, str(path))
+    check_frames(dump.steps(path), scene, str(path))      # frames are read one at a time below
     a = cfg.analysis
     R, omega = scene["drum_radius"], scene["omega"]
     shell = 3.0 * max(scene["radius"])
@@ -389,16 +384,17 @@ def measure(cfg: Config, sim_dir, out) -> None:
     series = {k: [] for k in names}
     cells = {k: [] for k in names}
     cell_size = a.cell_size_in_large_d * 2.0 * max(scene["radius"])
-    revs, angles, follow, ovl = [], [], [], []
+    revs, angles, follow, ovl = [], [], [], overlaps.OverlapStats()
     bound = cfg.guards.max_overlap_fraction
-    for k, f in enumerate(frames):
+    for k, f in enumerate(_readable_frames(path)):
         # the exact overlap guard: every pair of every frame (the deck's guard sees like pairs only)
         pos = np.column_stack([f["x"], f["y"], f["z"]])
-        ovl.append(overlaps.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R))
-        if ovl[-1].size and ovl[-1].max() > bound:
+        frame_ovl = overlaps.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R)
+        ovl.add(frame_ovl)
+        if frame_ovl.size and frame_ovl.max() > bound:
             raise GuardTripped(
                 f"simulation {scene['sim']}: guard max_overlap tripped at step {f.step}: a pair overlaps "
-                f"{ovl[-1].max():.1%} of its smaller radius > guards.max_overlap_fraction {bound:g} "
+                f"{frame_ovl.max():.1%} of its smaller radius > guards.max_overlap_fraction {bound:g} "
                 "(stiffen the particles, lower timestep_fraction, or raise the bound knowingly)")
         revs.append((f.step - scene["settle_steps"]) * scene["timestep"] * omega / (2 * math.pi))
         res = mixing.frame_is(f["x"], f["y"], f["radius"], f["type"], R, a.radial_bins,
@@ -423,7 +419,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
         "revolution_series": revs, "surface_angle_deg": angles, "wall_following": follow,
         "flow": flow.regime(angles[tail]) | {
             "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None},
-        "contacts": overlaps.overlap_summary(ovl),
+        "contacts": ovl.summary(),
         "grid": {"radial_bins": a.radial_bins, "sector_bins": a.sector_bins,
                  "min_cell_particles": a.min_cell_particles, "cell_size": cell_size,
                  "cell_size_in_large_d": a.cell_size_in_large_d, "floor_shuffles": a.floor_shuffles,
@@ -434,6 +430,14 @@ def measure(cfg: Config, sim_dir, out) -> None:
             "analysis_digest": settings_digest(cfg.analysis, cfg.guards, cfg.fidelity)},
     }
     write_json(out, out_d)
+
+
+def _readable_frames(path: Path):
+    """dump.frames, with a damaged frame named as a result to delete (one line)."""
+    try:
+        yield from dump.frames(path)
+    except (ValueError, IndexError) as err:
+        raise ResultError(f"{path}: unreadable ({err}): delete it and rerun snakemake") from None
 
 
 def _raw_of(name: str) -> str:

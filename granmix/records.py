@@ -21,14 +21,15 @@ def _fsync_dir(path: Path) -> None:
         os.close(fd)
 
 
-def write_text(path, text: str) -> None:
-    """Write new, fsync, rename: at every instant the old file or the complete new one exists."""
+def write_with(path, fill) -> None:
+    """Write new through fill(binary file), fsync, rename: at every instant the old file or the
+    complete new one exists (fill may stream: a large file never sits in memory)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.name + ".tmp")
     try:
-        with open(tmp, "w") as fh:
-            fh.write(text)
+        with open(tmp, "wb") as fh:
+            fill(fh)
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
@@ -36,6 +37,11 @@ def write_text(path, text: str) -> None:
         tmp.unlink(missing_ok=True)
         raise
     _fsync_dir(path.parent)
+
+
+def write_text(path, text: str) -> None:
+    """write_with for a text."""
+    write_with(path, lambda fh: fh.write(text.encode()))
 
 
 def write_json(path, obj) -> None:

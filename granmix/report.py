@@ -126,8 +126,7 @@ def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
 
 
 def _last_frame(sim_dir: Path):
-    text = (sim_dir / "dump.txt").read_text()
-    return dump.parse_text(text[text.rfind("ITEM: TIMESTEP"):])[0]
+    return dump.last_frame(sim_dir / "dump.txt")
 
 
 def _draw_bed(ax, frame, drum_radius: float, title: str) -> None:

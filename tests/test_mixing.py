@@ -107,8 +107,26 @@ def test_overlaps_across_the_periodic_boundary():
     ov = np.sort(overlaps.overlaps(pos, r, L, 1.0))
     # pair 0-1 across z: distance 0.15, overlap 0.05 / 0.1; pair 2-3: distance 0.19 -> 0.01 / 0.1
     assert ov == pytest.approx([0.1, 0.5])
-    s = overlaps.overlap_summary([ov, np.zeros(0)])
+    st = overlaps.OverlapStats()
+    st.add(ov)
+    st.add(np.zeros(0))
+    s = st.summary()
     assert s["max_overlap"] == pytest.approx(0.5) and s["frames_sampled"] == 2
+
+
+def test_overlap_percentile_in_bounded_memory_is_the_pooled_percentile():
+    """The 99th percentile over every frame's overlaps, from a histogram that does not grow with
+    the frames, equals numpy's over the pooled values to its 0.5 % bins; the largest exactly."""
+    from granmix import overlaps
+    rng = np.random.default_rng(3)
+    frames = [rng.lognormal(-6, 1.2, rng.integers(0, 4000)) for _ in range(50)]
+    st = overlaps.OverlapStats()
+    for v in frames:
+        st.add(v)
+    pooled = np.concatenate(frames)
+    s = st.summary()
+    assert s["max_overlap"] == pooled.max() and s["frames_sampled"] == 50
+    assert s["p99_overlap"] == pytest.approx(np.percentile(pooled, 99), rel=0.005)
 
 
 def test_last_thermo_row_of_a_log():

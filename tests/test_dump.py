@@ -1,0 +1,67 @@
+"""Reading dumps a snapshot at a time: the same frames as the whole-text reader, the resumed
+run's later copy of a step, a cut tail left alone and cut off, bounded memory."""
+import io
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from granmix import dump
+
+
+def snapshot(step: int, n: int, seed: int) -> str:
+    rng = np.random.default_rng(seed)
+    rows = "\n".join(f"{k + 1} {1 + k % 2} {rng.uniform(1e-4, 2e-4):.6g} {rng.normal():.6g} {rng.normal():.6g} "
+                     f"{rng.normal():.6g} {rng.normal():.6g} {rng.normal():.6g}" for k in range(n))
+    return (f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS ff ff pp\n-1 1\n-1 1\n0 1\n"
+            f"ITEM: ATOMS id type radius x y z vx vy\n{rows}\n")
+
+
+def test_streamed_frames_are_the_whole_text_frames(tmp_path):
+    # a run to step 400, killed; its resume from step 200 appended 200..500 (other numbers)
+    text = "".join(snapshot(s, 7, s) for s in range(0, 401, 100)) + "".join(
+        snapshot(s, 7, s + 1) for s in range(200, 501, 100))
+    path = tmp_path / "frames.part"
+    path.write_text(text)
+    whole = dump.parse_text(text)
+    streamed = list(dump.frames(path))
+    assert [f.step for f in streamed] == [f.step for f in whole] == dump.steps(path) == [0, 100, 200, 300, 400, 500]
+    for a, b in zip(whole, streamed):
+        assert a.cols.keys() == b.cols.keys() and all(np.array_equal(a[k], b[k]) for k in a.cols)
+    assert np.array_equal(dump.last_frame(path)["x"], whole[-1]["x"])
+    out = io.BytesIO()
+    assert dump.copy_frames(path, out) == [0, 100, 200, 300, 400, 500]
+    assert out.getvalue().decode() == "".join("ITEM: TIMESTEP\n" + b for b in dump.blocks_by_step(text).values())
+
+
+@pytest.mark.parametrize("cut", [1, 20, -5, -1])
+def test_a_tail_cut_mid_write_is_not_a_frame_and_is_cut_off(tmp_path, cut):
+    full = "".join(snapshot(s, 5, s) for s in (0, 10, 20))
+    last = full.rindex("ITEM: TIMESTEP")
+    text = full[: last + cut] if cut > 0 else full[:cut]          # inside the last snapshot
+    path = tmp_path / "frames.part"
+    path.write_text(text)
+    snaps, end = dump.index(path)
+    assert [s for s, _, _ in snaps] == [0, 10] and end == last
+    assert dump.keep_complete_frames(path) == 2
+    assert path.read_text() == full[:last]                        # appending continues from here
+    assert dump.keep_complete_frames(path) == 2 and path.read_text() == full[:last]
+
+
+def test_reading_a_large_dump_keeps_one_frame_in_memory(tmp_path):
+    """Peak memory of stepping through 60 frames of 20,000 atoms (~80 MB of text) stays far below
+    the file's size (the whole-text reader held it several times over)."""
+    path = tmp_path / "big.txt"
+    with open(path, "w") as fh:
+        for s in range(60):
+            fh.write(snapshot(s, 20_000, s))
+    size_mb = path.stat().st_size / 1e6
+    code = ("import resource, sys; from granmix import dump\n"
+            "base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss\n"
+            "n = sum(f.n for f in dump.frames(sys.argv[1]))\n"
+            "print(n, (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base) / 1e3)")
+    out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True).stdout
+    n, grew_mb = out.split()
+    assert int(n) == 60 * 20_000 and size_mb > 70
+    assert float(grew_mb) < 0.25 * size_mb, (grew_mb, size_mb)
