@@ -21,7 +21,7 @@ $(VENV)/.installed: pyproject.toml $(wildcard granmix/engines/lammps/plugin_src/
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --upgrade pip --progress-bar off
 	@echo "installing granmix and its dependencies (LAMMPS, Snakemake, numpy, ...) into $(VENV): a few minutes"
-	$(BIN)/pip install --progress-bar off -e '.[test]'
+	$(BIN)/pip install --progress-bar off -e '.[test,cluster]'
 	$(BIN)/python -m granmix.engines.lammps.plugin --force
 	@$(MAKE) --no-print-directory liggghts
 	touch $@

@@ -4,6 +4,9 @@
 #   snakemake -j2 results/4h/is.json        one case's chain only
 include: "rules/common.smk"
 
+# seconds of work each: never sent to a cluster's queue
+localrules: all, prepare, measure, case_is, phase, check, summary, report, study_table, accuracy, switches, cohesion, study_prepare, study_measure, engines_table, engines
+
 
 rule all:
     """Every case of Table I, dry and wet: IS, phase, verdicts, summary and report."""
@@ -46,6 +49,12 @@ rule simulate:
     log:
         rule_log("simulate", "engine", "sim"),
     threads: lambda w: SCENES[w.sim].mpi_ranks  # serial unless the profile asks for MPI ranks
+    resources:
+        # what a cluster scheduler is asked for, from the cost model (granmix/cost.py)
+        runtime=lambda w: cost.runtime_minutes(SCENES[w.sim]),
+        mem_mb=lambda w: cost.memory_mb(SCENES[w.sim]),
+        tasks=lambda w: SCENES[w.sim].mpi_ranks,
+        cpus_per_task=1,            # one core per MPI rank (threads above books them locally)
     run:
         sim_step("simulate", wildcards, log[0], threads)  # as many MPI ranks as cores granted
 

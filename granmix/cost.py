@@ -83,3 +83,21 @@ def core_seconds(scene, n_particles: float | None = None) -> float:
     n = expected_particles(scene) if n_particles is None else n_particles
     style = engines.get(scene.engine).cost_style(scene.contact_style)
     return atom_step_seconds(n, scene.total_steps, style, scene.wet, scene.radius)
+
+
+# what a cluster's scheduler is asked for (the Snakefile's `resources:`): the estimate with a
+# margin for a slower node or a busier machine (same-scene replicates here differ up to 1.5x),
+# and memory from the engines' own reports in stop 14's logs (LAMMPS 16-18 MB per rank for
+# 970-1,370 atoms: about 5 kB an atom with its neighbour lists) over a Python process's 400 MB
+RUNTIME_MARGIN = 2.0
+MEMORY_BASE_MB, MEMORY_PER_ATOM_MB = 400, 0.01
+
+
+def runtime_minutes(scene) -> int:
+    """Wall minutes to request for one run: its core-seconds over its ranks, times the margin."""
+    return max(10, int(RUNTIME_MARGIN * core_seconds(scene) / max(1, scene.mpi_ranks) / 60) + 1)
+
+
+def memory_mb(scene) -> int:
+    """Memory to request for one run, all ranks together."""
+    return int(MEMORY_BASE_MB * max(1, scene.mpi_ranks) + MEMORY_PER_ATOM_MB * expected_particles(scene))

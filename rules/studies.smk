@@ -59,6 +59,11 @@ rule study_simulate:
     log:
         rule_log("study_simulate", "study", "point", "sim"),
     threads: lambda w: STUDY_SCENES[w.study][(w.point, w.sim)].mpi_ranks
+    resources:
+        runtime=lambda w: cost.runtime_minutes(STUDY_SCENES[w.study][(w.point, w.sim)]),
+        mem_mb=lambda w: cost.memory_mb(STUDY_SCENES[w.study][(w.point, w.sim)]),
+        tasks=lambda w: STUDY_SCENES[w.study][(w.point, w.sim)].mpi_ranks,
+        cpus_per_task=1,
     run:
         study_step("simulate", wildcards, log[0], threads)
 

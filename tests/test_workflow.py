@@ -93,3 +93,18 @@ def test_engines_target_plans_both_engines_on_the_same_runs():
     jobs = _plan("engines")
     # 2 pairs x 2 cases x 2 seeds (default's replicates) on each of 2 engines
     assert jobs["study_simulate"] == jobs["study_prepare"] == 16 and jobs["engines_table"] == 1
+
+
+def test_a_cluster_job_asks_for_what_the_estimate_says(raw_config):
+    """`resources:` of a simulation come from the cost model: a 16-rank cluster run asks for 16
+    tasks, twice its estimated wall minutes and memory for its particles."""
+    from granmix import cost, scene
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--forceall", "--nolock", "--config",
+                           "fidelity=cluster", "--", "results/4d/is.json"], cwd=ROOT, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    job = proc.stdout.split("rule simulate:")[1].split("\n\n")[0]
+    got = dict(re.findall(r"(\w+)=(\d+)", re.search(r"resources: (.*)", job)[1]))
+    s = scene.derive(config.parse(raw_config, "cluster"), "4d")
+    assert int(got["tasks"]) == s.mpi_ranks == 16
+    assert int(got["runtime"]) == cost.runtime_minutes(s) == int(2 * cost.core_seconds(s) / 16 / 60) + 1
+    assert int(got["mem_mb"]) == cost.memory_mb(s) > 16 * 400

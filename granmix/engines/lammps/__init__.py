@@ -154,7 +154,10 @@ def command(deck: str | Path, log_name: str = "log.lammps", ranks: int = 1,
     cmd = [str(lmp), "-in", str(Path(deck).name), "-log", log_name, "-screen", "none", "-nocite"]
     for k, v in (variables or {}).items():
         cmd += ["-var", str(k), str(v)]
-    if ranks > 1:
+    if ranks > 1 and os.environ.get("SLURM_JOB_ID"):
+        # inside a SLURM allocation: its own launcher (the wheel's MPICH speaks PMI2 with it)
+        cmd = ["srun", "--mpi=pmi2", "--ntasks", str(ranks), "--cpus-per-task", "1", "--overlap"] + cmd
+    elif ranks > 1:
         cmd = [str(Path(sys.prefix) / "bin" / "mpiexec"), "-n", str(ranks)] + cmd
     return cmd
 
