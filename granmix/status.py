@@ -13,7 +13,21 @@ from .config import Config
 from .pipeline import sim_dir
 from .records import ResultError, read_json
 
-RUNNING_WITHIN_S = 120      # a log written this recently belongs to a live engine
+RUNNING_WITHIN_S = 120      # a log written this recently belongs to a live engine (at least)
+
+
+def quiet_limit(scene: dict) -> float:
+    """Seconds without a log line after which a run counts as stopped: RUNNING_WITHIN_S, or three
+    of its expected intervals between thermo lines (thermo_every steps of N atoms at the cost
+    model's speed, over its ranks) when those are longer, as for a large cluster scene."""
+    from . import cost, engines
+    try:
+        style = engines.get(scene.get("engine", engines.DEFAULT)).cost_style(scene.get("contact_style", "granular"))
+        us = cost.us_per_atom_step(style, bool(scene.get("wet")), scene.get("radius"))
+        step_s = scene["n_particles"] * us * 1e-6 / max(1, scene.get("mpi_ranks", 1))
+        return max(RUNNING_WITHIN_S, 3 * scene["thermo_every"] * step_s)
+    except (KeyError, ValueError, TypeError):
+        return RUNNING_WITHIN_S
 
 
 def newest_log(sim_dir: Path, engine) -> Path | None:
@@ -38,16 +52,16 @@ def sim_state(sim_dir: Path, now: float, engine) -> dict:
     err = engine.error_from_log(text)
     if err:
         return {"state": "failed", "detail": f"{log.name}: {err}"}
-    if now - log.stat().st_mtime > RUNNING_WITHIN_S:
+    try:
+        scene = read_json(sim_dir / "scene.json")
+    except ResultError:
+        scene = {}
+    if now - log.stat().st_mtime > quiet_limit(scene):
         return {"state": "stopped", "detail": f"{log.name} not written for a while: killed or interrupted; "
                 "`make all` (or snakemake --unlock, then snakemake -j2 all) "
                 + ("resumes it" if engine.RESUME_DECK else f"runs it again from the start ({engine.NAME} runs are not resumed)")}
     row = engine.last_thermo(text)
-    total = None
-    try:
-        total = read_json(sim_dir / "scene.json")["revolutions"]
-    except (ResultError, KeyError):
-        pass
+    total = scene.get("revolutions")
     rev, left = row.get("v_rev", 0.0), row.get("CPULeft")
     settling = rev == 0.0
     detail = "settling" if settling else f"{rev:.2f} of {total:.3g} revolutions" if total else f"{rev:.2f} rev"

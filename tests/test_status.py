@@ -1,6 +1,8 @@
 """`python -m granmix status` reads the results tree without touching the engine."""
 import json
 
+import pytest
+
 from granmix import config, status
 
 
@@ -49,3 +51,17 @@ def test_states_from_the_results_tree(raw, tmp_path):
     text = status.render(list(rows.values()), profile="smoke")
     assert text.splitlines()[0] == "profile smoke"
     assert text.splitlines()[1].split() == ["case", "sim", "state", "detail"]
+
+
+def test_a_large_scene_is_not_called_stopped_between_its_log_lines():
+    """The quiet time that marks a run stopped follows the scene: 120 s for a small one, three
+    thermo intervals for a scene whose thermo lines come minutes apart (a 16-rank cluster run)."""
+    from granmix import cost
+    small = {"n_particles": 300, "thermo_every": 100, "contact_style": "granmix", "wet": False,
+             "radius": [0.00075, 0.001], "mpi_ranks": 1}
+    assert status.quiet_limit(small) == status.RUNNING_WITHIN_S
+    big = small | {"n_particles": 2_000_000, "thermo_every": 20_000, "mpi_ranks": 16}
+    us = cost.us_per_atom_step("granmix", False, big["radius"])
+    assert status.quiet_limit(big) == pytest.approx(3 * 20_000 * 2_000_000 * us * 1e-6 / 16)
+    assert status.quiet_limit(big) > 600
+    assert status.quiet_limit({}) == status.RUNNING_WITHIN_S          # no scene.json yet
