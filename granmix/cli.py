@@ -92,8 +92,7 @@ def _estimate(args) -> int:
                     f"{d:.0f} large diameters, N ~ {n2:.0f}, ~{est2 / 60:.0f} core-min")
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
               f"{s.revolutions:>5.2g} {est / 60:>9.1f}  {note}")
-    from . import engines
-    style = engines.get(prof.engine).cost_style(prof.contact_style)
+    style = engine_cost.style_of(prof.engine, prof.contact_style)
     print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 ({prof.engine} {style}: "
           f"{engine_cost.us_per_atom_step(style, False):g} us per atom-step dry"
           + (f", {engine_cost.us_per_atom_step(style, True):g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP

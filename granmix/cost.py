@@ -64,6 +64,12 @@ def mixture_factor(radii) -> float:
     return MIXTURE_FACTOR.get(mixture_key(radii), 1.0)
 
 
+def style_of(engine: str, contact_style: str) -> str:
+    """The row of the table a run is priced by: the contact style for LAMMPS, the engine for
+    LIGGGHTS (engines.<name>.cost_style)."""
+    return engines.get(engine).cost_style(contact_style)
+
+
 def us_per_atom_step(contact_style: str, wet: bool, radii=None) -> float:
     try:
         us = US_PER_ATOM_STEP[(contact_style, bool(wet))]
@@ -81,8 +87,8 @@ def atom_step_seconds(n_particles: float, steps: int, contact_style: str, wet: b
 def core_seconds(scene, n_particles: float | None = None) -> float:
     """Engine core-seconds of one run of the scene (n_particles: the packing's count when known)."""
     n = expected_particles(scene) if n_particles is None else n_particles
-    style = engines.get(scene.engine).cost_style(scene.contact_style)
-    return atom_step_seconds(n, scene.total_steps, style, scene.wet, scene.radius)
+    return atom_step_seconds(n, scene.total_steps, style_of(scene.engine, scene.contact_style), scene.wet,
+                             scene.radius)
 
 
 # what a cluster's scheduler is asked for (the Snakefile's `resources:`): the estimate with a

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import pipeline
+from . import accuracy, pipeline
 from .phase import classify_case
 from .records import read_json, write_csv, write_text
 
@@ -61,7 +61,7 @@ def rows(pts: dict, run_map: dict, root: Path) -> list[dict]:
                     if (name, run) not in run_map:
                         missing.append(run)
                         continue
-                    d = Path(root) / run_map[(name, run)][0] / "sims" / run_map[(name, run)][1]
+                    d = accuracy.sim_dir(root, *run_map[(name, run)])
                     got[case].append((read_json(d / "is.json"), read_json(d / "run.json")))
             failed = [i["failed"] for runs in got.values() for i, _ in runs if "failed" in i]
             if missing or failed:

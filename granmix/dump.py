@@ -76,12 +76,17 @@ def steps(path: str | Path) -> list[int]:
     return [s for s, _, _ in latest_per_step(index(path)[0])]
 
 
+def _snapshot(fh, start: int, end: int) -> Frame:
+    """The frame of the bytes start..end of an open dump (one snapshot of `index`)."""
+    fh.seek(start)
+    return _frame(fh.read(end - start)[len(TIMESTEP):].decode())
+
+
 def frames(path: str | Path):
     """The frames of a file one at a time (one per step, in step order), bounded memory."""
     with open(path, "rb") as fh:
         for _, start, end in latest_per_step(index(path)[0]):
-            fh.seek(start)
-            yield _frame(fh.read(end - start).decode()[len("ITEM: TIMESTEP\n"):])
+            yield _snapshot(fh, start, end)
 
 
 def last_frame(path: str | Path) -> Frame:
@@ -89,8 +94,7 @@ def last_frame(path: str | Path) -> Frame:
     if not snaps:
         raise ValueError(f"{path}: no complete frame")
     with open(path, "rb") as fh:
-        fh.seek(snaps[-1][1])
-        return _frame(fh.read(snaps[-1][2] - snaps[-1][1]).decode()[len("ITEM: TIMESTEP\n"):])
+        return _snapshot(fh, *snaps[-1][1:])
 
 
 def copy_frames(src: str | Path, dst_fh) -> list[int]:

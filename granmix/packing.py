@@ -34,6 +34,11 @@ class Packing:
     def solid_volume(self, t: int) -> float:
         return float(np.sum(4 / 3 * math.pi * self.radius[self.type == t] ** 3))
 
+    def counts(self) -> dict:
+        """What scene.json records of the packing an engine's deck starts from."""
+        return {"n_particles": self.n, "n_type1": int((self.type == 1).sum()), "n_type2": int((self.type == 2).sum()),
+                "solid_volume_1": self.solid_volume(1), "solid_volume_2": self.solid_volume(2)}
+
 
 def sample_radii(rng: np.random.Generator, R: float, spread: float, volume: float) -> np.ndarray:
     """Uniform radii in R(1 +- spread) until their solid volume reaches `volume`."""

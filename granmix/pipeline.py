@@ -144,7 +144,7 @@ def _continue_finished(sim_dir: Path, scene: dict) -> None:
                                         "engine": prog.get("engine", engines.DEFAULT), "attempts": base["engine_calls"], "continued": base.get("continued", []),
                                         "finished": base})
         return
-    write_text(sim_dir / "frames.part", (sim_dir / FINISHED).read_text())
+    _copy(sim_dir / FINISHED, sim_dir / "frames.part")
     cont = base.get("continued", []) + [{"from_revolutions": base["revolutions"], "from_step": base["steps"],
                                          "to_revolutions": scene["revolutions"]}]
     write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
@@ -349,7 +349,13 @@ def _link_or_copy(src: Path, dst: Path) -> None:
     try:
         os.link(src, dst)
     except OSError:
-        write_text(dst, src.read_text())
+        _copy(src, dst)
+
+
+def _copy(src: Path, dst: Path) -> None:
+    """A dump copied as write_with writes (old or new file, never half), streamed."""
+    with open(src, "rb") as fh:
+        write_with(dst, lambda out: shutil.copyfileobj(fh, out, 1 << 20))
 
 
 def _restore_finished(sim_dir: Path, scene: dict, prog: dict) -> bool:

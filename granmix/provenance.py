@@ -27,10 +27,9 @@ def code_state() -> dict:
         return {"commit": "unknown", "dirty": None}
 
 
-def block(engine, scene: dict, settings_digest: str | None = None) -> dict:
+def block(engine, scene: dict) -> dict:
     """The provenance of one simulation's outputs (engine: its granmix.engines module)."""
     return {"granmix_commit": code_state()["commit"], "granmix_dirty": code_state()["dirty"],
             "engine": engine.NAME, "engine_version": engine.version(), "engine_build": engine.build_id(scene),
             "profile": scene.get("profile"), "deck_digest": scene.get("digest"),
-            "settings_digest": settings_digest,
             "python": sys.version.split()[0], "platform": platform.platform()}

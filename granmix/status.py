@@ -8,7 +8,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from . import engines
+from . import cost, engines
 from .config import Config
 from .pipeline import sim_dir
 from .records import ResultError, read_json
@@ -20,12 +20,11 @@ def quiet_limit(scene: dict) -> float:
     """Seconds without a log line after which a run counts as stopped: RUNNING_WITHIN_S, or three
     of its expected intervals between thermo lines (thermo_every steps of N atoms at the cost
     model's speed, over its ranks) when those are longer, as for a large cluster scene."""
-    from . import cost, engines
     try:
-        style = engines.get(scene.get("engine", engines.DEFAULT)).cost_style(scene.get("contact_style", "granular"))
-        us = cost.us_per_atom_step(style, bool(scene.get("wet")), scene.get("radius"))
-        step_s = scene["n_particles"] * us * 1e-6 / max(1, scene.get("mpi_ranks", 1))
-        return max(RUNNING_WITHIN_S, 3 * scene["thermo_every"] * step_s)
+        style = cost.style_of(scene.get("engine", engines.DEFAULT), scene.get("contact_style", "granular"))
+        interval = cost.atom_step_seconds(scene["n_particles"], scene["thermo_every"], style, bool(scene.get("wet")),
+                                          scene.get("radius")) / max(1, scene.get("mpi_ranks", 1))
+        return max(RUNNING_WITHIN_S, 3 * interval)
     except (KeyError, ValueError, TypeError):
         return RUNNING_WITHIN_S
 

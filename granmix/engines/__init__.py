@@ -20,6 +20,7 @@ An engine is a module `granmix.engines.<name>` that provides:
 from __future__ import annotations
 
 import importlib
+from pathlib import Path
 from types import ModuleType
 
 NAMES = ("lammps", "liggghts")
@@ -32,6 +33,27 @@ class EngineError(RuntimeError):
 
 class GuardTripped(EngineError):
     """A guard stopped the run: the scene is numerically inadmissible, the engine itself is fine."""
+
+
+class DeckError(ValueError):
+    """A value that must not reach a deck (it would end the line it sits in)."""
+
+
+def _one_line(value):
+    """Every value rendered into a deck stays on its line: a newline would start a new command
+    (e.g. `shell ...`). Config validation refuses such names first; this is the second wall."""
+    text = "" if value is None else str(value)
+    if "\n" in text or "\r" in text or "\x00" in text:
+        raise DeckError(f"refusing to render {text!r} into a deck: it contains a line break")
+    return value
+
+
+def template_env(folder: Path):
+    """The Jinja environment of an engine's deck templates: strict, one value per line."""
+    import jinja2
+    return jinja2.Environment(loader=jinja2.FileSystemLoader(folder), undefined=jinja2.StrictUndefined,
+                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True,
+                              finalize=_one_line)
 
 
 def get(name: str) -> ModuleType:

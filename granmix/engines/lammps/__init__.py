@@ -23,7 +23,8 @@ def write(scene, outdir) -> dict:
     """Deck, resume deck, initial data and (wet) tables of one simulation (the plugin built
     first when the deck loads it); the particle counts."""
     from . import deck, plugin
-    return deck.write(scene, outdir, str(plugin.build()) if deck.needs_plugin(scene) else None)
+    return deck.write(scene, outdir, str(plugin.build()) if deck.needs_plugin(scene.capillary, scene.contact_style)
+                      else None)
 
 
 def inputs(scene) -> list[Path]:
@@ -34,7 +35,7 @@ def inputs(scene) -> list[Path]:
     from ... import capillary, contact, packing
     files = sorted(TEMPLATES.glob("*.j2")) + [_HERE / "deck.py"] + [
         Path(m.__file__) for m in (packing, capillary, contact)]
-    if deck.needs_plugin(scene):
+    if deck.needs_plugin(scene.capillary, scene.contact_style):
         src = _HERE / "plugin_src"
         files += sorted(src.glob("*.cpp")) + sorted(src.glob("*.h"))
     return files
@@ -56,8 +57,8 @@ def unsupported(scene) -> tuple[str, str] | None:
 
 def build_id(scene: dict) -> str | None:
     """The plugin build a deck loads: the digest of the library file, None for a deck without it."""
-    from . import plugin
-    if not (scene.get("capillary") == "bridge" or scene.get("contact_style") == "granmix"):
+    from . import deck, plugin
+    if not deck.needs_plugin(scene.get("capillary"), scene.get("contact_style", "granular")):
         return None
     lib = plugin.library_path()
     if not lib.exists():

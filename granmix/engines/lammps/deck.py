@@ -3,28 +3,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import jinja2
 import numpy as np
 
 from ... import packing
 from ...capillary import BridgeLaw
 from ...scene import Scene
+from .. import DeckError, template_env
 
 TEMPLATES = Path(__file__).resolve().parents[3] / "templates" / "lammps"
-
-
-class DeckError(ValueError):
-    """A value that must not reach a deck (it would end the LAMMPS line it sits in)."""
-
-
-def _one_line(value):
-    """Every value rendered into a deck stays on its line: a newline would start a new
-    LAMMPS command (e.g. `shell ...`). Config validation refuses such names first; this is
-    the second wall."""
-    text = "" if value is None else str(value)
-    if "\n" in text or "\r" in text or "\x00" in text:
-        raise DeckError(f"refusing to render {text!r} into a LAMMPS deck: it contains a line break")
-    return value
 
 
 def quoted_path(path) -> str:
@@ -34,12 +20,6 @@ def quoted_path(path) -> str:
         raise DeckError(f"path {text!r} cannot be quoted for LAMMPS (it contains one of \" ' $ # or a "
                         "line break): move the checkout to a plainer path")
     return f'"{text}"'
-
-
-def _env() -> jinja2.Environment:
-    return jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
-                              trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True,
-                              finalize=_one_line)
 
 
 def contact_args(s: Scene, friction: float) -> str:
@@ -134,7 +114,7 @@ def capillary_tables(s: Scene) -> tuple[str, dict]:
 def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None = None,
                 resume: bool = False) -> str:
     """The deck of a fresh run, or (resume) the one that continues from `-var checkpoint FILE`."""
-    return _env().get_template("drum.lammps.j2").render(
+    return template_env(TEMPLATES).get_template("drum.lammps.j2").render(
         s=s, contact=lambda mu: contact_args(s, mu), wall=lambda mu: wall_args(s, mu),
         dry_pair=dry_pair_style(s), granmix_style=granmix_style(s), granmix_coeffs=granmix_coeffs(s),
         drum_wall=drum_wall_args(s),
@@ -142,9 +122,9 @@ def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None =
         resume=resume)
 
 
-def needs_plugin(s: Scene) -> bool:
+def needs_plugin(capillary: str | None, contact_style: str) -> bool:
     """The deck loads granmix's plugin: for its bridges or its contact kernel."""
-    return s.capillary == "bridge" or s.contact_style == "granmix"
+    return capillary == "bridge" or contact_style == "granmix"
 
 
 def write(s: Scene, outdir: str | Path, plugin_path: str | None = None) -> dict:
@@ -156,11 +136,10 @@ def write(s: Scene, outdir: str | Path, plugin_path: str | None = None) -> dict:
     if s.capillary == "table":
         text, cutoffs = capillary_tables(s)
         (out / "capillary.table").write_text(text)
-    if needs_plugin(s) and plugin_path is None:
+    if needs_plugin(s.capillary, s.contact_style) and plugin_path is None:
         raise DeckError(f"simulation {s.sim}: its deck loads granmix's plugin: build it first (plugin.build)")
     pk = packing.build(s)
     packing.write_data(pk, s, out / "data.init")
     (out / "in.lammps").write_text(render_deck(s, cutoffs, plugin_path))
     (out / "resume.lammps").write_text(render_deck(s, cutoffs, plugin_path, resume=True))
-    return {"n_particles": pk.n, "n_type1": int((pk.type == 1).sum()), "n_type2": int((pk.type == 2).sum()),
-            "solid_volume_1": pk.solid_volume(1), "solid_volume_2": pk.solid_volume(2)}
+    return pk.counts()

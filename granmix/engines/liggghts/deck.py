@@ -5,9 +5,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import jinja2
-
 from ... import packing
+from .. import template_env
 from . import mesh
 
 FRESH_DECK = "in.liggghts"
@@ -35,8 +34,7 @@ def liquid_content(scene) -> float:
 
 
 def render(scene) -> str:
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(TEMPLATES), undefined=jinja2.StrictUndefined,
-                             trim_blocks=True, lstrip_blocks=True, keep_trailing_newline=True)
+    env = template_env(TEMPLATES)
 
     def per_type(particle, wall=None):
         return " ".join(f"{v:.6g}" for v in (particle, particle, particle if wall is None else wall, particle))
@@ -76,5 +74,4 @@ def write(scene, outdir) -> dict:
     mesh.write(out / "drum.stl", scene.drum_radius, 0.0, scene.slab_depth,
                mesh.segments(scene.drum_radius, r_small))
     (out / FRESH_DECK).write_text(render(scene))
-    return {"n_particles": pk.n, "n_type1": int((pk.type == 1).sum()), "n_type2": int((pk.type == 2).sum()),
-            "solid_volume_1": pk.solid_volume(1), "solid_volume_2": pk.solid_volume(2)}
+    return pk.counts()
