@@ -49,12 +49,27 @@ class ConfigError(ValueError):
 # may also hold '+', which the accuracy ladder writes into its point profiles
 # ("accuracy-youngs_modulus_Pa-2e+06", "accuracy-a-1+b-2"). Names made of dots only
 # ("." and "..") are refused: as a folder they would leave results/.
-NAME_RE = re.compile(r"[A-Za-z0-9_.-]+")
-PROFILE_NAME_RE = re.compile(r"[A-Za-z0-9_.+-]+")
+# structure, types, ranges, defaults and choices of config.yaml: one JSON Schema, read here and
+# by the Snakefile's validate() (granmix/config.schema.yaml)
+SCHEMA_PATH = Path(__file__).with_name("config.schema.yaml")
+SCHEMA: dict = yaml.safe_load(SCHEMA_PATH.read_text(encoding="utf-8"))
+_DEFS: dict = SCHEMA["$defs"]
+
+
+def _pattern(definition: str) -> re.Pattern:
+    return re.compile(_DEFS[definition]["pattern"].removeprefix("^").removesuffix("$"))
+
+
+def _enum(definition: str, key: str) -> tuple[str, ...]:
+    return tuple(_DEFS[definition]["properties"][key]["enum"])
+
+
+NAME_RE = _pattern("name")
+PROFILE_NAME_RE = _pattern("profile_name")
 NAME_CHARS = "letters, digits, '_', '.' and '-' only"
 PROFILE_NAME_CHARS = "letters, digits, '_', '.', '-' and '+' only"
 
-MAX_PARTICLES = 2_000_000       # profile key max_particles: default
+MAX_PARTICLES = _DEFS["profile"]["properties"]["max_particles"]["default"]
 REPLICATE_MARK = "+r"           # run id of replicate k >= 2 of a simulation: f"{sim}+r{k}"
 
 
@@ -304,8 +319,8 @@ def _ref(d: dict, key: str, section: str, what: str, regex=NAME_RE, chars: str =
     return _name(v, f"{_where(section, key)} = {_show(v)}", what, regex, chars)
 
 
-def _num(d: dict, key: str, section: str, *, lo=None, hi=None, lo_open=False,
-         integer=False, default: Any = ..., allow_none=False, where=None):
+def _num(d: dict, key: str, section: str, *, lo=None, hi=None, lo_open=False, hi_open=False,
+         integer=False, default: Any = ..., allow_none=False, where=None, reason: str | None = None):
     at = (where or _where)(section, key)
     if key not in d:
         if default is ...:
@@ -322,8 +337,9 @@ def _num(d: dict, key: str, section: str, *, lo=None, hi=None, lo_open=False,
         raise ConfigError(f"{at} = {_show(v)}: must be a whole number")
     if lo is not None and (v <= lo if lo_open else v < lo):
         raise ConfigError(f"{at} = {_show(v)}: must be {'>' if lo_open else '>='} {lo}")
-    if hi is not None and v > hi:
-        raise ConfigError(f"{at} = {_show(v)}: must be <= {hi}")
+    if hi is not None and (v >= hi if hi_open else v > hi):
+        raise ConfigError(f"{at} = {_show(v)}: must be {'<' if hi_open else '<='} {hi}"
+                          + (f" ({reason})" if reason else ""))
     try:
         return int(v) if integer else float(v)
     except OverflowError:                # an int beyond any float, with no upper bound
@@ -352,22 +368,15 @@ def _list(v: Any, where: str, what: str) -> list:
     return v
 
 
-CASE_KEYS = {"R1_mm", "R2_mm", "rho1_g_cm3", "rho2_g_cm3", "theta1_deg", "theta2_deg",
-             "liquid", "dry_partner", "capillary", "engine"}
-PROFILE_KEYS = {"drum_diameter_in_large_d", "min_particles", "slab_depth_in_large_d", "youngs_modulus_Pa",
-                "timestep_fraction", "steps_per_collision", "revolutions", "froude", "rpm", "dumps_per_revolution",
-                "settle_s", "packing_fraction", "size_spread", "cohesion_scale", "cohesion_rule", "contact_style",
-                "capillary", "mpi_ranks", "max_particles", "bridge_volume", "bridge_viscosity", "wetting_rule",
-                "replicates", "run_unresolved", "affordable_particles",
-                "seed", "engine", "plumbing_only"}
-TOP_KEYS = {"fidelity", "experiment", "liquids", "contact", "cases", "analysis", "guards",
-            "profiles", *STUDIES}
-CAPILLARY_MODELS = ("bridge", "table")
-COHESION_RULES = ("none", "drum")
-CONTACT_STYLES = ("granular", "granmix", "hertz_history")
-ENGINES = engine_names
-BRIDGE_VOLUMES = ("system", "pair")
-WETTING_RULES = ("min", "mean")
+CASE_KEYS = set(_DEFS["case"]["properties"])
+PROFILE_KEYS = set(_DEFS["profile"]["properties"])
+TOP_KEYS = set(SCHEMA["properties"])
+CAPILLARY_MODELS = _enum("profile", "capillary")
+COHESION_RULES = _enum("profile", "cohesion_rule")
+CONTACT_STYLES = _enum("profile", "contact_style")
+ENGINES = _enum("profile", "engine")          # the engines registry's names (tested)
+BRIDGE_VOLUMES = _enum("profile", "bridge_volume")
+WETTING_RULES = _enum("profile", "wetting_rule")
 
 
 def _flag(d: dict, key: str, section: str, default: bool) -> bool:
@@ -389,28 +398,43 @@ def _choice(d: dict, key: str, section: str, allowed: tuple, default: str) -> st
         raise ConfigError(f"{_where(section, key)} = {_show(v)}: must be one of {', '.join(allowed)}")
     return v
 # every IS measure the analysis computes (granmix.mixing.MEASURES is the registry; the verdict
-# may use any of them except the floors, which are no measure of the bed)
+# may use any of them except the floors, which are no measure of the bed); the schema's
+# verdict_measure choices are these (tested)
 IS_MEASURES = tuple(n for n in _mixing_measures() if not n.endswith("_floor"))
+
+
+def _field(d: dict, key: str, section: str, definition: str, where=None) -> Any:
+    """d[key] checked against the schema's `definition` (its range, type, choices, default),
+    or that default when absent; one line naming where, as every check here."""
+    spec = _DEFS[definition]
+    p = spec["properties"][key]
+    required = key in spec.get("required", ())
+    if key not in d and not required:
+        return p.get("default")
+    if "enum" in p:
+        return _choice(d, key, section, tuple(p["enum"]), p.get("default"))
+    types = p["type"] if isinstance(p["type"], list) else [p["type"]]
+    if types == ["boolean"]:
+        return _flag(d, key, section, p.get("default"))
+    return _num(d, key, section, lo=p.get("minimum", p.get("exclusiveMinimum")), lo_open="exclusiveMinimum" in p,
+                hi=p.get("maximum", p.get("exclusiveMaximum")), hi_open="exclusiveMaximum" in p,
+                integer="integer" in types, allow_none="null" in types, where=where, reason=p.get("x-reason"))
 
 
 def _particles(d: dict, sec: str, where=None) -> tuple[Particle, Particle]:
     """Radii, densities and wetting angles (paper units in `d`), the ranges of every case."""
-    at = where or _where
     parts = []
     for i in (1, 2):
-        r = _num(d, f"R{i}_mm", sec, lo=0.01, hi=50.0, where=where)
-        rho = _num(d, f"rho{i}_g_cm3", sec, lo=0.1, hi=25.0, where=where)
-        th = _num(d, f"theta{i}_deg", sec, lo=0.0, hi=90.0, default=None, allow_none=True, where=where)
-        if th is not None and th >= 90.0:
-            raise ConfigError(f"{at(sec, f'theta{i}_deg')} = {th}: must be < 90 (a non-wetting "
-                              "surface forms no pendular bridge; leave the case dry)")
+        r = _field(d, f"R{i}_mm", sec, "case", where)
+        rho = _field(d, f"rho{i}_g_cm3", sec, "case", where)
+        th = _field(d, f"theta{i}_deg", sec, "case", where)
         parts.append(Particle(r * MM, rho * G_CM3, None if th is None else th * DEG))
     return parts[0], parts[1]
 
 
 def _surface_tension(d: dict, sec: str, where=None) -> float:
     """N/m: from liquid helium (about 1e-4) to molten metals (about 1)."""
-    return _num(d, "surface_tension_N_m", sec, lo=1e-4, hi=1.0, where=where)
+    return _field(d, "surface_tension_N_m", sec, "liquid", where)
 
 
 def _check_ratio(parts: tuple[Particle, Particle], sec: str) -> None:
@@ -469,8 +493,8 @@ def _case(name: str, d: dict, liquids: dict[str, Liquid]) -> Case:
     if "capillary" in d:
         if liquid is None:
             raise ConfigError(f"{_where(sec, 'capillary')}: only wet cases have a capillary model")
-        cap = _choice(d, "capillary", sec, CAPILLARY_MODELS, None)
-    engine = _choice(d, "engine", sec, ENGINES, None) if "engine" in d else None
+        cap = _field(d, "capillary", sec, "case")
+    engine = _field(d, "engine", sec, "case")
     return Case(name, (parts[0], parts[1]), liquid, partner, cap, engine)
 
 
@@ -478,47 +502,47 @@ def _profile(name: str, d: dict) -> Profile:
     sec = f"profile {name}"
     d = _mapping(d, sec)
     _no_unknown(d, PROFILE_KEYS, sec)
-    froude = _num(d, "froude", sec, lo=FROUDE_RANGE[0], hi=FROUDE_RANGE[1], default=None, allow_none=True)
-    rpm = _num(d, "rpm", sec, lo=0.01, hi=600.0, default=None, allow_none=True)
+    def f(key):
+        return _field(d, key, sec, "profile")
+    froude, rpm = f("froude"), f("rpm")
     if froude is not None and rpm is not None:
         raise ConfigError(f"{_where(sec, 'rpm')}: give either froude or rpm, not both")
-    spread = _num(d, "size_spread", sec, lo=0.0, hi=0.3, default=0.0)
-    slab = _num(d, "slab_depth_in_large_d", sec, lo=1.0, hi=100.0)
+    spread = f("size_spread")
+    slab = f("slab_depth_in_large_d")
     if slab < 2 * (1 + spread):
         raise ConfigError(f"{_where(sec, 'slab_depth_in_large_d')} = {slab:g}: must be >= "
                           f"{2 * (1 + spread):.3g} (2 x (1 + size_spread)): a thinner periodic slab "
                           "wedges particles between a neighbour and its own periodic image")
-    cap = _choice(d, "capillary", sec, CAPILLARY_MODELS, "bridge")
     return Profile(
         name=name,
-        drum_diameter_in_large_d=_num(d, "drum_diameter_in_large_d", sec, lo=6.0, hi=1000.0),
-        min_particles=_num(d, "min_particles", sec, lo=0, hi=10_000_000, integer=True, default=0),
+        drum_diameter_in_large_d=f("drum_diameter_in_large_d"),
+        min_particles=f("min_particles"),
         slab_depth_in_large_d=slab,
-        youngs_modulus=_num(d, "youngs_modulus_Pa", sec, lo=1e4, hi=1e12),
-        timestep_fraction=_num(d, "timestep_fraction", sec, lo=0.0, hi=1.0, lo_open=True),
-        steps_per_collision=_num(d, "steps_per_collision", sec, lo=1.0, hi=1000.0, default=10.0),
-        revolutions=_num(d, "revolutions", sec, lo=0.0, hi=1000.0, lo_open=True),
+        youngs_modulus=f("youngs_modulus_Pa"),
+        timestep_fraction=f("timestep_fraction"),
+        steps_per_collision=f("steps_per_collision"),
+        revolutions=f("revolutions"),
         froude=froude,
         rpm=rpm,
-        dumps_per_revolution=_num(d, "dumps_per_revolution", sec, lo=1, hi=10000, integer=True),
-        settle_s=_num(d, "settle_s", sec, lo=0.0, hi=100.0, lo_open=True),
-        packing_fraction=_num(d, "packing_fraction", sec, lo=0.3, hi=0.64),
+        dumps_per_revolution=f("dumps_per_revolution"),
+        settle_s=f("settle_s"),
+        packing_fraction=f("packing_fraction"),
         size_spread=spread,
-        cohesion_scale=_num(d, "cohesion_scale", sec, lo=0.0, hi=100.0, default=1.0),
-        cohesion_rule=_choice(d, "cohesion_rule", sec, COHESION_RULES, "none"),
-        contact_style=_choice(d, "contact_style", sec, CONTACT_STYLES, "granmix"),
-        capillary=cap,
-        seed=_num(d, "seed", sec, lo=1, hi=2**31 - 1, integer=True, default=1),
-        mpi_ranks=_num(d, "mpi_ranks", sec, lo=1, hi=4096, integer=True, default=1),
-        engine=_choice(d, "engine", sec, ENGINES, DEFAULT_ENGINE),
-        plumbing_only=_flag(d, "plumbing_only", sec, False),
-        max_particles=_num(d, "max_particles", sec, lo=1, hi=100_000_000, integer=True, default=MAX_PARTICLES),
-        bridge_volume=_choice(d, "bridge_volume", sec, BRIDGE_VOLUMES, "system"),
-        bridge_viscosity=_flag(d, "bridge_viscosity", sec, False),
-        wetting_rule=_choice(d, "wetting_rule", sec, WETTING_RULES, "min"),
-        replicates=_num(d, "replicates", sec, lo=1, hi=100, integer=True, default=1),
-        run_unresolved=_flag(d, "run_unresolved", sec, False),
-        affordable_particles=_num(d, "affordable_particles", sec, lo=0, hi=100_000_000, integer=True, default=0),
+        cohesion_scale=f("cohesion_scale"),
+        cohesion_rule=f("cohesion_rule"),
+        contact_style=f("contact_style"),
+        capillary=f("capillary"),
+        seed=f("seed"),
+        mpi_ranks=f("mpi_ranks"),
+        engine=f("engine"),
+        plumbing_only=f("plumbing_only"),
+        max_particles=f("max_particles"),
+        bridge_volume=f("bridge_volume"),
+        bridge_viscosity=f("bridge_viscosity"),
+        wetting_rule=f("wetting_rule"),
+        replicates=f("replicates"),
+        run_unresolved=f("run_unresolved"),
+        affordable_particles=f("affordable_particles"),
     )
 
 
@@ -589,54 +613,26 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     raw = _mapping(raw, "top level")
     _no_unknown(raw, TOP_KEYS, "top level", hint="a key of a config file or of --config {key}=...; ")
     exp_d = _mapping(raw.get("experiment", {}), "experiment")
-    _no_unknown(exp_d, {"drum_diameter_mm", "rpm"}, "experiment")
+    _no_unknown(exp_d, set(_DEFS["experiment"]["properties"]), "experiment")
     experiment = Experiment(
-        drum_radius=_num(exp_d, "drum_diameter_mm", "experiment", lo=1.0, lo_open=True, hi=10_000.0) * MM / 2,
-        omega=_num(exp_d, "rpm", "experiment", lo=0.0, lo_open=True, hi=600.0) * 2 * math.pi / 60,
+        drum_radius=_field(exp_d, "drum_diameter_mm", "experiment", "experiment") * MM / 2,
+        omega=_field(exp_d, "rpm", "experiment", "experiment") * 2 * math.pi / 60,
     )
     liquids = {}
     for lname, ld in _named(_mapping(raw.get("liquids", {}), "liquids"), "liquids", "liquid name").items():
         sec = f"liquid {lname}"
         ld = _mapping(ld, sec)
-        _no_unknown(ld, {"surface_tension_N_m", "viscosity_Pa_s"}, sec)
-        liquids[lname] = Liquid(lname, _surface_tension(ld, sec),
-                                _num(ld, "viscosity_Pa_s", sec, lo=0.0, hi=1e3))
+        _no_unknown(ld, set(_DEFS["liquid"]["properties"]), sec)
+        liquids[lname] = Liquid(lname, _surface_tension(ld, sec), _field(ld, "viscosity_Pa_s", sec, "liquid"))
     cd = _mapping(raw.get("contact"), "contact")
-    _no_unknown(cd, {"poisson", "restitution", "friction", "wall_friction"}, "contact")
-    contact = Contact(
-        poisson=_num(cd, "poisson", "contact", lo=0.0, hi=0.49),
-        restitution=_num(cd, "restitution", "contact", lo=0.01, hi=1.0),
-        friction=_num(cd, "friction", "contact", lo=0.0, hi=2.0),
-        wall_friction=_num(cd, "wall_friction", "contact", lo=0.0, hi=2.0),
-    )
+    _no_unknown(cd, set(_DEFS["contact"]["properties"]), "contact")
+    contact = Contact(**{k: _field(cd, k, "contact", "contact") for k in _DEFS["contact"]["properties"]})
     ad = _mapping(raw.get("analysis"), "analysis")
-    _no_unknown(ad, {f.name for f in Analysis.__dataclass_fields__.values()}, "analysis")
-    measure = _choice(ad, "verdict_measure", "analysis", IS_MEASURES, "IS_cells_corr")
-    analysis = Analysis(
-        radial_bins=_num(ad, "radial_bins", "analysis", lo=2, hi=100, integer=True),
-        sector_bins=_num(ad, "sector_bins", "analysis", lo=2, hi=360, integer=True),
-        min_cell_particles=_num(ad, "min_cell_particles", "analysis", lo=1, hi=10000, integer=True),
-        verdict_measure=measure,
-        verdict_sigma=_num(ad, "verdict_sigma", "analysis", lo=0.0, hi=10.0, lo_open=True),
-        cell_size_in_large_d=_num(ad, "cell_size_in_large_d", "analysis", lo=1.0, hi=100.0, default=3.0),
-        floor_shuffles=_num(ad, "floor_shuffles", "analysis", lo=1, hi=1000, integer=True, default=8),
-        min_window_frames=_num(ad, "min_window_frames", "analysis", lo=4, hi=100000, integer=True, default=8),
-        min_window_fraction=_num(ad, "min_window_fraction", "analysis", lo=0.05, hi=1.0, default=0.25),
-        resolution_min_drum_in_large_d=_num(ad, "resolution_min_drum_in_large_d", "analysis", lo=0.0, hi=1000.0,
-                                            default=30.0),
-        resolution_min_large_particles=_num(ad, "resolution_min_large_particles", "analysis", lo=0,
-                                            hi=10_000_000, integer=True, default=300),
-    )
+    _no_unknown(ad, set(_DEFS["analysis"]["properties"]), "analysis")
+    analysis = Analysis(**{k: _field(ad, k, "analysis", "analysis") for k in _DEFS["analysis"]["properties"]})
     gd = _mapping(raw.get("guards", {}), "guards")
-    _no_unknown(gd, {f.name for f in Guards.__dataclass_fields__.values()}, "guards")
-    guards = Guards(
-        max_overlap_fraction=_num(gd, "max_overlap_fraction", "guards", lo=0.001, hi=0.5, default=0.25),
-        energy_factor=_num(gd, "energy_factor", "guards", lo=0.01, hi=1e6, default=1.0),
-        checks_per_revolution=_num(gd, "checks_per_revolution", "guards", lo=1, hi=100000, integer=True,
-                                   default=200),
-        checkpoints_per_revolution=_num(gd, "checkpoints_per_revolution", "guards", lo=0.0, hi=1000.0,
-                                        default=2.0),
-    )
+    _no_unknown(gd, set(_DEFS["guards"]["properties"]), "guards")
+    guards = Guards(**{k: _field(gd, k, "guards", "guards") for k in _DEFS["guards"]["properties"]})
     cases_raw = _named(_mapping(raw.get("cases"), "cases"), "cases", "case name")
     if not cases_raw:
         raise ConfigError("config.yaml: cases: no cases defined")

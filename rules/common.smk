@@ -10,7 +10,10 @@ import os
 import sys
 from pathlib import Path
 
-from granmix.config import ConfigError, load_workflow, parse as parse_config
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from granmix.config import SCHEMA_PATH, ConfigError, load_workflow, parse as parse_config
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive, not_simulated
 from granmix import accuracy, cost, crossengine, pipeline, report
@@ -30,14 +33,17 @@ try:
         RAW, _ = load_workflow(workflow.config_settings.configfiles, dict(workflow.config_settings.config),
                                replace_default=workflow.config_settings.replace_workflow_config)
     CFG = parse_config(RAW)
+    # Snakemake's own check against the same JSON Schema (granmix/config.schema.yaml) that parse
+    # took its ranges and defaults from: it passes wherever parse did, with one-line messages
+    validate(RAW, str(SCHEMA_PATH), set_default=False)
     SCENES = {run: derive(CFG, run) for run in CFG.runs()}     # every replicate of every simulation
     for scene in SCENES.values():
         check_fits(scene)
     DIGEST = {sim: s.digest() for sim, s in SCENES.items()}
     # unresolved and never built (scene.not_simulated)
     SKIPPED = {sim: SCENES[sim].unresolved for sim in CFG.sims() if not_simulated(CFG, SCENES[sim])}
-except (ConfigError, PackingError, ValueError) as err:
-    sys.stderr.write(f"{err}\n")
+except (ConfigError, PackingError, ValueError, WorkflowError) as err:
+    sys.stderr.write(f"{' '.join(str(err).splitlines()[:2]) or type(err).__name__}\n")  # one line
     sys.exit(1)
 if not _snap:
     os.environ[SNAPSHOT_ENV] = str(pipeline.freeze_config(RAW, Path(".snakemake") / "granmix"))

@@ -1,11 +1,14 @@
 """Loading, unit conversion, deduplication and one-line errors for bad configs."""
+import dataclasses
+import re
 import subprocess
 import sys
 
+import jsonschema
 import pytest
 import yaml
 
-from granmix import config
+from granmix import config, engines
 from conftest import ROOT
 
 
@@ -62,7 +65,7 @@ BAD = [
     (("cases", "4h", "R1_mm"), -0.4, "case 4h: R1_mm = -0.4: must be >= 0.01"),
     (("cases", "4h", "R2_mm"), "big", "case 4h: R2_mm = 'big': must be a number"),
     (("cases", "4h", "theta1_deg"), 95, "case 4h: theta1_deg = 95"),
-    (("cases", "4h", "theta2_deg"), 90, "case 4h: theta2_deg = 90.0: must be < 90"),
+    (("cases", "4h", "theta2_deg"), 90, "case 4h: theta2_deg = 90: must be < 90.0 (a non-wetting surface"),
     (("cases", "4h", "dry_partner"), "9z", "case 4h: dry_partner = '9z': no such case"),
     (("cases", "4h", "dry_partner"), "4e", "case 4h: dry_partner = '4e': that case is wet"),
     (("cases", "4h", "dry_partner"), "4c", "case 4h: dry_partner = '4c': its particles"),
@@ -97,6 +100,51 @@ def test_bad_value_gives_one_line_naming_case_and_key(raw, path, value, message)
     text = str(err.value)
     assert message in text
     assert "\n" not in text
+
+
+# the checks a JSON Schema can express (type, range, choice, unknown key): the schema refuses these too
+SCHEMA_CHECKS = re.compile(r"must be (a number|a whole number|>=? |<=? |one of|true or false)|unknown key")
+CROSS_FIELD = {("profiles", "default", "slab_depth_in_large_d")}     # >= 2 x (1 + size_spread)
+SCHEMA_BAD = [b for b in BAD if SCHEMA_CHECKS.search(b[2]) and b[0] not in CROSS_FIELD]
+
+
+def _schema_errors(raw) -> list:
+    return list(jsonschema.Draft202012Validator(config.SCHEMA).iter_errors(raw))
+
+
+def test_the_schema_is_a_json_schema_and_names_what_the_code_has():
+    """granmix/config.schema.yaml is valid Draft 2020-12, and its choices are the registries'."""
+    jsonschema.Draft202012Validator.check_schema(config.SCHEMA)
+    assert config.ENGINES == engines.NAMES
+    assert config._enum("analysis", "verdict_measure") == config.IS_MEASURES
+    defs = config.SCHEMA["$defs"]
+    for name, cls in (("contact", config.Contact), ("analysis", config.Analysis), ("guards", config.Guards)):
+        assert set(defs[name]["properties"]) == {f.name for f in dataclasses.fields(cls)}, name
+    assert set(config.STUDIES) <= config.TOP_KEYS
+    # every default the schema states is a value it accepts itself
+    for name, d in defs.items():
+        for key, p in d.get("properties", {}).items():
+            if "default" in p:
+                assert not list(jsonschema.Draft202012Validator(p).iter_errors(p["default"])), (name, key)
+
+
+def test_the_shipped_config_passes_snakemakes_validate(raw):
+    from snakemake.utils import validate
+    validate(raw, str(config.SCHEMA_PATH), set_default=False)
+
+
+@pytest.mark.parametrize("path,value,message", SCHEMA_BAD, ids=[".".join(b[0]) for b in SCHEMA_BAD])
+def test_the_schema_refuses_what_parse_refuses_by_type_or_range(raw, path, value, message):
+    assert not _schema_errors(raw)
+    assert _schema_errors(_mutate(raw, path, value)), message
+
+
+def test_a_schema_range_reaches_the_parser(raw, monkeypatch):
+    """parse takes its bounds from the schema (one place): a tighter schema maximum is enforced."""
+    monkeypatch.setitem(config._DEFS["profile"]["properties"], "revolutions",
+                        dict(config._DEFS["profile"]["properties"]["revolutions"], maximum=4.0))
+    with pytest.raises(config.ConfigError, match="profile default: revolutions = 5.0: must be <= 4.0"):
+        config.parse(raw)
 
 
 def test_snakemake_refuses_bad_config_before_running(raw, tmp_path):

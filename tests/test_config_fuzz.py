@@ -24,6 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import jsonschema
 import pytest
 import yaml
 from hypothesis import HealthCheck, assume, given, note, settings, strategies as st
@@ -38,6 +39,7 @@ FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=not RANDOM, da
                                        HealthCheck.filter_too_much])
 
 SHIPPED_FILE = ROOT / "config.yaml"
+SCHEMA = jsonschema.Draft202012Validator(config.SCHEMA)
 SHIPPED = config.load_raw(SHIPPED_FILE)
 
 # --------------------------------------------------------------------------
@@ -367,6 +369,13 @@ def _file(text: str) -> Path:
 @given(mutated(), st.one_of(st.none(), st.sampled_from(["smoke", "default", "cluster", "long"]), names))
 def test_parse_of_a_mutated_config(raw, fidelity):
     _route("a: parse(dict)", ["config.yaml"], lambda: config.parse(raw, fidelity))
+    if fidelity is None:                 # what parse accepts, the JSON Schema accepts (one schema)
+        try:
+            config.parse(raw)
+        except config.ConfigError:
+            return
+        errors = list(SCHEMA.iter_errors(raw))
+        assert not errors, errors[0].message
 
 
 @FUZZ
