@@ -37,10 +37,10 @@ rule prepare:
 
 
 rule simulate:
-    """Run the engine (resuming a killed run); dump.txt and run.json only after a complete run."""
+    """Run the engine (resuming a killed run); dump.txt.gz and run.json only after a complete run."""
     priority: lambda w: engine_priority(SCENES[w.sim])  # longest first
     output:
-        dump=sim_path("dump.txt"),
+        dump=sim_path(pipeline.DUMP),
         run=sim_path("run.json"),
     input:
         rules.prepare.output,
@@ -145,7 +145,7 @@ rule report:
     input:
         rules.summary.output,
         rules.summary.input,
-        [run_path(s, "dump.txt") for s in CFG.sims() if s not in SKIPPED],
+        [run_path(s, pipeline.DUMP) for s in CFG.sims() if s not in SKIPPED],
     log:
         rule_log("report"),
     params:

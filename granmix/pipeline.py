@@ -81,7 +81,8 @@ FINAL = "final.restart"          # the state at the last step of a finished run:
                                  # same lineage (more revolutions, nothing else) continues from it
 FINAL_NEW = "final.restart.new"  # what the engine writes; renamed to FINAL once the call has ended
 PROGRESS = "progress.json"       # the digest the run state belongs to, and every engine call so far
-FINISHED = "frames.done"         # a hard link to dump.txt: Snakemake deletes a job's outputs before
+DUMP = "dump.txt.gz"             # a finished run's frames: LAMMPS text dump frames, gzip-compressed
+FINISHED = "frames.done.gz"      # a hard link to dump.txt.gz: Snakemake deletes a job's outputs before
                                  # it reruns it (a kill before it noted the job done, a code change),
                                  # and this (with progress.json's record) rebuilds them, no engine run
 
@@ -144,7 +145,7 @@ def _continue_finished(sim_dir: Path, scene: dict) -> None:
                                         "engine": prog.get("engine", engines.DEFAULT), "attempts": base["engine_calls"], "continued": base.get("continued", []),
                                         "finished": base})
         return
-    _copy(sim_dir / FINISHED, sim_dir / "frames.part")
+    write_with(sim_dir / "frames.part", lambda fh: dump.copy_frames(sim_dir / FINISHED, fh))  # decompressed
     cont = base.get("continued", []) + [{"from_revolutions": base["revolutions"], "from_step": base["steps"],
                                          "to_revolutions": scene["revolutions"]}]
     write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
@@ -193,12 +194,12 @@ def _checkpoints_newest_first(sim_dir: Path) -> list[Path]:
 
 
 def _finished(sim_dir: Path, scene: dict) -> bool:
-    """dump.txt and run.json of this very deck exist and are complete: a finished run."""
+    """dump.txt.gz and run.json of this very deck exist and are complete: a finished run."""
     try:
         run = read_json(sim_dir / "run.json")
         if run.get("digest") != scene["digest"] or "failed" in run:
             return False
-        check_frames(dump.steps(sim_dir / "dump.txt"), scene, "dump.txt")
+        check_frames(dump.steps(sim_dir / DUMP), scene, DUMP)
     except (ResultError, OSError, ValueError):
         return False
     return True
@@ -243,7 +244,7 @@ def _engine(engine, sim_dir: Path, prog: dict, deck_name: str, log_name: str, la
 
 
 def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
-    """Run the engine; dump.txt and run.json appear only after a complete, successful run.
+    """Run the engine; dump.txt.gz and run.json appear only after a complete, successful run.
 
     A killed run left its frames in frames.part, checkpoints and progress.json behind: the
     next call resumes from the newest readable checkpoint of the same deck digest (or only
@@ -258,7 +259,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         _repair_finished(sim_dir, scene, engine)
         _discard_checkpoints(sim_dir)
         return
-    for stale in ("dump.txt", "run.json"):
+    for stale in (DUMP, "run.json"):
         (sim_dir / stale).unlink(missing_ok=True)
     _continue_finished(sim_dir, scene)
     prog = _progress(sim_dir, scene["digest"], scene.get("lineage"), engine.NAME)
@@ -295,8 +296,8 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         free = shutil.disk_usage(sim_dir).free
         raise EngineError(f"{err} ({free / 1e6:.1f} MB free on the disk of {sim_dir}; "
                                  "a full disk cuts frames short)") from None
-    # order matters: dump.txt, then run.json, and only then the run state that could rebuild them
-    write_with(sim_dir / "dump.txt", lambda fh: dump.copy_frames(part, fh))     # streamed
+    # order matters: dump.txt.gz, then run.json, and only then the run state that could rebuild them
+    write_with(sim_dir / DUMP, lambda fh: dump.write_compressed(part, fh))     # streamed
     steps = scene["settle_steps"] + scene["rotate_steps"]
     last_log = next((a["log"] for a in reversed(prog["attempts"]) if a.get("outcome") == "ok"), engine.LOG)
     thermo = engine.last_thermo((sim_dir / last_log).read_text()) if (sim_dir / last_log).exists() else {}
@@ -323,7 +324,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
     write_json(sim_dir / "run.json", record)
     # what rebuilds both outputs should Snakemake delete them before a rerun: the frames (a
     # second link, no second copy) and the record, then the run state that is no longer needed
-    _link_or_copy(sim_dir / "dump.txt", sim_dir / FINISHED)
+    _link_or_copy(sim_dir / DUMP, sim_dir / FINISHED)
     write_json(sim_dir / PROGRESS, prog | {"finished": record})
     _discard_checkpoints(sim_dir)
 
@@ -338,7 +339,7 @@ def _repair_finished(sim_dir: Path, scene: dict, engine) -> None:
     if prog.get("digest") != scene["digest"] or prog.get("finished"):
         return
     _settle_final(sim_dir, prog, engine_ok=False, engine=engine)
-    _link_or_copy(sim_dir / "dump.txt", sim_dir / FINISHED)
+    _link_or_copy(sim_dir / DUMP, sim_dir / FINISHED)
     write_json(sim_dir / PROGRESS, prog | {"finished": read_json(sim_dir / "run.json")})
 
 
@@ -359,7 +360,7 @@ def _copy(src: Path, dst: Path) -> None:
 
 
 def _restore_finished(sim_dir: Path, scene: dict, prog: dict) -> bool:
-    """dump.txt and run.json of a finished run of this deck again, from frames.done and the
+    """dump.txt.gz and run.json of a finished run of this deck again, from frames.done.gz and the
     progress record, when Snakemake deleted them to rerun the job: no engine call."""
     done = sim_dir / FINISHED
     if not (prog.get("finished") and done.exists()):
@@ -368,7 +369,7 @@ def _restore_finished(sim_dir: Path, scene: dict, prog: dict) -> bool:
         check_frames(dump.steps(done), scene, str(done))
     except ResultError:
         return False
-    _link_or_copy(done, sim_dir / "dump.txt")
+    _link_or_copy(done, sim_dir / DUMP)
     write_json(sim_dir / "run.json", prog["finished"] | {"restored": True})
     return True
 
@@ -381,7 +382,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
     if run.get("digest") != scene["digest"]:
         raise ResultError(f"{sim_dir / 'run.json'}: made by deck {run.get('digest')}, the folder's deck is "
                           f"{scene['digest']}: delete run.json and rerun snakemake")
-    path = sim_dir / "dump.txt"
+    path = sim_dir / DUMP
     check_frames(dump.steps(path), scene, str(path))      # frames are read one at a time below
     a = cfg.analysis
     R, omega = scene["drum_radius"], scene["omega"]

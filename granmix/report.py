@@ -16,12 +16,14 @@ import numpy as np
 
 from . import dump, mixing
 from .config import Config
-from .pipeline import sim_dir as sim_folder
+from .pipeline import DUMP, sim_dir as sim_folder, unjudged_change
 
 COMPONENT_COLOURS = ("#d95f02", "#1b9e77")      # component 1, component 2
 VERDICT_STYLE = {"agree": ("o", "#1a9850"), "disagree": ("X", "#d73027"),
                  "inconclusive": ("s", "#878787"), "regime_mismatch": ("D", "#fdae61"),
-                 None: ("^", "#4575b4")}
+                 "not_stationary": ("v", "#807dba"), "unresolved": ("P", "#d9d9d9"),
+                 None: ("^", "#4575b4")}       # None: no check.json (not run)
+NO_VERDICT = ("regime_mismatch", "not_stationary")   # ran, judged nothing: their change is unjudged
 
 
 def _plt():
@@ -52,10 +54,12 @@ def case_points(cfg: Config, results: Path) -> list[dict]:
         ph = _read(results / case / "phase.json")
         ck = results / case / "check.json"
         verdict = _read(ck) if ck.exists() else {}
+        unjudged, unjudged_sem = unjudged_change(verdict, cfg.analysis.verdict_measure)
         pts.append({"case": case, "alpha": ph["alpha"], "beta": ph["beta"], "lambda": ph["lambda"],
                     "Re1": ph["Re1"], "Re2": ph["Re2"], "phase": ph["phase"],
                     "critical": ph["critical_Re"], "verdict": verdict.get("verdict"),
-                    "change": verdict.get("change_pct"), "change_sem": verdict.get("change_sem")})
+                    "change": verdict.get("change_pct"), "change_sem": verdict.get("change_sem"),
+                    "unjudged": unjudged, "unjudged_sem": unjudged_sem})
     return pts
 
 
@@ -103,17 +107,29 @@ def fig_phase_diagrams(cfg: Config, results: Path, out: Path) -> None:
 
 def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
     plt = _plt()
-    pts = [p for p in case_points(cfg, results) if p["change"] is not None]
+    pts = [p for p in case_points(cfg, results) if p["change"] is not None or p["unjudged"] is not None]
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    shown = {}
     for p in pts:
-        _, col = VERDICT_STYLE.get(p["verdict"], VERDICT_STYLE[None])
+        judged = p["change"] is not None
+        mk, col = VERDICT_STYLE.get(p["verdict"], VERDICT_STYLE[None])
+        change, sem = (p["change"], p["change_sem"]) if judged else (p["unjudged"], p["unjudged_sem"])
         crit = p["critical"]
         other = p["Re2"] if math.isclose(crit, p["Re1"]) else p["Re1"]
-        ax.errorbar(crit, p["change"], yerr=p["change_sem"] or 0, fmt="o", color=col, mec="k",
-                    ms=8, capsize=3)
-        ax.plot(other, p["change"], "o", mfc="none", mec=col, ms=8)
-        ax.plot([crit, other], [p["change"]] * 2, color=col, lw=0.6, alpha=0.6)
-        ax.annotate(p["case"], (crit, p["change"]), xytext=(5, 4), textcoords="offset points", fontsize=8)
+        bars = ax.errorbar(crit, change, yerr=sem or 0, fmt=mk, color=col, mec="k", ms=8, capsize=3,
+                           alpha=1.0 if judged else 0.75)
+        if not judged:
+            bars[-1][0].set_linestyle("--")                 # an unjudged change: dashed error bar
+        shown.setdefault(p["verdict"] if judged else f"{p['verdict']}: unjudged change, no verdict", (mk, col))
+        ax.plot(other, change, "o", mfc="none", mec=col, ms=8)
+        ax.plot([crit, other], [change] * 2, color=col, lw=0.6, alpha=0.6)
+        ax.annotate(p["case"], (crit, change), xytext=(5, 4), textcoords="offset points", fontsize=8)
+    for label, (mk, col) in shown.items():
+        ax.plot([], [], mk, color=col, mec="k", label=label)
+    if shown:
+        ax.legend(fontsize=7, loc="best", framealpha=0.8)
+    else:
+        ax.text(0.5, 0.5, "no wet case has a measured change", ha="center", va="center", transform=ax.transAxes)
     ax.axvline(1.0, color="k", lw=0.8)
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xscale("log")
@@ -126,7 +142,7 @@ def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
 
 
 def _last_frame(sim_dir: Path):
-    return dump.last_frame(sim_dir / "dump.txt")
+    return dump.last_frame(sim_dir / DUMP)
 
 
 def _draw_bed(ax, frame, drum_radius: float, title: str) -> None:
@@ -200,7 +216,7 @@ def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
                 row[2 * k].text(0.5, 0.5, f"{case}: unresolved\n{isj.get('unresolved', '')}", ha="center",
                                 va="center", fontsize=7, wrap=True, transform=row[2 * k].transAxes)
                 continue
-            if not (sim_dir / "dump.txt").is_file():       # a results tree of kept JSON, no frames
+            if not (sim_dir / DUMP).is_file():       # a results tree of kept JSON, no frames
                 for ax in row[2 * k: 2 * k + 2]:
                     ax.set_axis_off()
                 row[2 * k].text(0.5, 0.5, f"{case}: final frame not kept\n(results without dumps)", ha="center",
@@ -316,7 +332,9 @@ def _provenance_html(cfg: Config, results: Path) -> str:
     head = "".join(f"<th>{c}</th>" for c in cols)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(v[:12] if k in (0, 5) else v)}</td>" for k, v in enumerate(key))
                    + f"<td>{html.escape(' '.join(cases))}</td></tr>" for key, cases in made.items())
-    return f"<table><tr>{head}</tr>{body}</table>"
+    note = ("<p>? = not recorded: these runs were made before granmix recorded provenance (is.json "
+            "without it).</p>" if any("?" in key for key in made) else "")
+    return f"<table><tr>{head}</tr>{body}</table>{note}"
 
 
 def _fmt(v: str) -> str:

@@ -1,4 +1,5 @@
 import copy
+import gzip
 import os
 import signal
 import subprocess
@@ -25,6 +26,13 @@ def raw(raw_config) -> dict:
     return copy.deepcopy(raw_config)
 
 
+def dump_text(sim_dir: Path) -> str:
+    """The text of a finished run's frames (dump.txt.gz, decompressed)."""
+    from granmix import pipeline
+    with gzip.open(Path(sim_dir) / pipeline.DUMP, "rt") as fh:
+        return fh.read()
+
+
 def sphere_deck_head(boundary: str) -> str:
     """First lines of every granular test deck: SI units, spheres, newton off, ghost velocities."""
     return f"""units si
@@ -47,7 +55,7 @@ create_box {ntypes} box
 CHILD = """
 import os, signal, sys
 from granmix import pipeline
-if sys.argv[2] == "after_dump_rename":      # die right after dump.txt is in place, before run.json
+if sys.argv[2] == "after_dump_rename":      # die right after dump.txt.gz is in place, before run.json
     real = pipeline.write_json
     def write_json(path, obj):
         if str(path).endswith("run.json"):

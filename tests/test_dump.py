@@ -1,5 +1,6 @@
 """Reading dumps a snapshot at a time: the same frames as the whole-text reader, the resumed
 run's later copy of a step, a cut tail left alone and cut off, bounded memory."""
+import gzip
 import io
 import subprocess
 import sys
@@ -18,6 +19,59 @@ def snapshot(step: int, n: int, seed: int) -> str:
             f"ITEM: ATOMS id type radius x y z vx vy\n{rows}\n")
 
 
+def timed(step: int, n: int, seed: int, dt: float = 2.5e-5, units: bool = False) -> str:
+    """A snapshot as LAMMPS writes it with dump_modify time yes (units yes: the first one)."""
+    return ("ITEM: UNITS\nsi\n" if units else "") + f"ITEM: TIME\n{step * dt:.16g}\n" + snapshot(step, n, seed)
+
+
+def test_snapshots_with_their_time_and_units(tmp_path):
+    """LAMMPS' UNITS (first snapshot of each engine call) and TIME items belong to the snapshot
+    after them: read, kept by copies, and a cut inside them is a cut snapshot."""
+    text = timed(0, 4, 0, units=True) + timed(100, 4, 1) + timed(200, 4, 2) + timed(100, 4, 3, units=True) + \
+        timed(200, 4, 4)                                  # a resumed call appends from step 100 on
+    path = tmp_path / "frames.part"
+    path.write_text(text)
+    got = list(dump.frames(path))
+    assert [f.step for f in got] == [0, 100, 200]
+    assert [f.time for f in got] == pytest.approx([0.0, 2.5e-3, 5e-3])
+    assert np.array_equal(got[1]["x"], dump.parse_text(snapshot(100, 4, 3))[0]["x"])     # the later copy
+    assert [f.time for f in dump.parse_text(text)] == [f.time for f in got]
+    out = io.BytesIO()
+    dump.copy_frames(path, out)
+    assert out.getvalue().decode() == timed(0, 4, 0, units=True) + timed(100, 4, 3, units=True) + timed(200, 4, 4)
+    for cut in ("ITEM: UNITS\nsi\nITEM: TI", "ITEM: TIME\n0.005", "ITEM: TIME\n0.005\nITEM: TIMESTEP\n2"):
+        path.write_text(timed(0, 4, 0, units=True) + cut)
+        assert dump.keep_complete_frames(path) == 1 and path.read_text() == timed(0, 4, 0, units=True)
+
+
+def test_a_finished_dump_is_compressed_and_read_as_the_text(tmp_path):
+    """write_compressed: the frames of a resumed run's text, one per step, gzip; the same bytes
+    for the same frames; every reader takes the .gz as it takes the text; never cut in place."""
+    text = "".join(timed(s, 6, s, units=s == 0) for s in range(0, 401, 100)) + \
+        "".join(timed(s, 6, s + 7, units=s == 200) for s in range(200, 501, 100))
+    part = tmp_path / "frames.part"
+    part.write_text(text)
+    gz = tmp_path / "dump.txt.gz"
+    with open(gz, "wb") as fh:
+        assert dump.write_compressed(part, fh) == [0, 100, 200, 300, 400, 500]
+    plain = io.BytesIO()
+    dump.copy_frames(part, plain)
+    assert gzip.decompress(gz.read_bytes()) == plain.getvalue()
+    assert gz.stat().st_size < 0.6 * len(plain.getvalue())
+    again = io.BytesIO()
+    dump.write_compressed(part, again)
+    assert again.getvalue() == gz.read_bytes()            # no time stamp: reproducible
+    assert dump.steps(gz) == dump.steps(part)
+    for a, b in zip(dump.frames(gz), dump.frames(part), strict=True):
+        assert a.step == b.step and a.time == b.time and all(np.array_equal(a[k], b[k]) for k in a.cols)
+    assert np.array_equal(dump.last_frame(gz)["vy"], dump.last_frame(part)["vy"])
+    back = io.BytesIO()
+    dump.copy_frames(gz, back)                           # a continuation decompresses it to frames.part
+    assert back.getvalue() == plain.getvalue()
+    with pytest.raises(ValueError, match="never cut"):
+        dump.keep_complete_frames(gz)
+
+
 def test_streamed_frames_are_the_whole_text_frames(tmp_path):
     # a run to step 400, killed; its resume from step 200 appended 200..500 (other numbers)
     text = "".join(snapshot(s, 7, s) for s in range(0, 401, 100)) + "".join(
@@ -32,7 +86,7 @@ def test_streamed_frames_are_the_whole_text_frames(tmp_path):
     assert np.array_equal(dump.last_frame(path)["x"], whole[-1]["x"])
     out = io.BytesIO()
     assert dump.copy_frames(path, out) == [0, 100, 200, 300, 400, 500]
-    assert out.getvalue().decode() == "".join("ITEM: TIMESTEP\n" + b for b in dump.blocks_by_step(text).values())
+    assert out.getvalue().decode() == "".join(dump.blocks_by_step(text).values())
 
 
 @pytest.mark.parametrize("cut", [1, 20, -5, -1])

@@ -147,7 +147,7 @@ def test_incomplete_dump_is_never_taken(tmp_path, raw_config):
                                                      f"run             {steps // 2} upto\n"))
     with pytest.raises(lammps.EngineError, match="frames, the scene has"):
         pipeline.simulate(tmp_path, "short run")
-    assert not (tmp_path / "run.json").exists() and not (tmp_path / "dump.txt").exists()
+    assert not (tmp_path / "run.json").exists() and not (tmp_path / pipeline.DUMP).exists()
 
 
 def test_smoke_all_target(tmp_path):
@@ -217,3 +217,21 @@ def test_plugin_loads_from_a_path_with_spaces(tmp_path):
     (tmp_path / "in.lammps").write_text(f"plugin load {deck.quoted_path(so)}\nplugin list\n")
     lammps.run(tmp_path / "in.lammps", tmp_path, label="spaced plugin path")
     assert "granmix/bridge" in (tmp_path / "log.lammps").read_text()
+
+
+def test_a_simulation_folder_names_no_path_outside_itself_and_runs_after_a_move(tmp_path, raw_config):
+    """Decks load the plugin copied beside them (./granmix_bridge.so) and read their own files
+    only: a prepared folder moved elsewhere (another disk, another machine) runs as it is."""
+    cfg = config.parse(raw_config, "smoke")
+    before = tmp_path / "before"
+    pipeline.prepare(cfg, "4i", before)
+    for deck_name in ("in.lammps", "resume.lammps"):
+        text = (before / deck_name).read_text()
+        assert 'plugin          load "./granmix_bridge.so"' in text
+        assert str(ROOT) not in text and str(tmp_path) not in text and not re.search(r'"/|\s/\w', text)
+    moved = tmp_path / "elsewhere" / "4i"
+    moved.parent.mkdir()
+    shutil.move(before, moved)
+    pipeline.simulate(moved, "moved")
+    assert pipeline.dump.steps(moved / pipeline.DUMP) == pipeline.expected_steps(
+        json.loads((moved / "scene.json").read_text()))

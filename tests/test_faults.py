@@ -1,6 +1,7 @@
 """Faults injected on purpose into real smoke-scale runs: every one ends in a complete result
 (IS within 3 sigma of the uninterrupted run, or identical where nothing had to be redone) or
 in one clear line naming the file and what to do; never in a wrong result or a lost run."""
+import gzip
 import json
 import math
 import shutil
@@ -13,7 +14,7 @@ import pytest
 
 from granmix import config, dump, pipeline
 from granmix.engines import lammps
-from conftest import run_and_kill
+from conftest import dump_text, run_and_kill
 
 pytestmark = pytest.mark.engine
 
@@ -40,7 +41,7 @@ def reference(tmp_path_factory, raw_config):
         cfg = smoke(raw_config)
         d = tmp_path_factory.mktemp(f"ref{case}")
         pipeline.prepare(cfg, case, d)
-        out[case] = (finish(cfg, d, "uninterrupted"), (d / "dump.txt").read_text())
+        out[case] = (finish(cfg, d, "uninterrupted"), dump_text(d))
     return out
 
 
@@ -72,7 +73,7 @@ def test_sigkill_mid_run_resumes_to_the_same_result(tmp_path, raw_config, refere
     assert within_3_sigma(res, ref), (res["IS_radial"]["mean"], ref["IS_radial"]["mean"])
     assert not any((tmp_path / f).exists() for f in ("checkpoint.a", "checkpoint.b", "frames.part"))
     # what remains is what rebuilds the result: the frames' second link and the record
-    assert (tmp_path / "frames.done").stat().st_ino == (tmp_path / "dump.txt").stat().st_ino
+    assert (tmp_path / pipeline.FINISHED).stat().st_ino == (tmp_path / pipeline.DUMP).stat().st_ino
     assert json.loads((tmp_path / "progress.json").read_text())["finished"]["digest"] == run["digest"]
 
 
@@ -86,11 +87,11 @@ def test_sigkill_where_nothing_needs_redoing_gives_the_identical_result(tmp_path
     pipeline.prepare(cfg, case, tmp_path)
     run_and_kill(tmp_path, when)
     if when == "after_dump_rename":
-        assert (tmp_path / "dump.txt").exists() and not (tmp_path / "run.json").exists()
+        assert (tmp_path / pipeline.DUMP).exists() and not (tmp_path / "run.json").exists()
         assert (tmp_path / "frames.part").exists()          # what rebuilds it is still there
     res = finish(cfg, tmp_path)
     ref, ref_dump = reference[case]
-    assert (tmp_path / "dump.txt").read_text() == ref_dump
+    assert dump_text(tmp_path) == ref_dump
     assert res["IS_radial"]["mean"] == ref["IS_radial"]["mean"]
     run = json.loads((tmp_path / "run.json").read_text())
     if when != "settling":                 # the finished engine run is not redone
@@ -111,7 +112,7 @@ def test_config_change_after_a_kill_discards_the_old_run(tmp_path, raw_config):
     clean = tmp_path.parent / (tmp_path.name + "-clean")
     pipeline.prepare(new, "4i", clean)
     ref = finish(new, clean)
-    assert (tmp_path / "dump.txt").read_text() == (clean / "dump.txt").read_text()
+    assert dump_text(tmp_path) == dump_text(clean)
     assert res["IS_radial"]["mean"] == ref["IS_radial"]["mean"]
 
 
@@ -147,12 +148,13 @@ def test_truncated_dump_is_refused_by_measure(tmp_path, raw_config, reference, c
     pipeline.prepare(cfg, "4c", tmp_path)
     _, ref_dump = reference["4c"]
     pipeline.simulate(tmp_path, "complete")
-    half = ref_dump.index("ITEM: TIMESTEP", len(ref_dump) // 2)
-    (tmp_path / "dump.txt").write_text(ref_dump[:half] if cut == "frame_boundary" else ref_dump[:half - 50])
+    half = ref_dump.index("ITEM: TIME\n", len(ref_dump) // 2)       # a snapshot starts with its time
+    cut_text = ref_dump[:half] if cut == "frame_boundary" else ref_dump[:half - 50]
+    (tmp_path / pipeline.DUMP).write_bytes(gzip.compress(cut_text.encode()))
     with pytest.raises(pipeline.ResultError) as err:
         pipeline.measure(cfg, tmp_path, tmp_path / "is.json")
     msg = str(err.value)
-    assert str(tmp_path / "dump.txt") in msg and "\n" not in msg and "rerun snakemake" in msg
+    assert str(tmp_path / pipeline.DUMP) in msg and "\n" not in msg and "rerun snakemake" in msg
     if cut == "frame_boundary":
         assert "frames, the scene has" in msg
     assert not (tmp_path / "is.json").exists()
@@ -182,7 +184,7 @@ def test_disk_full_fails_clearly_then_resumes(small_disk, raw_config, reference)
         pipeline.simulate(d, "disk full")
     msg = str(err.value)
     assert "\n" not in msg and ("free" in msg or "No space" in msg), msg
-    assert not (d / "run.json").exists() and not (d / "dump.txt").exists()
+    assert not (d / "run.json").exists() and not (d / pipeline.DUMP).exists()
     subprocess.run(["mount", "-o", "remount,size=20m", str(small_disk)], check=True)
     res = finish(cfg, d)
     run = json.loads((d / "run.json").read_text())
@@ -197,17 +199,17 @@ def test_finished_run_survives_snakemake_deleting_its_outputs(tmp_path, raw_conf
     pipeline.prepare(cfg, "4c", tmp_path)
     pipeline.simulate(tmp_path, "first")
     before = json.loads((tmp_path / "run.json").read_text())
-    for out in ("dump.txt", "run.json"):                 # what Snakemake does before the rerun
+    for out in (pipeline.DUMP, "run.json"):                 # what Snakemake does before the rerun
         (tmp_path / out).unlink()
     t0 = time.perf_counter()
     pipeline.simulate(tmp_path, "rerun")
     assert time.perf_counter() - t0 < 1.0
     after = json.loads((tmp_path / "run.json").read_text())
     assert after.pop("restored") is True and after == before
-    assert (tmp_path / "dump.txt").read_text() == reference["4c"][1]
+    assert dump_text(tmp_path) == reference["4c"][1]
     # a new deck (prepare) leaves nothing of it behind
     pipeline.prepare(smoke(raw_config, friction=0.3), "4c", tmp_path)
-    assert not (tmp_path / "frames.done").exists() and not (tmp_path / "progress.json").exists()
+    assert not (tmp_path / pipeline.FINISHED).exists() and not (tmp_path / "progress.json").exists()
 
 
 def test_finished_run_is_kept_when_snakemake_reruns_its_job(tmp_path, raw_config, reference):
@@ -221,7 +223,7 @@ def test_finished_run_is_kept_when_snakemake_reruns_its_job(tmp_path, raw_config
     pipeline.simulate(tmp_path, "again")
     assert time.perf_counter() - t0 < 1.0
     assert (tmp_path / "run.json").read_text() == before
-    assert (tmp_path / "dump.txt").read_text() == reference["4c"][1]
+    assert dump_text(tmp_path) == reference["4c"][1]
 
 
 def _smoke_revolutions(raw, revolutions, **profile):
@@ -239,16 +241,16 @@ def test_raising_revolutions_continues_the_finished_run(tmp_path, raw_config, re
     short = _smoke_revolutions(raw_config, 0.25)
     pipeline.prepare(short, case, tmp_path)
     pipeline.simulate(tmp_path, "quarter")
-    first = (tmp_path / "dump.txt").read_text()
+    first = dump_text(tmp_path)
     first_scene = json.loads((tmp_path / "scene.json").read_text())
     assert (tmp_path / "final.restart").exists()             # every run ends with its state
-    for out in ("dump.txt", "run.json"):                      # what Snakemake does before the rerun
+    for out in (pipeline.DUMP, "run.json"):                      # what Snakemake does before the rerun
         (tmp_path / out).unlink()
     full = _smoke_revolutions(raw_config, 0.5)
     pipeline.prepare(full, case, tmp_path)                    # new deck, same lineage: nothing discarded
     scene = json.loads((tmp_path / "scene.json").read_text())
     assert scene["lineage"] == first_scene["lineage"] and scene["digest"] != first_scene["digest"]
-    assert (tmp_path / "frames.done").exists() and (tmp_path / "final.restart").exists()
+    assert (tmp_path / pipeline.FINISHED).exists() and (tmp_path / "final.restart").exists()
     res = finish(full, tmp_path, "half")
     run = json.loads((tmp_path / "run.json").read_text())
     assert [(a["deck"], a.get("checkpoint"), a["outcome"]) for a in run["engine_calls"]] == [
@@ -259,11 +261,11 @@ def test_raising_revolutions_continues_the_finished_run(tmp_path, raw_config, re
     assert run["wall_s"] == pytest.approx(sum(a["wall_s"] for a in run["engine_calls"]))
     # the quarter revolution's frames are the first frames of the half, unchanged
     old = dump.blocks_by_step(first)
-    new = dump.blocks_by_step((tmp_path / "dump.txt").read_text())
+    new = dump.blocks_by_step(dump_text(tmp_path))
     assert list(new) == pipeline.expected_steps(scene)
     last = max(old)
     assert all(new[k] == old[k] for k in old if k != last)
-    a, b = dump.parse_text("ITEM: TIMESTEP\n" + old[last])[0], dump.parse_text("ITEM: TIMESTEP\n" + new[last])[0]
+    a, b = dump.parse_text(old[last])[0], dump.parse_text(new[last])[0]
     for col in ("x", "y", "z", "vx", "vy"):                   # the restart's state, re-dumped at setup
         np.testing.assert_allclose(b[col], a[col], rtol=1e-6, atol=1e-12)
     ref, _ = reference[case]
@@ -279,7 +281,7 @@ def test_fewer_revolutions_or_other_physics_start_over(tmp_path, raw_config):
     pipeline.prepare(_smoke_revolutions(raw_config, 0.25), "4c", tmp_path)
     pipeline.simulate(tmp_path, "quarter")
     pipeline.prepare(_smoke_revolutions(raw_config, 0.125), "4c", tmp_path)
-    assert not any((tmp_path / f).exists() for f in ("final.restart", "frames.done", "progress.json"))
+    assert not any((tmp_path / f).exists() for f in ("final.restart", pipeline.FINISHED, "progress.json"))
     pipeline.simulate(tmp_path, "eighth")
     raw = json.loads(json.dumps(raw_config))
     raw["contact"]["friction"] = 0.3
@@ -313,14 +315,14 @@ def test_an_unfinished_continuation_never_loses_the_finished_run(tmp_path, raw_c
     short = _smoke_revolutions(raw_config, 0.25)
     pipeline.prepare(short, "4c", tmp_path)
     pipeline.simulate(tmp_path, "quarter")
-    quarter, record = (tmp_path / "dump.txt").read_text(), json.loads((tmp_path / "run.json").read_text())
+    quarter, record = dump_text(tmp_path), json.loads((tmp_path / "run.json").read_text())
     pipeline.prepare(_smoke_revolutions(raw_config, 0.5), "4c", tmp_path)
     run_and_kill(tmp_path, 1)                                 # the continuation dies at its first checkpoint
     pipeline.prepare(short, "4c", tmp_path)                   # back to a quarter revolution
     t0 = time.perf_counter()
     pipeline.simulate(tmp_path, "quarter again")
     assert time.perf_counter() - t0 < 1.0
-    assert (tmp_path / "dump.txt").read_text() == quarter
+    assert dump_text(tmp_path) == quarter
     again = json.loads((tmp_path / "run.json").read_text())
     assert again.pop("restored") is True and again == record
     pipeline.prepare(_smoke_revolutions(raw_config, 0.5), "4c", tmp_path)
@@ -340,8 +342,8 @@ def test_a_final_state_torn_by_a_kill_is_never_continued(tmp_path, raw_config):
     prog.pop("finished")
     prog["attempts"][-1].update(wall_s=None, outcome=None)
     (tmp_path / "progress.json").write_text(json.dumps(prog))
-    (tmp_path / "frames.part").write_text((tmp_path / "dump.txt").read_text())
-    for out in ("dump.txt", "run.json", "frames.done"):
+    (tmp_path / "frames.part").write_text(dump_text(tmp_path))
+    for out in (pipeline.DUMP, "run.json", pipeline.FINISHED):
         (tmp_path / out).unlink()
     state = (tmp_path / "final.restart").read_bytes()
     (tmp_path / "final.restart").unlink()
@@ -353,7 +355,7 @@ def test_a_final_state_torn_by_a_kill_is_never_continued(tmp_path, raw_config):
     assert [a["outcome"] for a in run["engine_calls"]] == ["killed"]
     assert not (tmp_path / "final.restart").exists() and not (tmp_path / "final.restart.new").exists()
     pipeline.prepare(_smoke_revolutions(raw_config, 0.5), "4c", tmp_path)
-    assert not (tmp_path / "frames.done").exists()            # nothing to continue from: discarded
+    assert not (tmp_path / pipeline.FINISHED).exists()            # nothing to continue from: discarded
     pipeline.simulate(tmp_path, "half")
     run = json.loads((tmp_path / "run.json").read_text())
     assert [a["deck"] for a in run["engine_calls"]] == ["in.lammps"] and run["continued"] == []

@@ -224,7 +224,7 @@ def test_a_drum_on_liggghts_runs_through_the_pipeline(raw, tmp_path):
     isj = json.loads((d / "is.json").read_text())
     late = [f for f in isj["wall_following"][len(isj["wall_following"]) // 2:] if f is not None]
     assert np.mean(late) > 0.5, "the mesh does not carry the bed the way the LAMMPS wall turns"
-    frames = dump.read(d / "dump.txt")
+    frames = dump.read(d / pipeline.DUMP)
     assert all(np.isfinite(f["x"]).all() for f in frames) and frames[-1].n == run["n_particles"]
 
 
@@ -240,7 +240,7 @@ def test_a_broken_liggghts_deck_fails_with_its_own_message(tmp_path):
 @pytest.mark.engine
 def test_a_finished_liggghts_run_is_kept_and_two_ranks_run(raw, tmp_path):
     """A rerun of prepare (the same deck) keeps a finished LIGGGHTS run: Snakemake's deleting
-    dump.txt/run.json restores them without an engine call. The deck runs on 2 ranks as well
+    dump.txt.gz/run.json restores them without an engine call. The deck runs on 2 ranks as well
     (processors * 1 1), with every frame."""
     raw["profiles"]["smoke"] |= {"engine": "liggghts", "bridge_volume": "pair", "revolutions": 0.25}
     cfg = config.parse(raw, "smoke")
@@ -250,10 +250,10 @@ def test_a_finished_liggghts_run_is_kept_and_two_ranks_run(raw, tmp_path):
     first = json.loads((d / "run.json").read_text())
     assert first["mpi_ranks"] == 2 and first["wall_s"] == first["wall_s_all_calls"] > 0
     pipeline.prepare(cfg, "4c", d)                       # the rule reran: same digest, state kept
-    for out in ("dump.txt", "run.json"):
+    for out in (pipeline.DUMP, "run.json"):
         (d / out).unlink()
     pipeline.simulate(d, label="liggghts smoke")
     again = json.loads((d / "run.json").read_text())
     assert again.get("restored") and again["engine_calls"] == first["engine_calls"]
-    steps = [f.step for f in dump.read(d / "dump.txt")]
+    steps = [f.step for f in dump.read(d / pipeline.DUMP)]
     assert steps == pipeline.expected_steps(json.loads((d / "scene.json").read_text()))

@@ -48,3 +48,30 @@ def test_report_of_an_unfinished_tree_names_what_is_missing(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "4i/check.json" in err and "not every case is finished" in err
     assert not (dst / "summary.csv").exists()
+
+
+def test_every_case_that_ran_is_drawn_with_what_it_found(tmp_path):
+    """The phase diagrams mark not_stationary and unresolved as such (not as `not run`), and the
+    change-vs-Re figure draws an unjudged change where a case has no verdict, never an empty plot."""
+    from granmix import report
+    dst = _copy(tmp_path)
+    cfg = config.load(ROOT / "config.yaml", "default")
+    pts = {p["case"]: p for p in report.case_points(cfg, dst)}
+    for case, p in pts.items():
+        ck = json.loads((dst / case / "check.json").read_text())
+        assert p["verdict"] == ck["verdict"] and p["verdict"] in report.VERDICT_STYLE
+        if ck["verdict"] in report.NO_VERDICT:
+            assert p["change"] is None and p["unjudged"] == ck["all_measures"][cfg.analysis.verdict_measure]["change_pct"]
+    assert {p["verdict"] for p in pts.values()} >= {"not_stationary", "unresolved"}
+    import matplotlib.pyplot as plt
+    drawn = []
+    real_savefig = plt.Figure.savefig
+    plt.Figure.savefig = lambda fig, out, **kw: drawn.append(fig) or real_savefig(fig, out, **kw)
+    try:
+        report.fig_change_vs_re(cfg, dst, tmp_path / "change.png")
+    finally:
+        plt.Figure.savefig = real_savefig
+    ax = drawn[0].axes[0]
+    labels = [t.get_text() for t in ax.texts]
+    assert sorted(labels) == sorted(c for c, p in pts.items() if p["unjudged"] is not None or p["change"] is not None)
+    assert any("unjudged change, no verdict" in t.get_text() for t in ax.get_legend().get_texts())

@@ -81,7 +81,7 @@ def test_too_large_timestep_trips_a_guard_with_a_clear_message(tmp_path, raw_con
     msg = str(err.value)
     assert "simulation 4i" in msg and re.search(r"guard \w+ tripped (at|after) step \d+", msg), msg
     assert "\n" not in msg
-    assert not (tmp_path / "run.json").exists() and not (tmp_path / "dump.txt").exists()
+    assert not (tmp_path / "run.json").exists() and not (tmp_path / pipeline.DUMP).exists()
 
 
 @pytest.mark.parametrize("capillary", ["bridge", "table"])
@@ -98,7 +98,7 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path, raw_config, capillary)
         pipeline.prepare(cfg, "4i", d)
     pipeline.simulate(whole, "uninterrupted")
     assert run_and_kill(killed, 4) >= 4
-    assert not (killed / "dump.txt").exists() and not (killed / "run.json").exists()
+    assert not (killed / pipeline.DUMP).exists() and not (killed / "run.json").exists()
     pipeline.simulate(killed, "resumed")
     run = json.loads((killed / "run.json").read_text())
     assert run["resumed"] and run["resumed"][-1]["frames_kept"] > 0

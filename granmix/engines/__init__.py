@@ -48,6 +48,18 @@ def _one_line(value):
     return value
 
 
+def templates_dir() -> Path:
+    """The deck templates, one folder per engine: granmix/templates/ in an installed wheel
+    (pyproject.toml maps the checkout's templates/ there), the checkout's root templates/ when
+    granmix runs from a clone (PYTHONPATH or an editable install)."""
+    package = Path(__file__).resolve().parent.parent
+    for folder in (package / "templates", package.parent / "templates"):
+        if folder.is_dir():
+            return folder
+    raise FileNotFoundError(f"granmix's deck templates are neither in {package / 'templates'} (an installed "
+                            f"wheel) nor in {package.parent / 'templates'} (a checkout): reinstall granmix")
+
+
 def template_env(folder: Path):
     """The Jinja environment of an engine's deck templates: strict, one value per line."""
     import jinja2

@@ -1,6 +1,8 @@
 """Render a Scene into the files an engine reads: deck, initial data, tables."""
 from __future__ import annotations
 
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -8,9 +10,9 @@ import numpy as np
 from ... import packing
 from ...capillary import BridgeLaw
 from ...scene import Scene
-from .. import DeckError, template_env
+from .. import DeckError, template_env, templates_dir
 
-TEMPLATES = Path(__file__).resolve().parents[3] / "templates" / "lammps"
+TEMPLATES = templates_dir() / "lammps"
 
 
 def quoted_path(path) -> str:
@@ -127,9 +129,13 @@ def needs_plugin(capillary: str | None, contact_style: str) -> bool:
     return capillary == "bridge" or contact_style == "granmix"
 
 
+PLUGIN_COPY = "granmix_bridge.so"   # the plugin beside the deck: the folder names no path outside itself
+
+
 def write(s: Scene, outdir: str | Path, plugin_path: str | None = None) -> dict:
     """Write deck, data file and (wet) tables; returns the particle counts. plugin_path: the
-    built plugin, for a deck that loads it (needs_plugin)."""
+    built plugin, for a deck that loads it (needs_plugin); it is copied into the folder and the
+    deck loads that copy by a relative path, so a simulation folder can be moved elsewhere."""
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     cutoffs = {}
@@ -138,6 +144,12 @@ def write(s: Scene, outdir: str | Path, plugin_path: str | None = None) -> dict:
         (out / "capillary.table").write_text(text)
     if needs_plugin(s.capillary, s.contact_style) and plugin_path is None:
         raise DeckError(f"simulation {s.sim}: its deck loads granmix's plugin: build it first (plugin.build)")
+    if needs_plugin(s.capillary, s.contact_style):
+        tmp = out / f".{PLUGIN_COPY}.tmp"
+        shutil.copyfile(plugin_path, tmp)
+        tmp.chmod(0o755)
+        os.replace(tmp, out / PLUGIN_COPY)      # a new file: a process that has the old one loaded keeps it
+        plugin_path = f"./{PLUGIN_COPY}"         # the engine runs in the folder
     pk = packing.build(s)
     packing.write_data(pk, s, out / "data.init")
     (out / "in.lammps").write_text(render_deck(s, cutoffs, plugin_path))

@@ -6,12 +6,12 @@ import math
 from pathlib import Path
 
 from ... import packing
-from .. import template_env
+from .. import template_env, templates_dir
 from . import mesh
 
 FRESH_DECK = "in.liggghts"
 WALL, DIVIDER, NTYPES = 3, 4, 4    # material types of the drum wall and the settling divider
-TEMPLATES = Path(__file__).resolve().parents[3] / "templates" / "liggghts"
+TEMPLATES = templates_dir() / "liggghts"
 BRIDGE_FRACTION = 1e-3             # granmix's bridge: 0.1 % of the larger sphere's volume
 _LIKE_PAIR_SHARE = 1.0 - math.sqrt(0.75)   # easo: a like pair's bridge takes this of each film
 
