@@ -169,6 +169,7 @@ accuracy:
     slab_depth_in_large_d: [3.3]
     youngs_modulus_Pa: [3.0e5, 2.0e6]
     timestep_fraction: [0.15]
+    revolutions: [30.0]           # the experiment's time to its asymptotic state (README: Accuracy)
 
 # What the DEM's deviations from the paper's model change (`snakemake -j2 switches`,
 # results/switches/): each switch alone on the default protocol (same scene, seeds, window and
