@@ -542,8 +542,10 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     else:
         pc = stats.paired_change([a[key]["mean"] for a, _ in pairs], [b[key]["mean"] for _, b in pairs],
                                  [a[key]["sem"] for a, _ in pairs], [b[key]["sem"] for _, b in pairs])
+        # a sem set by the seeds' spread has K - 1 degrees of freedom: Student's t, not normal
+        dof = pc["n_replicates"] - 1 if pc["sem_source"] == "replicates" else None
         res |= verdict.verdict_from_change(pc["change_pct"], pc["change_sem"], phase_predicted,
-                                           analysis.verdict_sigma) | {
+                                           analysis.verdict_sigma, dof) | {
             "sem_source": pc["sem_source"], "per_seed_change_pct": pc["per_seed_change_pct"],
             "replicate_spread": pc["replicate_spread"]}
     res["all_measures"] = {}

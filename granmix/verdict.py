@@ -32,12 +32,26 @@ def verdict(is_dry: float, sem_dry: float | None, is_wet: float, sem_wet: float 
     return _decide(out, is_dry - is_wet, combined, predicted, n_sigma, "|IS_dry - IS_wet|", "combined sems")
 
 
+def student_sigmas(n_sigma: float, dof: int | None) -> float:
+    """The multiple of a standard error estimated with `dof` degrees of freedom that has the
+    two-sided coverage of n_sigma normal sigmas (Student's t); n_sigma itself for dof None (a
+    standard error known well: the in-run estimate from many frames). K = 2 seeds give one
+    degree of freedom: 2 normal sigmas (95.4 %) are 14.0 of them."""
+    if dof is None:
+        return n_sigma
+    from scipy.stats import norm, t
+    return float(t.ppf(norm.cdf(n_sigma), dof))
+
+
 def verdict_from_change(change: float, change_sem: float | None, predicted: str | None,
-                        n_sigma: float) -> dict:
-    """agree / disagree when the change % (over paired replicates) excludes zero by
-    n_sigma of its uncertainty; the sign says what the wet bed did."""
-    out = {"change_pct": change, "change_sem": change_sem, "predicted_phase": predicted, "n_sigma": n_sigma}
-    return _decide(out, change, change_sem, predicted, n_sigma, "|change %|", "sigma of the change")
+                        n_sigma: float, dof: int | None = None) -> dict:
+    """agree / disagree when the change % (over paired replicates) excludes zero at the
+    coverage of n_sigma normal sigmas; a sem from the spread of K seeds (dof = K - 1) is
+    scaled by Student's t (student_sigmas); the sign says what the wet bed did."""
+    k_sigma = student_sigmas(n_sigma, dof)
+    out = {"change_pct": change, "change_sem": change_sem, "predicted_phase": predicted, "n_sigma": n_sigma,
+           "sem_dof": dof, "threshold_sigmas": k_sigma}
+    return _decide(out, change, change_sem, predicted, k_sigma, "|change %|", "sigma of the change")
 
 
 def _decide(out: dict, signal: float, noise: float | None, predicted: str | None, n_sigma: float,

@@ -140,7 +140,9 @@ def test_switch_study_pairs_replicates_by_seed_and_judges_as_all(raw, tmp_path):
     base = by["base"]
     assert base["replicates"] == 2 and base["change_pct"] == pytest.approx((c1 + c2) / 2)
     assert base["change_sem"] == pytest.approx(abs(c1 - c2) / 2)          # std(ddof=1)/sqrt(2) of two values
-    assert base["IS_dry"] == pytest.approx(0.225) and base["verdict"] == "agree"   # 4i is M: more mixed wet
+    # 45 +- 5 is 9 sigma of a sem from two seeds' spread (one degree of freedom): under the 14.0
+    # of Student's t that give 2 normal sigmas' coverage, so not claimed
+    assert base["IS_dry"] == pytest.approx(0.225) and base["verdict"] == "inconclusive"
     assert base["regime_dry"] == "rolling,rolling" and base["wall_s"] == pytest.approx(40.0)
     switched = by["bridge_volume-pair"]
     c1, c2 = (0.20 - 0.30) / 0.20 * 100, (0.25 - 0.25) / 0.25 * 100          # -50 %, 0 %

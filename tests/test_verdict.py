@@ -1,4 +1,6 @@
 """Verdicts: a wet bed is judged against its dry partner only when both flow alike."""
+import pytest
+
 from granmix import verdict
 
 
@@ -26,3 +28,22 @@ def test_previous_protocol_is_radial_over_the_last_half():
     v = verdict.previous_protocol(dry, wet, "M")
     assert v["verdict"] == "agree" and abs(v["change_pct"] - 50.0) < 3.0
     assert verdict.previous_protocol({"IS_radial": {"series": [None] * 4}}, wet, "M")["verdict"] == "inconclusive"
+
+
+def test_a_sem_from_few_seeds_is_scaled_by_students_t():
+    """The coverage of n normal sigmas, for a sem with dof degrees of freedom: with one (K = 2
+    seeds) t's quantile is tan(pi (p - 1/2)), p = Phi(n) (the Cauchy distribution); many degrees
+    approach n; an in-run sem (dof None) keeps n."""
+    import math
+    phi2 = 0.5 * (1 + math.erf(2 / math.sqrt(2)))                # Phi(2) = 0.97725
+    assert verdict.student_sigmas(2.0, 1) == pytest.approx(math.tan(math.pi * (phi2 - 0.5)), rel=1e-9)
+    assert verdict.student_sigmas(2.0, 1) == pytest.approx(13.97, abs=0.01)
+    assert verdict.student_sigmas(2.0, 2) == pytest.approx(
+        # t with 2 dof: quantile q = (2p - 1) sqrt(2 / (1 - (2p - 1)^2)) ... for p = Phi(2)
+        (2 * phi2 - 1) * math.sqrt(2 / (4 * phi2 * (1 - phi2))), rel=1e-9)
+    assert verdict.student_sigmas(2.0, 10 ** 6) == pytest.approx(2.0, abs=1e-4)
+    assert verdict.student_sigmas(2.0, None) == 2.0
+    # 45 +- 5 from two seeds' spread: 9 sigmas, short of 13.97; from in-run sems: agree
+    assert verdict.verdict_from_change(45.0, 5.0, "M", 2.0, dof=1)["verdict"] == "inconclusive"
+    assert verdict.verdict_from_change(45.0, 5.0, "M", 2.0)["verdict"] == "agree"
+    assert verdict.verdict_from_change(75.0, 5.0, "M", 2.0, dof=1)["verdict"] == "agree"
