@@ -49,13 +49,44 @@ def wall_following(x, y, vx, vy, drum_radius: float, omega: float, shell: float)
     return float(np.mean(vt) / (omega * np.mean(r[sel])))
 
 
+REGIME_Z = 2.0               # a regime is claimed when the threshold lies outside spread +- 2 errors
+REGIME_RESAMPLES = 400       # moving-block bootstrap of the spread
+
+
+def _spread(a: np.ndarray) -> float:
+    lo, hi = np.percentile(a, [10, 90])
+    return float(hi - lo)
+
+
+def spread_error(a: np.ndarray, resamples: int = REGIME_RESAMPLES) -> float:
+    """Standard error of the 10-90 % range of a correlated series: moving-block bootstrap with
+    blocks of 2 tau_int frames (at least 2), a fixed seed so that a series always gives the
+    same answer."""
+    from .stats import integrated_autocorrelation_time
+    n = len(a)
+    block = min(n, max(2, math.ceil(2.0 * integrated_autocorrelation_time(a))))
+    rng = np.random.default_rng(20051)
+    starts = rng.integers(0, n - block + 1, size=(resamples, math.ceil(n / block)))
+    idx = (starts[:, :, None] + np.arange(block)).reshape(resamples, -1)[:, :n]
+    lo, hi = np.percentile(a[idx], [10, 90], axis=1)
+    return float(np.std(hi - lo, ddof=1))
+
+
 def regime(angles) -> dict:
-    """Rolling (steady angle) or slumping (saw-tooth avalanches) from the angle series."""
+    """Rolling (steady angle) or slumping (saw-tooth avalanches) from the angle series, graded
+    by the spread's own uncertainty: `rolling` when the 10-90 % range plus REGIME_Z of its
+    errors stays at or below SLUMPING_SPREAD_DEG, `slumping` when the range minus them is
+    above it, `indeterminate` when the threshold lies inside (a bed on the threshold, as 3a:
+    no regime claimed, so no regime_mismatch hinges on it)."""
     a = np.asarray([v for v in angles if math.isfinite(v)], float)
     if len(a) < 4:
         return {"regime": "unknown", "angle_mean_deg": None, "angle_spread_deg": None}
-    lo, hi = np.percentile(a, [10, 90])
-    spread = float(hi - lo)
-    return {"regime": "slumping" if spread > SLUMPING_SPREAD_DEG else "rolling",
-            "angle_mean_deg": float(np.mean(a)), "angle_spread_deg": spread,
-            "threshold_deg": SLUMPING_SPREAD_DEG}
+    spread, err = _spread(a), spread_error(a)
+    if spread - REGIME_Z * err > SLUMPING_SPREAD_DEG:
+        name = "slumping"
+    elif spread + REGIME_Z * err <= SLUMPING_SPREAD_DEG:
+        name = "rolling"
+    else:
+        name = "indeterminate"
+    return {"regime": name, "angle_mean_deg": float(np.mean(a)), "angle_spread_deg": spread,
+            "angle_spread_err_deg": err, "threshold_deg": SLUMPING_SPREAD_DEG, "z": REGIME_Z}

@@ -525,7 +525,7 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     moving = [f"{side} replicate {k + 1}: {j[key].get('reason')}"
               for k, pr in enumerate(pairs) for side, j in zip(("dry", "wet"), pr)
               if not j[key].get("stationary", True)]
-    mismatch = [k + 1 for k, (a, b) in enumerate(pairs) if a["flow"]["regime"] != b["flow"]["regime"]]
+    mismatch = [k + 1 for k, (a, b) in enumerate(pairs) if verdict.regimes_differ(a["flow"]["regime"], b["flow"]["regime"])]
     undefined = [k + 1 for k, (a, b) in enumerate(pairs) if a[key]["mean"] is None or b[key]["mean"] is None
                  or a[key]["mean"] == 0]
     if moving:

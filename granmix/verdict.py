@@ -16,6 +16,12 @@ def change_pct(is_dry: float, sem_dry: float | None, is_wet: float, sem_wet: flo
 VERDICTS = ("agree", "disagree", "inconclusive", "regime_mismatch", "not_stationary", "unresolved")
 
 
+def regimes_differ(a: str, b: str) -> bool:
+    """Two beds flow differently: distinct regimes, neither `indeterminate` (flow.regime: a
+    bed on the threshold is compatible with both)."""
+    return a != b and "indeterminate" not in (a, b)
+
+
 def verdict(is_dry: float, sem_dry: float | None, is_wet: float, sem_wet: float | None,
             predicted: str, n_sigma: float, regimes: tuple[str, str] | None = None) -> dict:
     """agree / disagree only when dry and wet differ beyond n_sigma combined sems and both
@@ -25,7 +31,7 @@ def verdict(is_dry: float, sem_dry: float | None, is_wet: float, sem_wet: float 
     change, change_sem = change_pct(is_dry, sem_dry, is_wet, sem_wet)
     out = {"change_pct": change, "change_sem": change_sem, "predicted_phase": predicted,
            "n_sigma": n_sigma}
-    if regimes is not None and regimes[0] != regimes[1]:
+    if regimes is not None and regimes_differ(*regimes):
         return out | {"observed": None, "verdict": "regime_mismatch",
                       "reason": f"the dry bed is {regimes[0]}, the wet one {regimes[1]}"}
     combined = None if sem_dry is None or sem_wet is None else math.hypot(sem_dry, sem_wet)

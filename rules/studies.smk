@@ -52,7 +52,7 @@ rule study_simulate:
     """One run of a study point; a tripped guard is recorded as the point's finding."""
     priority: lambda w: engine_priority(STUDY_SCENES[w.study][(w.point, w.sim)])  # longest first
     output:
-        dump="results/{study}/{point}/sims/{sim}/" + pipeline.DUMP,
+        dump=f"results/{{study}}/{{point}}/sims/{{sim}}/{pipeline.DUMP}",
         run="results/{study}/{point}/sims/{sim}/run.json",
     input:
         rules.study_prepare.output,

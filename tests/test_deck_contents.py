@@ -107,7 +107,7 @@ def test_resume_deck_continues_instead_of_restarting(cfg):
         assert "read_restart    ${checkpoint}" in text and "read_data" not in text
         assert "divider" not in text                              # no second settling
         assert f"run             {s.settle_steps + s.rotate_steps} upto" in text
-        assert "dump_modify     frames sort id append yes" in text
+        assert "dump_modify     frames sort id time yes units yes append yes" in text
         if s.capillary == "bridge":                               # the partner lists come back
             lines = text.splitlines()
             assert lines.index(next(l for l in lines if l.startswith("plugin"))) < \

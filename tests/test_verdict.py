@@ -47,3 +47,31 @@ def test_a_sem_from_few_seeds_is_scaled_by_students_t():
     assert verdict.verdict_from_change(45.0, 5.0, "M", 2.0, dof=1)["verdict"] == "inconclusive"
     assert verdict.verdict_from_change(45.0, 5.0, "M", 2.0)["verdict"] == "agree"
     assert verdict.verdict_from_change(75.0, 5.0, "M", 2.0, dof=1)["verdict"] == "agree"
+
+
+def test_the_regime_is_graded_by_the_spread_of_its_own_estimate():
+    """flow.regime claims rolling or slumping only when the threshold lies outside the 10-90 %
+    angle range +- 2 of its bootstrap errors. For iid normal angles of sd s the range is
+    2 z_0.9 s = 2.563 s, and its standard error 0.4 / (sqrt(n) phi(z_0.9)) s = 2.279 s / sqrt(n)
+    (the asymptotic variance of two sample quantiles, derived in the comment below)."""
+    # var(q_p) = p(1-p) / (n f^2), cov(q_.1, q_.9) = .1 x .1 / (n f^2): var(range) = .16 / (n f^2)
+    import math
+    import numpy as np
+    from granmix import flow
+    rng = np.random.default_rng(7)
+    z90 = 1.2815515655446004
+    phi = math.exp(-z90 ** 2 / 2) / math.sqrt(2 * math.pi)
+    n = 4000
+    a = 30.0 + rng.normal(size=n)
+    assert flow.spread_error(a) == pytest.approx(0.4 / (math.sqrt(n) * phi), rel=0.2)
+    t = flow.SLUMPING_SPREAD_DEG
+    assert flow.regime(30 + 0.5 * t / (2 * z90) * rng.normal(size=80))["regime"] == "rolling"
+    assert flow.regime(30 + 2.0 * t / (2 * z90) * rng.normal(size=80))["regime"] == "slumping"
+    on = flow.regime(30 + t / (2 * z90) * rng.normal(size=80))            # spread about the threshold
+    assert on["regime"] == "indeterminate"
+    assert on["angle_spread_deg"] - 2 * on["angle_spread_err_deg"] <= t < on["angle_spread_deg"] + 2 * on["angle_spread_err_deg"]
+    assert flow.regime([30.0, 31.0, float("nan")])["regime"] == "unknown"
+    # a bed on the threshold is compatible with both regimes: no regime_mismatch hinges on it
+    assert verdict.regimes_differ("rolling", "slumping") and verdict.regimes_differ("unknown", "rolling")
+    assert not verdict.regimes_differ("indeterminate", "slumping") and not verdict.regimes_differ("rolling", "rolling")
+    assert verdict.verdict(0.25, 0.01, 0.10, 0.01, "M", 2.0, ("indeterminate", "slumping"))["verdict"] == "agree"
