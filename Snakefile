@@ -3,6 +3,10 @@
 #   snakemake -j2 all --config fidelity=smoke
 #   snakemake -j2 results/4h/is.json        one case's chain only
 include: "rules/common.smk"
+report: "report/workflow.rst"
+
+# Snakemake's report() flag (`snakemake --report`): the name `report` is granmix.report here
+from snakemake.io import report as in_report
 
 # seconds of work each: never sent to a cluster's queue
 localrules: all, prepare, measure, case_is, phase, check, summary, report, study_table, accuracy, switches, cohesion, study_prepare, study_measure, engines_table, engines
@@ -124,7 +128,7 @@ rule check:
 rule summary:
     """One row per case: classifier numbers, IS dry and wet, change, verdict, cost."""
     output:
-        "results/summary.csv",
+        in_report("results/summary.csv", caption="report/summary.rst", category="Verdicts"),
     input:
         expand("results/{case}/is.json", case=CASES),
         expand("results/{case}/phase.json", case=CASES),
@@ -141,7 +145,7 @@ rule summary:
 rule report:
     """results/report.html: phase diagrams, verdicts, snapshots and IS series on one page."""
     output:
-        "results/report.html",
+        in_report("results/report.html", caption="report/report.rst", category="Verdicts"),
     input:
         rules.summary.output,
         rules.summary.input,

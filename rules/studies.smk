@@ -7,9 +7,13 @@ rule study_table:
     input:
         lambda w: study_targets(w.study),
     output:
-        csv="results/{study}/ladder.csv",
-        md="results/{study}/ladder.md",
-        png="results/{study}/pareto.png",
+        # captions are relative to this file (rules/)
+        csv=in_report("results/{study}/ladder.csv", caption="../report/study_table.rst", category="Studies",
+                      subcategory="{study}"),
+        md=in_report("results/{study}/ladder.md", caption="../report/study_table.rst", category="Studies",
+                     subcategory="{study}"),
+        png=in_report("results/{study}/pareto.png", caption="../report/study_table.rst", category="Studies",
+                      subcategory="{study}"),
     log:
         rule_log("study_table", "study"),
     run:
@@ -88,9 +92,10 @@ rule engines_table:
     input:
         lambda w: study_targets("engines"),
     output:
-        csv="results/engines/engines.csv",
-        agreement="results/engines/agreement.csv",
-        md="results/engines/engines.md",
+        csv=in_report("results/engines/engines.csv", caption="../report/engines_table.rst", category="Engines"),
+        agreement=in_report("results/engines/agreement.csv", caption="../report/engines_table.rst",
+                            category="Engines"),
+        md=in_report("results/engines/engines.md", caption="../report/engines_table.rst", category="Engines"),
     log:
         rule_log("engines_table"),
     run:

@@ -26,6 +26,27 @@ def raw(raw_config) -> dict:
     return copy.deepcopy(raw_config)
 
 
+def workflow_copy(dst: Path, *extra) -> None:
+    """Snakefile, rules, profiles and report captions (plus `extra`) in a scratch directory;
+    granmix itself stays installed."""
+    import shutil
+    for item in ("Snakefile", "rules", "profiles", "report", *extra):
+        src = ROOT / item
+        (shutil.copytree if src.is_dir() else shutil.copy)(src, dst / item)
+
+
+@pytest.fixture(scope="session")
+def smoke_all(tmp_path_factory) -> Path:
+    """One finished `snakemake -j2 all` under the smoke profile in a scratch copy of the workflow,
+    shared by the tests that read its outputs (one smoke `all` per test session)."""
+    wd = tmp_path_factory.mktemp("smoke_all")
+    workflow_copy(wd, "config.yaml")
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-j2", "all", "--config", "fidelity=smoke",
+                           "--quiet", "rules"], cwd=wd, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return wd
+
+
 def dump_text(sim_dir: Path) -> str:
     """The text of a finished run's frames (dump.txt.gz, decompressed)."""
     from granmix import pipeline

@@ -10,7 +10,7 @@ import pytest
 
 from granmix import verdict, config, pipeline
 from granmix.engines import lammps
-from conftest import ROOT, run_and_kill
+from conftest import ROOT, run_and_kill, workflow_copy
 
 pytestmark = pytest.mark.engine
 
@@ -99,17 +99,10 @@ def test_two_rank_wet_drum_is_tiled_balanced_and_resumable(tmp_path, raw_config)
     assert len(one["IS_radial"]["series"]) == len(two["IS_radial"]["series"])
 
 
-def _workflow_copy(dst, *extra):
-    """Snakefile and rules (plus `extra`) in a scratch directory; granmix itself stays installed."""
-    for item in ("Snakefile", "rules", "profiles", *extra):
-        src = ROOT / item
-        (shutil.copytree if src.is_dir() else shutil.copy)(src, dst / item)
-
-
 def test_multi_rank_profile_books_its_cores(tmp_path, raw_config):
     """mpi_ranks 2 through Snakemake: the simulate job asks for 2 cores and runs on 2 ranks."""
     import yaml
-    _workflow_copy(tmp_path)
+    workflow_copy(tmp_path)
     raw = json.loads(json.dumps(raw_config))
     raw["profiles"]["smoke"]["mpi_ranks"] = 2
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(raw))
@@ -150,14 +143,10 @@ def test_incomplete_dump_is_never_taken(tmp_path, raw_config):
     assert not (tmp_path / "run.json").exists() and not (tmp_path / pipeline.DUMP).exists()
 
 
-def test_smoke_all_target(tmp_path):
+def test_smoke_all_target(smoke_all, tmp_path):
     """The whole `all` target under the smoke profile, real engine runs, every output."""
-    _workflow_copy(tmp_path, "config.yaml")
-    proc = subprocess.run([sys.executable, "-m", "snakemake", "-j2", "all", "--config", "fidelity=smoke",
-                           "--quiet", "rules"], cwd=tmp_path, capture_output=True, text=True)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    cfg = config.load(tmp_path / "config.yaml", "smoke")
-    res = tmp_path / "results"
+    cfg = config.load(smoke_all / "config.yaml", "smoke")
+    res = smoke_all / "results"
     for case, c in cfg.cases.items():
         isj = json.loads((res / case / "is.json").read_text())
         for key in ("IS_radial", "IS_sector", "IS_polar"):
@@ -194,7 +183,7 @@ def test_smoke_all_target(tmp_path):
     assert pv["engine_build"].startswith("granmix plugin sha256:") and pv["profile"] == "smoke"
     assert pv["deck_digest"] and pv["analysis_digest"] and pv["analysis_commit"] == pv["granmix_commit"]
     # the side-by-side table of the closing notes: every wet case, both protocols, the counts
-    out = subprocess.run([sys.executable, "-m", "granmix", "protocols", "--config", str(tmp_path / "config.yaml"),
+    out = subprocess.run([sys.executable, "-m", "granmix", "protocols", "--config", str(smoke_all / "config.yaml"),
                           "--fidelity", "smoke", "--results", str(res), "--csv", str(tmp_path / "p.csv")],
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-2000:]
