@@ -52,7 +52,10 @@ def test_dry_surface_angle_settles(flowing_drum):
     late = angles[len(angles) // 2:]
     # rises from ~0 (settled flat) to a steady dynamic angle of repose
     assert abs(angles[0]) < 10
-    assert res["flow"]["regime"] == "rolling", res["flow"]
+    # a short run (a few frames in its window): its spread is below the threshold, but the graded
+    # regime may not claim rolling on so few frames; it must not find a slumping bed
+    assert res["flow"]["regime"] in ("rolling", "indeterminate"), res["flow"]
+    assert res["flow"]["angle_spread_deg"] <= res["flow"]["threshold_deg"], res["flow"]
     assert 15 < res["flow"]["angle_mean_deg"] < 45
     assert max(late) - min(late) < 12
 
