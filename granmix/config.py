@@ -108,9 +108,10 @@ class Case:
     def wet(self) -> bool:
         return self.liquid is not None
 
-    def physics_key(self) -> tuple:
-        """What makes two cases the same simulation (names do not)."""
-        return (self.particles, self.liquid, self.capillary, self.engine)
+    def physics_key(self, profile: "Profile") -> tuple:
+        """What makes two cases the same simulation under a profile (names do not): a case
+        that names the profile's own capillary model or engine is the same simulation."""
+        return (self.particles, self.liquid, self.capillary_model(profile), self.engine or profile.engine)
 
     def capillary_model(self, profile: "Profile") -> str | None:
         if not self.wet:
@@ -674,7 +675,7 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     cfg = Config(fid, experiment, contact, analysis, guards, cases, studies, profiles)
     first: dict[tuple, str] = {}
     for n, c in cases.items():
-        cfg.sim_of[n] = first.setdefault(c.physics_key(), n)
+        cfg.sim_of[n] = first.setdefault(c.physics_key(cfg.profile), n)
     check_particle_budget(cfg)
     return cfg
 

@@ -42,6 +42,19 @@ def test_a_case_can_pick_its_own_capillary_model(raw):
     assert cfg.cases["4c"].capillary_model(cfg.profile) is None
 
 
+def test_a_case_naming_the_profiles_own_model_and_engine_shares_its_simulation(raw):
+    """capillary: bridge and engine: lammps under a profile that uses both are the same physics:
+    one simulation, not a second identical one; another model or engine is a simulation of its own."""
+    raw["cases"]["4i_same"] = dict(raw["cases"]["4i"], capillary="bridge")
+    raw["cases"]["4c_same"] = dict(raw["cases"]["4c"], engine="lammps")
+    cfg = config.parse(raw, "default")
+    assert cfg.sim_of["4i_same"] == "4i" and cfg.sim_of["4c_same"] == "4c" and cfg.sim_of["7b"] == "4i"
+    raw["cases"]["4i_other"] = dict(raw["cases"]["4i"], capillary="table")
+    raw["cases"]["4c_other"] = dict(raw["cases"]["4c"], engine="liggghts")
+    cfg = config.parse(raw, "default")
+    assert cfg.sim_of["4i_other"] == "4i_other" and cfg.sim_of["4c_other"] == "4c_other"
+
+
 def test_all_cases_of_table_one_present(raw):
     cfg = config.parse(raw)
     expected = "3a 3b 4a 4b 4c 4d 4e 4f 4g 4h 4i 4j 4k 4l 5a 5b 7a 7b 7c 7d".split()
