@@ -18,6 +18,7 @@ pair is reported `unresolved`.
 from __future__ import annotations
 
 import copy
+import gzip
 import json
 import math
 from dataclasses import dataclass
@@ -27,7 +28,7 @@ from . import config, pipeline
 from .config import Config
 from .engines import GuardTripped
 from .phase import classify_case
-from .records import read_json, write_csv, write_json, write_text
+from .records import read_json, write_csv, write_json
 from .scene import derive, not_simulated
 
 # which way is finer for each ordered knob: +1 larger is finer, -1 smaller is finer
@@ -131,7 +132,7 @@ def simulate_or_record(sim_dir, label: str, ranks: int | None = None) -> None:
         pipeline.simulate(sim_dir, label, ranks)
     except GuardTripped as err:
         scene = read_json(sim_dir / "scene.json")
-        write_text(sim_dir / pipeline.DUMP, "")
+        (sim_dir / pipeline.DUMP).write_bytes(gzip.compress(b"", mtime=0))     # no frame, valid gzip
         write_json(sim_dir / "run.json", {"failed": str(err), "n_particles": scene["n_particles"],
                                       "digest": scene.get("digest"),
                                       "steps": scene["settle_steps"] + scene["rotate_steps"],

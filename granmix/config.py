@@ -21,7 +21,6 @@ from typing import Any
 
 import yaml
 
-from .engines import DEFAULT as DEFAULT_ENGINE, NAMES as engine_names
 
 MM = 1e-3
 G_CM3 = 1e3
@@ -151,7 +150,7 @@ class Profile:
     seed: int
     mpi_ranks: int = 1        # >1: the simulate rule asks for this many cores; the deck tiles them by RCB
     plumbing_only: bool = False  # the report says in a banner that it shows no physics (smoke)
-    engine: str = DEFAULT_ENGINE  # granmix.engines: which DEM code runs the decks (a case may override it)
+    engine: str = "lammps"        # granmix.engines: which DEM code runs the decks (a case may override it)
     max_particles: int = MAX_PARTICLES  # refuse a scene estimated to hold more (check_particle_budget)
     # the paper's bridge model, and its deviations as switches (README: Wet)
     bridge_volume: str = "system"     # "system": 0.1 % of the largest particle, every bridge; "pair": of its pair's larger
@@ -385,7 +384,7 @@ def _flag(d: dict, key: str, section: str, default: bool) -> bool:
     if not isinstance(v, bool):
         raise ConfigError(f"{_where(section, key)} = {_show(v)}: must be true or false")
     return v
-FROUDE_RANGE = (1e-5, 0.5)
+FROUDE_RANGE = (_DEFS["profile"]["properties"]["froude"]["minimum"], _DEFS["profile"]["properties"]["froude"]["maximum"])
 
 
 def _mixing_measures() -> list[str]:

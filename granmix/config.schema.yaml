@@ -14,7 +14,7 @@ required: [experiment, contact, cases, analysis, profiles]
 properties:
   fidelity:
     description: the profile `snakemake all` runs (--config fidelity=NAME)
-    type: string
+    type: [string, integer]
     pattern: "^[A-Za-z0-9_.+-]+$"
     default: default
   experiment: {$ref: "#/$defs/experiment"}

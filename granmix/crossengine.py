@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import accuracy, pipeline
+from . import accuracy, pipeline, verdict
 from .phase import classify_case
 from .records import read_json, write_csv, write_text
 
@@ -109,7 +109,8 @@ def agreement(table: list[dict]) -> list[dict]:
                                   ref["angle_dry_sem"]),
                 "angle_wet_z": _z(other["angle_wet_deg"], other["angle_wet_sem"], ref["angle_wet_deg"],
                                   ref["angle_wet_sem"]),
-                "same_regimes": (other["regime_dry"], other["regime_wet"]) == (ref["regime_dry"], ref["regime_wet"]),
+                "same_regimes": all(verdict.regimes_agree(other[k].split(","), ref[k].split(","))
+                                    for k in ("regime_dry", "regime_wet")),
                 "same_verdict": other["verdict"] == ref["verdict"]})
     return out
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import gzip
 import os
 import re
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,7 +40,7 @@ def blocks_by_step(text: str) -> dict[int, str]:
     frames from its checkpoint on, so a step can occur twice: the later one is kept."""
     by_step: dict[int, str] = {}
     parts = text.split("ITEM: TIMESTEP\n")
-    carry = parts[0]                     # the UNITS/TIME items of the first snapshot
+    carry = _TRAILING_PREFIX.search(parts[0]).group(0)     # the UNITS/TIME items of the first snapshot
     for body in parts[1:]:
         block = carry + "ITEM: TIMESTEP\n" + body
         carry = _TRAILING_PREFIX.search(block).group(0)    # the next snapshot's items
@@ -61,11 +62,21 @@ def _open(path: str | Path):
     return gzip.open(path, "rb") if str(path).endswith(".gz") else open(path, "rb")
 
 
+GZIP_DAMAGE = (EOFError, zlib.error, gzip.BadGzipFile)   # a .gz cut short, corrupt, or no gzip at all
+
+
 def index(path: str | Path) -> tuple[list[tuple[int, int, int]], int]:
     """(step, start, end) offsets of every complete snapshot in file order (in the uncompressed
     text of a .gz), and the offset where the complete part ends (after it: a snapshot a killed
-    run cut mid-write, or nothing)."""
-    out = []
+    run cut mid-write, a damaged stretch of a .gz, or nothing)."""
+    out: list[tuple[int, int, int]] = []
+    try:
+        return _index(path, out)
+    except GZIP_DAMAGE:
+        return out, (out[-1][2] if out else 0)      # the snapshots read whole before the damage
+
+
+def _index(path, out: list) -> tuple[list[tuple[int, int, int]], int]:
     with _open(path) as fh:
         while True:
             start = fh.tell()
@@ -108,10 +119,11 @@ def _snapshot(fh, start: int, end: int) -> Frame:
     return _frame(fh.read(end - start).decode())
 
 
-def frames(path: str | Path):
-    """The frames of a file one at a time (one per step, in step order), bounded memory."""
+def frames(path: str | Path, snapshots: list[tuple[int, int, int]] | None = None):
+    """The frames of a file one at a time (one per step, in step order), bounded memory;
+    `snapshots`: its index(path)[0] when the caller has it already (a .gz is read once less)."""
     with _open(path) as fh:
-        for _, start, end in latest_per_step(index(path)[0]):
+        for _, start, end in latest_per_step(index(path)[0] if snapshots is None else snapshots):
             yield _snapshot(fh, start, end)
 
 

@@ -32,7 +32,7 @@ import math
 from pathlib import Path
 from statistics import NormalDist
 
-from . import flow, stats
+from . import flow, stats, verdict
 from .config import split_run
 from .records import read_json
 
@@ -97,7 +97,7 @@ def compare_runs(reference: list[dict], candidate: list[dict], n_sigma: float,
                      "equivalent": bool(comb is not None and abs(diff) <= n_sigma * comb)})
     regimes = ([v["regime"] for v in ref], [v["regime"] for v in cand])
     rows.append({"measure": "regime", "reference": ",".join(regimes[0]), "candidate": ",".join(regimes[1]),
-                 "equivalent": len(regimes[0]) == len(regimes[1]) and regimes[0] == regimes[1]})
+                 "equivalent": verdict.regimes_agree(*regimes)})
     return rows
 
 

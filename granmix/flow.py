@@ -59,17 +59,24 @@ def _spread(a: np.ndarray) -> float:
 
 
 def spread_error(a: np.ndarray, resamples: int = REGIME_RESAMPLES) -> float:
-    """Standard error of the 10-90 % range of a correlated series: moving-block bootstrap with
-    blocks of 2 tau_int frames (at least 2), a fixed seed so that a series always gives the
-    same answer."""
-    from .stats import integrated_autocorrelation_time
+    """Standard error of the 10-90 % range of a correlated series: circular block bootstrap with
+    blocks of block_length frames, a fixed seed so that a series always gives the same answer."""
     n = len(a)
-    block = min(n, max(2, math.ceil(2.0 * integrated_autocorrelation_time(a))))
+    block = block_length(a)
     rng = np.random.default_rng(20051)
-    starts = rng.integers(0, n - block + 1, size=(resamples, math.ceil(n / block)))
-    idx = (starts[:, :, None] + np.arange(block)).reshape(resamples, -1)[:, :n]
+    starts = rng.integers(0, n, size=(resamples, math.ceil(n / block)))
+    idx = ((starts[:, :, None] + np.arange(block)) % n).reshape(resamples, -1)[:, :n]
     lo, hi = np.percentile(a[idx], [10, 90], axis=1)
     return float(np.std(hi - lo, ddof=1))
+
+
+def block_length(a: np.ndarray) -> int:
+    """Frames per bootstrap block: 2 tau_int, at least 2."""
+    from .stats import integrated_autocorrelation_time
+    return max(2, math.ceil(2.0 * integrated_autocorrelation_time(a)))
+
+
+MIN_BLOCKS = 5               # fewer independent blocks in the window: the spread's error is not known
 
 
 def regime(angles) -> dict:
@@ -82,7 +89,9 @@ def regime(angles) -> dict:
     if len(a) < 4:
         return {"regime": "unknown", "angle_mean_deg": None, "angle_spread_deg": None}
     spread, err = _spread(a), spread_error(a)
-    if spread - REGIME_Z * err > SLUMPING_SPREAD_DEG:
+    if len(a) < MIN_BLOCKS * block_length(a):
+        name = "indeterminate"               # too few independent stretches to grade the spread
+    elif spread - REGIME_Z * err > SLUMPING_SPREAD_DEG:
         name = "slumping"
     elif spread + REGIME_Z * err <= SLUMPING_SPREAD_DEG:
         name = "rolling"

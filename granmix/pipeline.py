@@ -383,7 +383,8 @@ def measure(cfg: Config, sim_dir, out) -> None:
         raise ResultError(f"{sim_dir / 'run.json'}: made by deck {run.get('digest')}, the folder's deck is "
                           f"{scene['digest']}: delete run.json and rerun snakemake")
     path = sim_dir / DUMP
-    check_frames(dump.steps(path), scene, str(path))      # frames are read one at a time below
+    snapshots = dump.index(path)[0]                       # one scan; frames are read one at a time below
+    check_frames([s for s, _, _ in dump.latest_per_step(snapshots)], scene, str(path))
     a = cfg.analysis
     R, omega = scene["drum_radius"], scene["omega"]
     shell = 3.0 * max(scene["radius"])
@@ -393,7 +394,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
     cell_size = a.cell_size_in_large_d * 2.0 * max(scene["radius"])
     revs, angles, follow, ovl = [], [], [], overlaps.OverlapStats()
     bound = cfg.guards.max_overlap_fraction
-    for k, f in enumerate(_readable_frames(path)):
+    for k, f in enumerate(_readable_frames(path, snapshots)):
         # the exact overlap guard: every pair of every frame (the deck's guard sees like pairs only)
         pos = np.column_stack([f["x"], f["y"], f["z"]])
         frame_ovl = overlaps.overlaps(pos, f["radius"], scene["slab_depth"], 1.05 * R)
@@ -439,11 +440,11 @@ def measure(cfg: Config, sim_dir, out) -> None:
     write_json(out, out_d)
 
 
-def _readable_frames(path: Path):
+def _readable_frames(path: Path, snapshots=None):
     """dump.frames, with a damaged frame named as a result to delete (one line)."""
     try:
-        yield from dump.frames(path)
-    except (ValueError, IndexError) as err:
+        yield from dump.frames(path, snapshots)
+    except (ValueError, IndexError, *dump.GZIP_DAMAGE) as err:
         raise ResultError(f"{path}: unreadable ({err}): delete it and rerun snakemake") from None
 
 
@@ -542,10 +543,12 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     else:
         pc = stats.paired_change([a[key]["mean"] for a, _ in pairs], [b[key]["mean"] for _, b in pairs],
                                  [a[key]["sem"] for a, _ in pairs], [b[key]["sem"] for _, b in pairs])
-        # a sem set by the seeds' spread has K - 1 degrees of freedom: Student's t, not normal
-        dof = pc["n_replicates"] - 1 if pc["sem_source"] == "replicates" else None
+        # the seeds' spread has K - 1 degrees of freedom (Student's t); the verdict must clear
+        # both its threshold and the in-run sem's (verdict.decisive_term)
+        sem, dof = verdict.decisive_term(pc["replicate_spread"], pc["n_replicates"] - 1, pc["propagated_sem"],
+                                         analysis.verdict_sigma)
         res |= verdict.verdict_from_change(pc["change_pct"], pc["change_sem"], phase_predicted,
-                                           analysis.verdict_sigma, dof) | {
+                                           analysis.verdict_sigma, dof, sem) | {
             "sem_source": pc["sem_source"], "per_seed_change_pct": pc["per_seed_change_pct"],
             "replicate_spread": pc["replicate_spread"]}
     res["all_measures"] = {}

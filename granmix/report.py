@@ -23,7 +23,6 @@ VERDICT_STYLE = {"agree": ("o", "#1a9850"), "disagree": ("X", "#d73027"),
                  "inconclusive": ("s", "#878787"), "regime_mismatch": ("D", "#fdae61"),
                  "not_stationary": ("v", "#807dba"), "unresolved": ("P", "#d9d9d9"),
                  None: ("^", "#4575b4")}       # None: no check.json (not run)
-NO_VERDICT = ("regime_mismatch", "not_stationary")   # ran, judged nothing: their change is unjudged
 
 
 def _plt():

@@ -16,10 +16,18 @@ def change_pct(is_dry: float, sem_dry: float | None, is_wet: float, sem_wet: flo
 VERDICTS = ("agree", "disagree", "inconclusive", "regime_mismatch", "not_stationary", "unresolved")
 
 
+UNCLAIMED_REGIMES = ("indeterminate", "unknown")   # flow.regime claims no regime: on the threshold, or too few frames
+
+
 def regimes_differ(a: str, b: str) -> bool:
-    """Two beds flow differently: distinct regimes, neither `indeterminate` (flow.regime: a
-    bed on the threshold is compatible with both)."""
-    return a != b and "indeterminate" not in (a, b)
+    """Two beds flow differently: distinct regimes, neither unclaimed (flow.regime: a bed on
+    the threshold, or with too few frames, is compatible with both)."""
+    return a != b and a not in UNCLAIMED_REGIMES and b not in UNCLAIMED_REGIMES
+
+
+def regimes_agree(a: list[str], b: list[str]) -> bool:
+    """Two sets of runs flow alike seed by seed: as many, and no pair that differs."""
+    return len(a) == len(b) and not any(regimes_differ(x, y) for x, y in zip(a, b))
 
 
 def verdict(is_dry: float, sem_dry: float | None, is_wet: float, sem_wet: float | None,
@@ -50,14 +58,29 @@ def student_sigmas(n_sigma: float, dof: int | None) -> float:
 
 
 def verdict_from_change(change: float, change_sem: float | None, predicted: str | None,
-                        n_sigma: float, dof: int | None = None) -> dict:
+                        n_sigma: float, dof: int | None = None, decisive_sem: float | None = None) -> dict:
     """agree / disagree when the change % (over paired replicates) excludes zero at the
-    coverage of n_sigma normal sigmas; a sem from the spread of K seeds (dof = K - 1) is
-    scaled by Student's t (student_sigmas); the sign says what the wet bed did."""
+    coverage of n_sigma normal sigmas of `decisive_sem` (default change_sem); a sem with dof
+    degrees of freedom (the spread of K seeds: K - 1) is scaled by Student's t
+    (student_sigmas); the sign says what the wet bed did."""
     k_sigma = student_sigmas(n_sigma, dof)
+    noise = change_sem if decisive_sem is None else decisive_sem
     out = {"change_pct": change, "change_sem": change_sem, "predicted_phase": predicted, "n_sigma": n_sigma,
-           "sem_dof": dof, "threshold_sigmas": k_sigma}
-    return _decide(out, change, change_sem, predicted, k_sigma, "|change %|", "sigma of the change")
+           "sem_dof": dof, "threshold_sigmas": k_sigma,
+           "threshold_pct": None if noise is None else k_sigma * noise}
+    return _decide(out, change, noise, predicted, k_sigma, "|change %|", "sigma of the change")
+
+
+def decisive_term(spread: float | None, dof: int, propagated: float | None, n_sigma: float) -> tuple:
+    """(sem, dof) whose threshold is the larger: the seeds' spread times Student's t with dof,
+    or the propagated in-run sem times n_sigma. A verdict must clear both, so more uncertainty
+    in either term can never turn an inconclusive pair into a verdict."""
+    terms = [(student_sigmas(n_sigma, dof) * spread, spread, dof)] if spread is not None else []
+    terms += [(n_sigma * propagated, propagated, None)] if propagated is not None else []
+    if not terms:
+        return None, None
+    _, sem, d = max(terms, key=lambda t: t[0])
+    return sem, d
 
 
 def _decide(out: dict, signal: float, noise: float | None, predicted: str | None, n_sigma: float,

@@ -1,5 +1,6 @@
 """The fidelity ladder: points, shared runs, references, and a tiny real ladder end to end."""
 import csv
+import gzip
 import json
 
 import pytest
@@ -94,7 +95,7 @@ def test_a_guard_trip_is_recorded_as_a_failed_point_not_a_crash(raw, tmp_path, m
     monkeypatch.setattr(accuracy.pipeline, "simulate", tripping)
     accuracy.simulate_or_record(soft, "soft")
     assert json.loads((soft / "run.json").read_text())["failed"] == trip
-    assert (soft / pipeline.DUMP).read_text() == ""
+    assert gzip.decompress((soft / pipeline.DUMP).read_bytes()) == b""
     # ... and measure passes the record on instead of a measurement
     accuracy.measure_or_record(pts["youngs_modulus_Pa-300000"].cfg, soft, soft / "is.json")
     assert json.loads((soft / "is.json").read_text()) == {"failed": trip, "n_particles": 100}

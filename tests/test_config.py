@@ -128,9 +128,16 @@ def _schema_errors(raw) -> list:
 def test_the_schema_is_a_json_schema_and_names_what_the_code_has():
     """granmix/config.schema.yaml is valid Draft 2020-12, and its choices are the registries'."""
     jsonschema.Draft202012Validator.check_schema(config.SCHEMA)
-    assert config.ENGINES == engines.NAMES
-    assert config._enum("analysis", "verdict_measure") == config.IS_MEASURES
     defs = config.SCHEMA["$defs"]
+    assert config.ENGINES == engines.NAMES and defs["profile"]["properties"]["engine"]["default"] == engines.DEFAULT
+    assert config._enum("analysis", "verdict_measure") == config.IS_MEASURES
+    # the dataclasses' own defaults are the schema's
+    for name, cls in (("profile", config.Profile), ("analysis", config.Analysis), ("guards", config.Guards)):
+        for f in dataclasses.fields(cls):
+            key = {"youngs_modulus": "youngs_modulus_Pa"}.get(f.name, f.name)
+            p = defs[name]["properties"].get(key, {})
+            if "default" in p and f.default is not dataclasses.MISSING:
+                assert f.default == p["default"], (name, key)
     for name, cls in (("contact", config.Contact), ("analysis", config.Analysis), ("guards", config.Guards)):
         assert set(defs[name]["properties"]) == {f.name for f in dataclasses.fields(cls)}, name
     assert set(config.STUDIES) <= config.TOP_KEYS

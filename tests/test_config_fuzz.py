@@ -369,13 +369,14 @@ def _file(text: str) -> Path:
 @given(mutated(), st.one_of(st.none(), st.sampled_from(["smoke", "default", "cluster", "long"]), names))
 def test_parse_of_a_mutated_config(raw, fidelity):
     _route("a: parse(dict)", ["config.yaml"], lambda: config.parse(raw, fidelity))
-    if fidelity is None:                 # what parse accepts, the JSON Schema accepts (one schema)
-        try:
-            config.parse(raw)
-        except config.ConfigError:
-            return
-        errors = list(SCHEMA.iter_errors(raw))
-        assert not errors, errors[0].message
+    # what parse accepts, the JSON Schema accepts (one schema); --config fidelity=X lands in the raw config
+    merged = raw if fidelity is None or not isinstance(raw, dict) else dict(raw, fidelity=fidelity)
+    try:
+        config.parse(merged)
+    except config.ConfigError:
+        return
+    errors = list(SCHEMA.iter_errors(merged))
+    assert not errors, errors[0].message
 
 
 @FUZZ

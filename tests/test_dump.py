@@ -72,6 +72,28 @@ def test_a_finished_dump_is_compressed_and_read_as_the_text(tmp_path):
         dump.keep_complete_frames(gz)
 
 
+@pytest.mark.parametrize("damage", ["cut", "not_gzip", "corrupt"])
+def test_a_damaged_gz_gives_its_whole_snapshots_and_never_a_traceback(tmp_path, damage):
+    """A dump.txt.gz cut short, overwritten with text, or with flipped bytes: index keeps the
+    snapshots read whole before the damage (so the frame count check names the file)."""
+    part = tmp_path / "frames.part"
+    part.write_text("".join(timed(s, 50, s, units=s == 0) for s in range(0, 2001, 100)))
+    gz = tmp_path / "dump.txt.gz"
+    with open(gz, "wb") as fh:
+        dump.write_compressed(part, fh)
+    data = gz.read_bytes()
+    if damage == "cut":
+        gz.write_bytes(data[: len(data) // 2])
+    elif damage == "not_gzip":
+        gz.write_bytes(part.read_bytes()[:5000])
+    else:
+        gz.write_bytes(data[:200] + bytes(b ^ 0xFF for b in data[200:260]) + data[260:])
+    snaps, end = dump.index(gz)
+    assert len(snaps) < 21 and (not snaps or end == snaps[-1][2])
+    assert dump.steps(gz) == [s for s, _, _ in snaps]
+    assert [f.step for f in dump.frames(gz, snaps)] == dump.steps(gz)
+
+
 def test_streamed_frames_are_the_whole_text_frames(tmp_path):
     # a run to step 400, killed; its resume from step 200 appended 200..500 (other numbers)
     text = "".join(snapshot(s, 7, s) for s in range(0, 401, 100)) + "".join(

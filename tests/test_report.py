@@ -60,7 +60,7 @@ def test_every_case_that_ran_is_drawn_with_what_it_found(tmp_path):
     for case, p in pts.items():
         ck = json.loads((dst / case / "check.json").read_text())
         assert p["verdict"] == ck["verdict"] and p["verdict"] in report.VERDICT_STYLE
-        if ck["verdict"] in report.NO_VERDICT:
+        if ck["verdict"] in ("regime_mismatch", "not_stationary"):      # ran, judged nothing
             assert p["change"] is None and p["unjudged"] == ck["all_measures"][cfg.analysis.verdict_measure]["change_pct"]
     assert {p["verdict"] for p in pts.values()} >= {"not_stationary", "unresolved"}
     import matplotlib.pyplot as plt

@@ -49,6 +49,20 @@ def test_a_sem_from_few_seeds_is_scaled_by_students_t():
     assert verdict.verdict_from_change(75.0, 5.0, "M", 2.0, dof=1)["verdict"] == "agree"
 
 
+def test_more_uncertainty_never_makes_a_verdict():
+    """A verdict clears both thresholds: t(K - 1) x the seeds' spread and 2 x the in-run sem.
+    Two seeds with changes 5 and 6 % (spread 0.5): whatever the in-run sem, 5.5 % never clears
+    13.97 x 0.5 = 6.98, so a larger in-run sem (larger than the spread) cannot turn it into agree."""
+    for prop in (0.05, 0.49, 0.535, 1.0, 2.0, 3.0):
+        sem, dof = verdict.decisive_term(0.5, 1, prop, 2.0)
+        v = verdict.verdict_from_change(5.5, max(0.5, prop), "M", 2.0, dof, sem)
+        assert v["verdict"] == "inconclusive", (prop, v)
+        assert v["threshold_pct"] == pytest.approx(max(13.97 * 0.5, 2 * prop), rel=1e-3)
+    assert verdict.decisive_term(None, 0, 0.3, 2.0) == (0.3, None)                   # K = 1: in-run only
+    assert verdict.decisive_term(0.5, 1, 4.0, 2.0) == (4.0, None)                    # 8.0 > 6.98
+    assert verdict.decisive_term(None, 0, None, 2.0) == (None, None)
+
+
 def test_the_regime_is_graded_by_the_spread_of_its_own_estimate():
     """flow.regime claims rolling or slumping only when the threshold lies outside the 10-90 %
     angle range +- 2 of its bootstrap errors. For iid normal angles of sd s the range is
@@ -72,6 +86,9 @@ def test_the_regime_is_graded_by_the_spread_of_its_own_estimate():
     assert on["angle_spread_deg"] - 2 * on["angle_spread_err_deg"] <= t < on["angle_spread_deg"] + 2 * on["angle_spread_err_deg"]
     assert flow.regime([30.0, 31.0, float("nan")])["regime"] == "unknown"
     # a bed on the threshold is compatible with both regimes: no regime_mismatch hinges on it
-    assert verdict.regimes_differ("rolling", "slumping") and verdict.regimes_differ("unknown", "rolling")
+    assert verdict.regimes_differ("rolling", "slumping") and not verdict.regimes_differ("unknown", "rolling")
+    assert verdict.regimes_agree(["rolling", "indeterminate"], ["rolling", "slumping"])
+    assert not verdict.regimes_agree(["rolling", "rolling"], ["rolling", "slumping"])
+    assert not verdict.regimes_agree(["rolling"], ["rolling", "rolling"])
     assert not verdict.regimes_differ("indeterminate", "slumping") and not verdict.regimes_differ("rolling", "rolling")
     assert verdict.verdict(0.25, 0.01, 0.10, 0.01, "M", 2.0, ("indeterminate", "slumping"))["verdict"] == "agree"
