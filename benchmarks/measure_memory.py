@@ -22,13 +22,14 @@ from _common import OUT, ROOT
 
 from granmix import dump, pipeline
 
-PEAK = """import resource, sys
+PEAK = """import sys
 sys.path.insert(0, sys.argv[1])
 from granmix import config, pipeline
 cfg = config.load(sys.argv[1] + "/config.yaml", "default")
 if sys.argv[2] != "-":
     pipeline.measure(cfg, sys.argv[2], sys.argv[3])
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3)
+# VmHWM: this process image's own peak (ru_maxrss would carry the forking parent's over exec)
+print(next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmHWM")) / 1e3)
 """
 
 
@@ -72,7 +73,7 @@ def main() -> None:
     one = peak(str(args.run), args.work / "one.json")
     ten = peak(str(args.work / "tenfold"), args.work / "ten.json")
     text = (f"# Peak memory of `measure`\n\nRun folder `{args.run}`; peak RSS of a fresh interpreter "
-            f"(`resource.ru_maxrss`), code of this checkout.\n\n| what | dump (text) | dump.txt.gz | peak RSS |\n"
+            f"(VmHWM), code of this checkout.\n\n| what | dump (text) | dump.txt.gz | peak RSS |\n"
             f"|---|---|---|---|\n| imports only | - | - | {base:.0f} MB |\n"
             f"| measure, the run's dump | {small:.1f} MB | {small_gz:.1f} MB | {one:.0f} MB |\n"
             f"| measure, 10x the frames | {big:.1f} MB | {big_gz:.1f} MB | {ten:.0f} MB |\n")
