@@ -126,7 +126,7 @@ def _attr(knob: str) -> str:
 def simulate_or_record(sim_dir, label: str, ranks: int | None = None) -> None:
     """A ladder point whose scene trips a guard is a finding (that scaling is not admissible),
     not a crash of the study: the guard's message is recorded in run.json instead of a result,
-    and dump.txt.gz is left empty. Any other engine error still fails the rule."""
+    and dump.txt.gz holds no frame. Any other engine error still fails the rule."""
     sim_dir = Path(sim_dir)
     try:
         pipeline.simulate(sim_dir, label, ranks)

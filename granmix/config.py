@@ -43,11 +43,6 @@ class ConfigError(ValueError):
         super().__init__(str(message).translate(_ESCAPE_BREAKS))
 
 
-# names of cases, liquids and profiles: they become paths, Snakemake wildcards and deck
-# comments, so nothing a shell, Snakemake or LAMMPS would read as syntax. Profile names
-# may also hold '+', which the accuracy ladder writes into its point profiles
-# ("accuracy-youngs_modulus_Pa-2e+06", "accuracy-a-1+b-2"). Names made of dots only
-# ("." and "..") are refused: as a folder they would leave results/.
 # structure, types, ranges, defaults and choices of config.yaml: one JSON Schema, read here and
 # by the Snakefile's validate() (granmix/config.schema.yaml)
 SCHEMA_PATH = Path(__file__).with_name("config.schema.yaml")
@@ -63,6 +58,11 @@ def _enum(definition: str, key: str) -> tuple[str, ...]:
     return tuple(_DEFS[definition]["properties"][key]["enum"])
 
 
+# names of cases, liquids and profiles (the schema's patterns): they become paths, Snakemake
+# wildcards and deck comments, so nothing a shell, Snakemake or LAMMPS would read as syntax.
+# Profile names may also hold '+', which the accuracy ladder writes into its point profiles
+# ("accuracy-youngs_modulus_Pa-2e+06", "accuracy-a-1+b-2"). Names made of dots only
+# ("." and "..") are refused: as a folder they would leave results/.
 NAME_RE = _pattern("name")
 PROFILE_NAME_RE = _pattern("profile_name")
 NAME_CHARS = "letters, digits, '_', '.' and '-' only"

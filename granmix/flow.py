@@ -50,7 +50,7 @@ def wall_following(x, y, vx, vy, drum_radius: float, omega: float, shell: float)
 
 
 REGIME_Z = 2.0               # a regime is claimed when the threshold lies outside spread +- 2 errors
-REGIME_RESAMPLES = 400       # moving-block bootstrap of the spread
+REGIME_RESAMPLES = 400       # circular block bootstrap of the spread
 
 
 def _spread(a: np.ndarray) -> float:
@@ -58,11 +58,12 @@ def _spread(a: np.ndarray) -> float:
     return float(hi - lo)
 
 
-def spread_error(a: np.ndarray, resamples: int = REGIME_RESAMPLES) -> float:
+def spread_error(a: np.ndarray, block: int | None = None, resamples: int = REGIME_RESAMPLES) -> float:
     """Standard error of the 10-90 % range of a correlated series: circular block bootstrap with
-    blocks of block_length frames, a fixed seed so that a series always gives the same answer."""
+    blocks of `block` frames (default block_length(a)), a fixed seed so that a series always
+    gives the same answer."""
     n = len(a)
-    block = block_length(a)
+    block = block or block_length(a)
     rng = np.random.default_rng(20051)
     starts = rng.integers(0, n, size=(resamples, math.ceil(n / block)))
     idx = ((starts[:, :, None] + np.arange(block)) % n).reshape(resamples, -1)[:, :n]
@@ -88,8 +89,9 @@ def regime(angles) -> dict:
     a = np.asarray([v for v in angles if math.isfinite(v)], float)
     if len(a) < 4:
         return {"regime": "unknown", "angle_mean_deg": None, "angle_spread_deg": None}
-    spread, err = _spread(a), spread_error(a)
-    if len(a) < MIN_BLOCKS * block_length(a):
+    block = block_length(a)
+    spread, err = _spread(a), spread_error(a, block)
+    if len(a) < MIN_BLOCKS * block:
         name = "indeterminate"               # too few independent stretches to grade the spread
     elif spread - REGIME_Z * err > SLUMPING_SPREAD_DEG:
         name = "slumping"
