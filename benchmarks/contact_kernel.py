@@ -1,56 +1,64 @@
 """What the fused contact kernel buys (#12): pair granular / gran/hertz/history / granmix/contact
 dry, and the overlay granular + granmix/bridge against granmix/contact wet, per atom-step; and
-what the drum wall fix granmix/drum buys on top (granmix/contact with stop 12's turning region
-wall, `..., region wall`).
+what this stop's kernel buys over the earlier one (`..., earlier kernel`: the same deck
+loading the plugin built from the sources of git revision --earlier with that revision's
+compiler flags).
 
 granmix's own decks of a dry/wet pair (4c/4i and the 4:1 pair 4a/4d) at two sizes, only
-`contact_style` changed, every variant interleaved in one session so that machine noise hits
-them alike; the median and the spread of the repeats. Writes
+`contact_style` (or the plugin build) changed, every variant interleaved in one session so that
+machine noise hits them alike; the median and the spread of the repeats. Writes
 docs/benchmarks/contact_kernel.{csv,md,png}. Run on an otherwise idle machine (nothing else
 simulating):
 
-    .venv/bin/python benchmarks/contact_kernel.py [--repeats 3] [--steps 3000] [--sizes 2000 8000]
+    .venv/bin/python benchmarks/contact_kernel.py [--repeats 3] [--steps 3000] [--sizes 2000 8000] [--earlier REV]
 """
 from __future__ import annotations
 
 import json
 import re
+import shutil
 import statistics
+import subprocess
+import tarfile
+import io
 from pathlib import Path
 
 import yaml
 
 from _common import OUT, ROOT, arguments, interleaved, write
-import dataclasses
 
 from granmix import config, scene
 
 from granmix.engines import lammps
-from granmix.engines.lammps import deck
 
 VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_style)
     "dry granular": (0, "granular"),
     "dry hertz/history": (0, "hertz_history"),
-    "dry granmix, region wall": (0, "granmix"),
+    "dry granmix, earlier kernel": (0, "granmix"),
     "dry granmix": (0, "granmix"),
     "wet granular + bridge": (1, "granular"),
-    "wet granmix, region wall": (1, "granmix"),
+    "wet granmix, earlier kernel": (1, "granmix"),
     "wet granmix": (1, "granmix"),
 }
-REGION_WALL = "region wall"      # stop 12's granmix decks: the turning region of the reference styles
+EARLIER = "earlier kernel"
+EARLIER_REV = "6e302b3"          # stop 15: one pass over the list, every periodic pair twice, -O3 only
 
 
-def region_wall(text: str, s) -> str:
-    """The granmix deck with the wall of stop 12 (fix wall/gran/region on a turning region,
-    as the template writes it for the reference styles) in place of fix granmix/drum: what
-    the wall fix alone buys."""
-    reference = deck.render_deck(dataclasses.replace(s, contact_style="granular")).splitlines()
-    region = "\n".join(l for l in reference if l.startswith(("region          drum", "fix             wall all ")))
-    line = next(l for l in text.splitlines() if l.startswith("fix             wall all granmix/drum"))
-    return text.replace(line, region)
+def earlier_plugin(rev: str, workdir: Path) -> Path:
+    """The plugin of git revision `rev`, built from its own sources with its own flags (-O3,
+    no -march: granmix's build before this stop)."""
+    from granmix.engines.lammps import plugin
+    src = Path(workdir) / f"plugin_{rev}"
+    shutil.rmtree(src, ignore_errors=True)
+    tree = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "granmix/engines/lammps/plugin_src"],
+                          capture_output=True, check=True).stdout
+    tarfile.open(fileobj=io.BytesIO(tree)).extractall(src)
+    sources = sorted((src / "granmix/engines/lammps/plugin_src").glob("*.cpp"))
+    return plugin.compile_sources(sources, src / "granmix_bridge.so", arch=[])
 
 
-def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir: Path, pair) -> dict:
+def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir: Path, pair,
+            earlier: Path) -> dict:
     k, style = VARIANTS[variant]
     r = json.loads(json.dumps(raw))
     r["profiles"]["bench"] = r["profiles"]["default"] | {
@@ -61,9 +69,8 @@ def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir:
     s.rotate_steps = steps
     s.dump_every = steps                       # one frame at the start and the end
     info = lammps.write(s, workdir) | {"steps": steps}
-    if variant.endswith(REGION_WALL):
-        path = Path(workdir) / "in.lammps"
-        path.write_text(region_wall(path.read_text(), s))
+    if variant.endswith(EARLIER):              # the deck loads the copy beside it
+        shutil.copy(earlier, Path(workdir) / "granmix_bridge.so")
     return info
 
 
@@ -71,7 +78,9 @@ def main() -> None:
     ap = arguments("contact_kernel")
     ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 8000])
     ap.add_argument("--pairs", nargs="+", default=["4c/4i", "4a/4d"])
+    ap.add_argument("--earlier", default=EARLIER_REV, help="git revision of the earlier kernel")
     args = ap.parse_args()
+    earlier = earlier_plugin(args.earlier, Path(args.work))
     raw = yaml.load((ROOT / "config.yaml").read_text(), Loader=config._Loader)
     rows = []
     for pair in args.pairs:
@@ -80,7 +89,7 @@ def main() -> None:
             prepared = {}
             for v in VARIANTS:
                 d = Path(args.work) / pair.replace("/", "_") / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
-                prepared[v] = (d, prepare(raw, n, v, args.steps, args.settle, d, (dry_case, wet_case)))
+                prepared[v] = (d, prepare(raw, n, v, args.steps, args.settle, d, (dry_case, wet_case), earlier))
             times = interleaved({v: d for v, (d, _) in prepared.items()}, args.repeats, f"{pair} N={n}")
             ref = statistics.median(times["dry granular"]) / prepared["dry granular"][1]["n_particles"]
             new_dry = statistics.median(times["dry granmix"]) / prepared["dry granmix"][1]["n_particles"]
@@ -97,7 +106,8 @@ def main() -> None:
     write(rows, "contact_kernel",
           f"Serial cost per step of the rotating drum, median of {args.repeats} interleaved runs of "
           f"{args.steps} steps (LAMMPS loop time) and their spread, only `contact_style` changed, "
-          "`benchmarks/contact_kernel.py`.",
+          "and, in the `earlier kernel` rows, the plugin built from the sources and flags of "
+          f"{args.earlier} in place of this checkout's, `benchmarks/contact_kernel.py`.",
           ["pair", "N", "variant", "us / atom-step", "spread %", "x dry granular", "x dry granmix"],
           lambda r: f"| {r['pair']} | {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | "
                     f"{r['spread_pct']:.1f} | {r['x_dry_granular']:.2f} | {r['x_dry_granmix']:.2f} |")

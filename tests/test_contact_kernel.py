@@ -9,7 +9,7 @@ import pytest
 from granmix.engines import lammps
 
 from granmix.engines.lammps import plugin
-from conftest import two_body_box
+from conftest import sphere_deck_head, two_body_box
 
 pytestmark = pytest.mark.engine
 
@@ -194,10 +194,18 @@ dump_modify d sort id format float %.15g
     assert f < 1e-12 and t < 1e-12, f"force error {f:.2e}, torque error {t:.2e}"
 
 
-def _two_spheres(style, r1, r2, vn, vt, e, steps, dt=1e-7, omega=False):
-    """Sphere 2 hits sphere 1 (both free, no gravity) with normal speed vn and tangential vt."""
-    return two_body_box(2) + f"""create_atoms 1 single 0 0 0
-create_atoms 2 single {r1 + r2 + 2e-6:.12g} 0 0
+def _two_spheres(style, r1, r2, vn, vt, e, steps, dt=1e-7, omega=False, x1=0.0):
+    """Sphere 2 hits sphere 1 (both free, no gravity) with normal speed vn and tangential vt.
+    x1 != 0: sphere 1 at x1 in a box periodic along x, 2 cm wide, sphere 2 where the gap puts
+    it, wrapped into the box (x1 near the edge: the pair meets across the boundary)."""
+    x2 = x1 + r1 + r2 + 2e-6
+    if x1 == 0.0:
+        head = two_body_box(2)
+    else:
+        head = sphere_deck_head("p f f") + "region box block -0.01 0.01 -0.01 0.01 -0.01 0.01\ncreate_box 2 box\n"
+        x2 -= 0.02 if x2 >= 0.01 else 0.0
+    return head + f"""create_atoms 1 single {x1:.15g} 0 0
+create_atoms 2 single {x2:.15g} 0 0
 set atom 1 diameter {2 * r1} density 2500
 set atom 2 diameter {2 * r2} density 2500
 velocity all set 0 0 0
@@ -255,6 +263,24 @@ def test_oblique_collision_gives_the_impulses_of_pair_granular(tmp_path, plugin_
                                                          20000, omega=True))
     assert got["fused"][3] != vt                              # the contact did act tangentially
     assert got["fused"] == pytest.approx(got["ref"], rel=1e-7, abs=1e-12)
+
+
+@pytest.mark.parametrize("wet", [False, True], ids=["dry", "wet"])
+def test_a_contact_across_the_periodic_boundary_acts_once_as_inside_the_box(tmp_path, plugin_path, wet):
+    """An oblique, spinning collision whose pair straddles a periodic boundary (sphere 1's
+    centre 0.1 mm inside one face, sphere 2 beyond the other): newton off lists the pair once
+    from each side, the kernel computes it once for both atoms. The velocities after it are
+    those of the same collision in the middle of the box (translation changes only rounding);
+    computing it from both sides, or losing the history of one, would double or change them.
+    Wet, the bridge forms at contact and holds the pair (no rebound at this speed) alike."""
+    e, vn, vt, r1, r2 = 0.6, 0.05, 0.02, 0.0004, 0.0003
+    style = _styles("fused", plugin_path, e, wet)
+    inside = _result(tmp_path, "inside", _two_spheres(style, r1, r2, vn, vt, e, 20000, omega=True))
+    across = _result(tmp_path, "across", _two_spheres(style, r1, r2, vn, vt, e, 20000, omega=True,
+                                                      x1=0.0099))
+    assert inside[3] != vt                                    # the contact acted tangentially
+    assert (inside[1] - inside[0] > 0) != wet                 # dry: rebound; wet: the bridge holds
+    assert across == pytest.approx(inside, rel=1e-7, abs=1e-12)
 
 
 @pytest.mark.parametrize("slope", [0.8, 2.0])

@@ -42,8 +42,8 @@ PairGranmixContact::PairGranmixContact(LAMMPS *lmp) : Pair(lmp)
   youngs = restitution = poisson = friction = costh = vfrac = nullptr;
   kn = kt = damp = srup_coef = f0_coef = v_coef = k_coef = nullptr;
   maxrad = nullptr;
-  slot_i = slot_j = nullptr;
-  slot_max = 0;
+  ent_i = ent_j = ent_o = slot_i = slot_j = active = nullptr;
+  n_entries = slot_max = 0;
   slot_build = -1;
   n_formed = n_broken = e_ruptured = 0.0;
   nextra = 4;
@@ -62,8 +62,7 @@ PairGranmixContact::~PairGranmixContact()
       memory->destroy(a);
   }
   delete[] maxrad;
-  memory->destroy(slot_i);
-  memory->destroy(slot_j);
+  for (int *a : {ent_i, ent_j, ent_o, slot_i, slot_j, active}) memory->destroy(a);
 }
 
 void PairGranmixContact::allocate()
@@ -163,6 +162,9 @@ void PairGranmixContact::init_style()
   if (domain->triclinic) error->all(FLERR, "pair granmix/contact requires an orthogonal box");
   if (comm->ghost_velocity == 0)
     error->all(FLERR, "pair granmix/contact requires ghost velocities: comm_modify vel yes");
+  if (atom->map_style == Atom::MAP_NONE)
+    error->all(FLERR, "pair granmix/contact requires an atom map (it finds the owner of a periodic image): "
+                      "atom_modify map array");
   int flag, cols;
   partner_index = atom->find_custom("contact", flag, cols);
   if (partner_index < 0 || flag != 0 || cols < max_partners)
@@ -270,8 +272,9 @@ void PairGranmixContact::compact_all()
   }
 }
 
-// After each neighbour-list build (and when the list changed size): the slot of every entry's
-// partner in both partner lists, so the pair loop finds its history without a search.
+// After each neighbour-list build (and when the list changed size): the flat entries and the
+// slot of every entry's partner in both partner lists, so the pair loop finds its history
+// without a search.
 void PairGranmixContact::map_slots()
 {
   int **partners = atom->iarray[partner_index];
@@ -281,21 +284,32 @@ void PairGranmixContact::map_slots()
   for (int ii = 0; ii < list->inum; ii++) total += list->numneigh[list->ilist[ii]];
   if (total > slot_max) {
     slot_max = total + total / 4 + 16;
-    memory->destroy(slot_i);
-    memory->destroy(slot_j);
-    memory->create(slot_i, slot_max, "pair:slot_i");
-    memory->create(slot_j, slot_max, "pair:slot_j");
+    for (int **a : {&ent_i, &ent_j, &ent_o, &slot_i, &slot_j, &active}) {
+      memory->destroy(*a);
+      memory->create(*a, slot_max, "pair:granmix_contact_entries");
+    }
   }
   int e = 0;
   for (int ii = 0; ii < list->inum; ii++) {
     const int i = list->ilist[ii];
     const int *jlist = list->firstneigh[i];
-    for (int jj = 0; jj < list->numneigh[i]; jj++, e++) {
+    for (int jj = 0; jj < list->numneigh[i]; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
+      int o = j;
+      if (j >= nlocal) {
+        o = atom->map(tag[j]);
+        if (o < 0 || o >= nlocal || o == i) o = -1;
+        else if (tag[i] > tag[j]) continue;      // o's own list holds this pair with i's image
+      }
+      ent_i[e] = i;
+      ent_j[e] = j;
+      ent_o[e] = o;
       slot_i[e] = find_partner(partners[i], tag[j]);
-      slot_j[e] = j < nlocal ? find_partner(partners[j], tag[i]) : -1;
+      slot_j[e] = o >= 0 ? find_partner(partners[o], tag[i]) : -1;
+      e++;
     }
   }
+  n_entries = e;
   slot_build = neighbor->ncalls;
 }
 
@@ -330,163 +344,160 @@ void PairGranmixContact::compute(int eflag, int vflag)
   const double hy = domain->yperiodic ? domain->prd_half[1] : INFINITY;
   const double hz = domain->zperiodic ? domain->prd_half[2] : INFINITY;
 
-  const int inum = list->inum;
-  int *ilist = list->ilist, *numneigh = list->numneigh, **firstneigh = list->firstneigh;
   double n_active = 0.0;
-  int e = 0;        // running index of the neighbour-list entry (slot_i, slot_j)
 
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
+  // pass 1, without branches: the entries whose spheres touch or that hold a partner slot
+  // (most entries are neither; a branch per entry would be mispredicted about half the time)
+  int n_act = 0;
+  for (int e = 0; e < n_entries; e++) {
+    const int i = ent_i[e], j = ent_j[e];
+    const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+    const double radsum = radius[i] + radius[j];
+    active[n_act] = e;
+    n_act += (dx * dx + dy * dy + dz * dz < radsum * radsum) | (slot_i[e] >= 0);
+  }
+
+  // pass 2: the contact and bridge law of those entries
+  for (int a = 0; a < n_act; a++) {
+    const int e = active[a];
+    const int i = ent_i[e], j = ent_j[e], jo = ent_o[e];
     const int itype = type[i];
-    const double xi = x[i][0], yi = x[i][1], zi = x[i][2];
     const double ri = radius[i], mi = rmass[i];
     int *pi = partners[i];
     double *si = shear[i];
-    const int *jlist = firstneigh[i];
-    const int jnum = numneigh[i];
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0, txi = 0.0, tyi = 0.0, tzi = 0.0;
-    for (int jj = 0; jj < jnum; jj++, e++) {
-      const int j = jlist[jj] & NEIGHMASK;
-      const double dx = xi - x[j][0], dy = yi - x[j][1], dz = zi - x[j][2];
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double rj = radius[j];
-      const double radsum = ri + rj;
-      const bool touching = rsq < radsum * radsum;
-      const tagint tj = tag[j];
-      int ki = slot_i[e];
-      if (ki >= 0 && pi[ki] != tj) ki = slot_i[e] = find_partner(pi, tj);    // a slot freed since
-      if (ki < 0 && !touching) continue;       // apart, no bridge: the common, cheap case
-      if (ki >= 0 && (std::fabs(dx) > hx || std::fabs(dy) > hy || std::fabs(dz) > hz))
-        continue;                              // a far periodic image of a partner
-      const bool jlocal = j < nlocal;
-      int *pj = jlocal ? partners[j] : nullptr;
-      double *sj = jlocal ? shear[j] : nullptr;
-      int kj = -1;
-      if (ki < 0) {                            // surfaces touch: a contact (and bridge) starts
-        ki = slot_i[e] = new_slot(pi, si, tj);
-        if (ki < 0) overflow(tag[i]);
-        if (jlocal) {
-          kj = slot_j[e] = new_slot(pj, sj, tag[i]);
-          if (kj < 0) overflow(tj);
-        }
-        if (wet) n_formed += jlocal ? 1.0 : 0.5;
-      } else if (jlocal) {
-        kj = slot_j[e];
-        if (kj < 0 || pj[kj] != tag[i]) kj = slot_j[e] = find_partner(pj, tag[i]);
+    const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double rj = radius[j];
+    const double radsum = ri + rj;
+    const bool touching = rsq < radsum * radsum;
+    const tagint tj = tag[j];
+    int ki = slot_i[e];
+    if (ki >= 0 && pi[ki] != tj) ki = slot_i[e] = find_partner(pi, tj);    // a slot freed since
+    if (ki < 0 && !touching) continue;       // its slot had gone stale, and the spheres are apart
+    if (ki >= 0 && (std::fabs(dx) > hx || std::fabs(dy) > hy || std::fabs(dz) > hz))
+      continue;                              // a far periodic image of a partner
+    const bool jlocal = jo >= 0;             // j's force and history go to atom jo
+    int *pj = jlocal ? partners[jo] : nullptr;
+    double *sj = jlocal ? shear[jo] : nullptr;
+    int kj = -1;
+    if (ki < 0) {                            // surfaces touch: a contact (and bridge) starts
+      ki = slot_i[e] = new_slot(pi, si, tj);
+      if (ki < 0) overflow(tag[i]);
+      if (jlocal) {
+        kj = slot_j[e] = new_slot(pj, sj, tag[i]);
+        if (kj < 0) overflow(tj);
       }
-      const int jtype = type[j];
-      double *xii = si + 3 * ki;               // tangential displacement of i relative to j
-      double *xij = kj >= 0 ? sj + 3 * kj : nullptr;
+      if (wet) n_formed += jlocal ? 1.0 : 0.5;
+    } else if (jlocal) {
+      kj = slot_j[e];
+      if (kj < 0 || pj[kj] != tag[i]) kj = slot_j[e] = find_partner(pj, tag[i]);
+    }
+    const int jtype = type[j];
+    double *xii = si + 3 * ki;               // tangential displacement of i relative to j
+    double *xij = kj >= 0 ? sj + 3 * kj : nullptr;
 
-      // the contact (dry) or the bridge (wet) has ended: both atoms' slots are freed
-      auto free_slots = [&]() {
-        free_slot(pi, si, ki);
-        slot_i[e] = -1;
-        if (kj >= 0) {
-          free_slot(pj, sj, kj);
-          slot_j[e] = -1;
-        }
-      };
-      if (!touching && !wet) {
+    // the contact (dry) or the bridge (wet) has ended: both atoms' slots are freed
+    auto free_slots = [&]() {
+      free_slot(pi, si, ki);
+      slot_i[e] = -1;
+      if (kj >= 0) {
+        free_slot(pj, sj, kj);
+        slot_j[e] = -1;
+      }
+    };
+    if (!touching && !wet) {
+      free_slots();
+      continue;
+    }
+
+    const double r = std::sqrt(rsq);
+    const double rinv = 1.0 / r;
+    const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;
+    double fx = 0.0, fy = 0.0, fz = 0.0;     // force on i
+    double tx = 0.0, ty = 0.0, tz = 0.0;     // n x F_t
+    double li = 0.0, lj = 0.0;               // lever arms of the tangential force
+
+    if (touching) {
+      const double delta = radsum - r;
+      const double reff = ri * rj / radsum;
+      const double mj = rmass[j];
+      const double meff = mi * mj / (mi + mj);
+      const double w[3] = {ri * omega[i][0] + rj * omega[j][0], ri * omega[i][1] + rj * omega[j][1],
+                           ri * omega[i][2] + rj * omega[j][2]};
+      double fc[3], tc[3];
+      granmix::hertz_mindlin(nx, ny, nz, delta, reff, meff, v[i][0] - v[j][0], v[i][1] - v[j][1],
+                             v[i][2] - v[j][2], w[0], w[1], w[2], kn[itype][jtype], kt[itype][jtype],
+                             damp[itype][jtype], friction[itype][jtype], dt, history_update, xii, fc, tc);
+      if (xij) {
+        xij[0] = -xii[0];
+        xij[1] = -xii[1];
+        xij[2] = -xii[2];
+      }
+      fx = fc[0];
+      fy = fc[1];
+      fz = fc[2];
+      tx = tc[0];
+      ty = tc[1];
+      tz = tc[2];
+      li = ri - 0.5 * delta;
+      lj = rj - 0.5 * delta;
+    } else {                                 // wet and apart: the bridge holds, no contact history
+      xii[0] = xii[1] = xii[2] = 0.0;
+      if (xij) xij[0] = xij[1] = xij[2] = 0.0;
+    }
+
+    double evdwl = 0.0;
+    if (wet) {
+      const double rmax = volume_radius(ri, rj);
+      const double s_rup = srup_coef[itype][jtype] * rmax;
+      const double rup = radsum + s_rup;
+      const double reff2 = 2.0 * ri * rj / radsum;       // Willett's R = 2 r_i r_j / (r_i + r_j)
+      if (rsq > rup * rup) {                 // stretched past rupture: the bridge is gone
         free_slots();
+        const double wgt = jlocal ? 1.0 : 0.5;
+        const double V = v_coef[itype][jtype] * rmax * rmax * rmax;
+        n_broken += wgt;
+        e_ruptured += wgt * f0_coef[itype][jtype] * reff2 *
+            willett_work_factor(0.5 * std::sqrt(reff2 / V), 0.0, s_rup);
         continue;
       }
-
-      const double r = std::sqrt(rsq);
-      const double rinv = 1.0 / r;
-      const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;
-      double fx = 0.0, fy = 0.0, fz = 0.0;     // force on i
-      double tx = 0.0, ty = 0.0, tz = 0.0;     // n x F_t
-      double li = 0.0, lj = 0.0;               // lever arms of the tangential force
-
-      if (touching) {
-        const double delta = radsum - r;
-        const double reff = ri * rj / radsum;
-        const double mj = rmass[j];
-        const double meff = mi * mj / (mi + mj);
-        const double w[3] = {ri * omega[i][0] + rj * omega[j][0], ri * omega[i][1] + rj * omega[j][1],
-                             ri * omega[i][2] + rj * omega[j][2]};
-        double fc[3], tc[3];
-        granmix::hertz_mindlin(nx, ny, nz, delta, reff, meff, v[i][0] - v[j][0], v[i][1] - v[j][1],
-                               v[i][2] - v[j][2], w[0], w[1], w[2], kn[itype][jtype], kt[itype][jtype],
-                               damp[itype][jtype], friction[itype][jtype], dt, history_update, xii, fc, tc);
-        if (xij) {
-          xij[0] = -xii[0];
-          xij[1] = -xii[1];
-          xij[2] = -xii[2];
-        }
-        fx = fc[0];
-        fy = fc[1];
-        fz = fc[2];
-        tx = tc[0];
-        ty = tc[1];
-        tz = tc[2];
-        li = ri - 0.5 * delta;
-        lj = rj - 0.5 * delta;
-      } else {                                 // wet and apart: the bridge holds, no contact history
-        xii[0] = xii[1] = xii[2] = 0.0;
-        if (xij) xij[0] = xij[1] = xij[2] = 0.0;
+      n_active += jlocal ? 1.0 : 0.5;
+      // Willett: F = 2 pi R gamma cos / (1 + 2.1 k S + 10 (k S)^2), k = sqrt(R / V) / 2
+      const double rr = ri * rj;
+      const double S = r - radsum;
+      const double Sc = S > 0.0 ? S : 0.0;
+      const double Sp = k_coef[itype][jtype] * std::sqrt(rr / (radsum * rmax * rmax * rmax)) * Sc;
+      double fcap = -2.0 * f0_coef[itype][jtype] * rr / ((1.0 + 2.1 * Sp + 10.0 * Sp * Sp) * radsum);
+      if (mu > 0.0) {                        // Nase et al. viscous normal force, gap floored at s_min
+        const double rstar = rr / radsum;
+        const double vn = (v[i][0] - v[j][0]) * nx + (v[i][1] - v[j][1]) * ny + (v[i][2] - v[j][2]) * nz;
+        fcap -= 6.0 * MY_PI * mu * rstar * rstar * vn / (S > smin ? S : smin);
       }
-
-      double evdwl = 0.0;
-      if (wet) {
-        const double rmax = volume_radius(ri, rj);
-        const double s_rup = srup_coef[itype][jtype] * rmax;
-        const double rup = radsum + s_rup;
-        const double reff2 = 2.0 * ri * rj / radsum;       // Willett's R = 2 r_i r_j / (r_i + r_j)
-        if (rsq > rup * rup) {                 // stretched past rupture: the bridge is gone
-          free_slots();
-          const double wgt = jlocal ? 1.0 : 0.5;
-          const double V = v_coef[itype][jtype] * rmax * rmax * rmax;
-          n_broken += wgt;
-          e_ruptured += wgt * f0_coef[itype][jtype] * reff2 *
-              willett_work_factor(0.5 * std::sqrt(reff2 / V), 0.0, s_rup);
-          continue;
-        }
-        n_active += jlocal ? 1.0 : 0.5;
-        // Willett: F = 2 pi R gamma cos / (1 + 2.1 k S + 10 (k S)^2), k = sqrt(R / V) / 2
-        const double rr = ri * rj;
-        const double S = r - radsum;
-        const double Sc = S > 0.0 ? S : 0.0;
-        const double Sp = k_coef[itype][jtype] * std::sqrt(rr / (radsum * rmax * rmax * rmax)) * Sc;
-        double fcap = -2.0 * f0_coef[itype][jtype] * rr / ((1.0 + 2.1 * Sp + 10.0 * Sp * Sp) * radsum);
-        if (mu > 0.0) {                        // Nase et al. viscous normal force, gap floored at s_min
-          const double rstar = rr / radsum;
-          const double vn = (v[i][0] - v[j][0]) * nx + (v[i][1] - v[j][1]) * ny + (v[i][2] - v[j][2]) * nz;
-          fcap -= 6.0 * MY_PI * mu * rstar * rstar * vn / (S > smin ? S : smin);
-        }
-        fx += fcap * nx;                       // fcap < 0 attracts
-        fy += fcap * ny;
-        fz += fcap * nz;
-        if (eflag) {
-          const double F0 = f0_coef[itype][jtype] * reff2;
-          const double k = 0.5 * std::sqrt(reff2 / (v_coef[itype][jtype] * rmax * rmax * rmax));
-          evdwl = -F0 * willett_work_factor(k, Sc, s_rup) - (S < 0 ? F0 * (-S) : 0.0);
-        }
+      fx += fcap * nx;                       // fcap < 0 attracts
+      fy += fcap * ny;
+      fz += fcap * nz;
+      if (eflag) {
+        const double F0 = f0_coef[itype][jtype] * reff2;
+        const double k = 0.5 * std::sqrt(reff2 / (v_coef[itype][jtype] * rmax * rmax * rmax));
+        evdwl = -F0 * willett_work_factor(k, Sc, s_rup) - (S < 0 ? F0 * (-S) : 0.0);
       }
-
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
-      txi -= li * tx;
-      tyi -= li * ty;
-      tzi -= li * tz;
-      if (jlocal) {
-        f[j][0] -= fx;
-        f[j][1] -= fy;
-        f[j][2] -= fz;
-        torque[j][0] -= lj * tx;
-        torque[j][1] -= lj * ty;
-        torque[j][2] -= lj * tz;
-      }
-      if (evflag) ev_tally_xyz(i, j, nlocal, 0, evdwl, 0.0, fx, fy, fz, dx, dy, dz);
     }
-    f[i][0] += fxi;
-    f[i][1] += fyi;
-    f[i][2] += fzi;
-    torque[i][0] += txi;
-    torque[i][1] += tyi;
-    torque[i][2] += tzi;
+
+    f[i][0] += fx;
+    f[i][1] += fy;
+    f[i][2] += fz;
+    torque[i][0] -= li * tx;
+    torque[i][1] -= li * ty;
+    torque[i][2] -= li * tz;
+    if (jlocal) {
+      f[jo][0] -= fx;
+      f[jo][1] -= fy;
+      f[jo][2] -= fz;
+      torque[jo][0] -= lj * tx;
+      torque[jo][1] -= lj * ty;
+      torque[jo][2] -= lj * tz;
+    }
+    if (evflag) ev_tally_xyz(i, jlocal ? jo : j, nlocal, 0, evdwl, 0.0, fx, fy, fz, dx, dy, dz);
   }
   pvector[0] = n_active;
   pvector[1] = n_formed;

@@ -18,8 +18,12 @@
    State: one slot per contact (dry) or bridge (wet) in `fix property/atom i2_contact K
    d2_shear 3K ghost no` (partner atom ID and tangential displacement), which migrates with
    atoms and goes into restart files. Each atom keeps its own copy (the partner's holds the
-   negated displacement); a pair across ranks is computed on both, each updating its own.
-   Requires newton_pair off and an orthogonal box. */
+   negated displacement); a pair across ranks is computed on both, each updating its own. A
+   pair of local atoms that meet across a periodic boundary, which newton off lists once from
+   each side, is computed once, by the atom with the smaller ID, for both.
+   The pair loop runs in two passes: a branch-free pass over the flat entries picks those that
+   touch or hold a slot, the second computes only those.
+   Requires newton_pair off, an atom map and an orthogonal box. */
 
 #ifndef LMP_PAIR_GRANMIX_CONTACT_H
 #define LMP_PAIR_GRANMIX_CONTACT_H
@@ -58,11 +62,16 @@ class PairGranmixContact : public Pair {
   double **srup_coef, **f0_coef, **v_coef, **k_coef;
   double *maxrad;
 
-  // slot of each neighbour-list entry in the partner lists of i and (local) j, rebuilt
-  // with the list and checked against the partner's ID on every use (slots are compact: a
-  // partner moves when an earlier one ends)
-  int *slot_i, *slot_j;
-  int slot_max;
+  // The pair entries, flat, rebuilt with the neighbour list: i, j, the atom that takes j's
+  // force, torque and history (owner), and the slot of each entry's partner in the partner
+  // lists of i and of the owner (checked against the partner's ID on every use: slots are
+  // compact, a partner moves when an earlier one ends). The owner is j when local; for a
+  // periodic image of a local atom (serial, or a rank holding both) the atom itself, and the
+  // copy of the pair in the other atom's list is left out (newton off lists it twice); -1 for
+  // an image of an atom another rank owns (computed there as well, each rank its own copy).
+  int *ent_i, *ent_j, *ent_o, *slot_i, *slot_j;
+  int *active;      // entries whose spheres touch or that hold a contact or bridge, this step
+  int n_entries, slot_max;
   bigint slot_build;
 
   double n_formed, n_broken, e_ruptured;
