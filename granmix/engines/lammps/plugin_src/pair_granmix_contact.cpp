@@ -441,7 +441,9 @@ void PairGranmixContact::compute(int eflag, int vflag)
       tz = tc[2];
       li = ri - 0.5 * delta;
       lj = rj - 0.5 * delta;
-    } else {                                 // wet and apart: the bridge holds, no contact history
+    } else if (xii[0] != 0.0 || xii[1] != 0.0 || xii[2] != 0.0) {
+      // wet and apart: the bridge holds, the contact history ends (once: j's copy mirrors i's,
+      // so it is zero too from then on and is not written again while the bridge stretches)
       xii[0] = xii[1] = xii[2] = 0.0;
       if (xij) xij[0] = xij[1] = xij[2] = 0.0;
     }
