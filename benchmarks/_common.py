@@ -66,8 +66,9 @@ def _radii_of_sim(sim: str) -> list[float]:
 def kept_run(run_json: Path, tree: str | None = None) -> dict:
     """A kept run's record (run.json) with its contact style, dry/wet (from its is.json when
     kept, else run.json), drum wall, radii and the cost model's estimate in core-seconds
-    (granmix/cost.py); `priced` is False for a style and wall the model no longer describes
-    (granmix/contact on the region wall, before stop 13: its estimate is today's)."""
+    (granmix/cost.py); `priced` is False for a style, wall or pair-loop generation the model no
+    longer describes (granmix/contact on the region wall, before stop 13, or with the one-pass
+    loop of stops 11-15: its estimate is today's)."""
     import json
     from granmix import cost, engines
     r = json.loads(run_json.read_text())
@@ -80,14 +81,16 @@ def kept_run(run_json: Path, tree: str | None = None) -> dict:
     earlier_wall = "granmix/drum" if style == "granmix" and tree in DRUM_WALL_TREES else "wall/gran/region"
     wall = r.get("drum_wall", earlier_wall)
     radii = r.get("radius_m") or _radii_of_sim(r["sim"])
-    priced = wall == engine.drum_wall({"contact_style": style})
+    from granmix.engines.lammps.plugin import KERNEL_BEFORE_RECORD
+    kernel = r.get("kernel", KERNEL_BEFORE_RECORD if style == "granmix" else None)
+    priced = wall == engine.drum_wall({"contact_style": style}) and kernel == engine.kernel({"contact_style": style})
     style = r.get("cost_style") or engine.cost_style(style)      # the cost model's row
     try:
         estimated = cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet, radii)
     except ValueError:                    # a style the model has no cost for yet (before its fit)
         estimated = float("nan")
-    return {"record": r, "contact_style": style, "wet": wet, "drum_wall": wall, "radii": radii, "priced": priced,
-            "estimated_s": estimated}
+    return {"record": r, "contact_style": style, "wet": wet, "drum_wall": wall, "kernel": kernel, "radii": radii,
+            "priced": priced, "estimated_s": estimated}
 
 
 def write(rows: list[dict], stem: str, intro: str, header: list[str], line) -> None:

@@ -6,10 +6,10 @@ granmix/cost.py's model predicts N x steps x us(contact_style, wet) x factor(mix
 
 The fit, in two steps, both medians:
 - factor(mixture) = the median over every kept run of that mixture (any style, wall, dry or
-  wet) of its us per atom-step over the median of its group (style, wet, drum wall): what one
+  wet) of its us per atom-step over the median of its group (style, wet, drum wall, pair-loop generation): what one
   mixture costs relative to the others, learned across every style;
 - us(style, wet) = the median of us / factor(mixture) over the runs of the style and wall the
-  decks use today (pair granular on the region wall, granmix/contact on fix granmix/drum).
+  decks use today (pair granular on the region wall, granmix/contact's two-pass loop on fix granmix/drum).
 `--holdout TREE` learns the factors without TREE's runs and reports TREE's runs against them
 (the factors out of sample; the style costs still in sample). Writes every run's measured /
 estimated ratio to docs/benchmarks/estimate_calibration.{csv,md}; `--fit` prints the numbers
@@ -52,6 +52,7 @@ def runs() -> list[dict]:
         parts = run_json.parent.relative_to(TREES).parts
         out.append({"tree": tree, "run": "/".join(parts[2:] if parts[1] == "sims" else (parts[1], *parts[3:])),
                     "contact_style": k["contact_style"], "wet": k["wet"], "drum_wall": k["drum_wall"],
+                    "kernel": k["kernel"] or "",
                     "priced": k["priced"], "mixture": f"{small:g}/{large:g}", "n_particles": n, "steps": steps,
                     # core-seconds and core-us per atom-step: wall x ranks
                     "mpi_ranks": ranks, "measured_s": r["wall_s"] * ranks,
@@ -60,7 +61,7 @@ def runs() -> list[dict]:
 
 
 def group(r: dict) -> tuple:
-    return r["contact_style"], r["wet"], r["drum_wall"]
+    return r["contact_style"], r["wet"], r["drum_wall"], r["kernel"]
 
 
 def fit(rows: list[dict], holdout: str | None = None) -> tuple[dict, dict]:
@@ -129,8 +130,9 @@ def main() -> None:
              "Every kept run of the workflow (docs/results/*/sims): its engine wall time against "
              "granmix/cost.py's N x steps x us(contact style, dry/wet) x factor(mixture). Factors and costs are "
              "medians of these same runs (the script's docstring): in sample. The runs priced are those of "
-             "today's decks (pair granular on the region wall, granmix/contact on fix granmix/drum); "
-             f"granmix/contact's runs on the region wall ({len(rows) - len(priced)}) only teach the factors.\n\n"
+             "today's decks (pair granular on the region wall, granmix/contact's two-pass loop on fix granmix/drum); "
+             f"granmix/contact's runs on the region wall or with the one-pass loop ({len(rows) - len(priced)}) only "
+             "teach the factors.\n\n"
              f"In sample: {summary(priced)}.\n\n" + holdout_line +
              "Factors: " + ", ".join(f"{m} mm x{f:.2f}" for m, f in sorted(factor.items())) + ".\n\n"
              "Per tree (what a DAG's total would be predicted as):\n\n" + "\n".join(lines) +

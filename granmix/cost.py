@@ -6,7 +6,8 @@ dry or wet, x the factor of its mixture. The costs are those of granmix's own de
 `snakemake -j2` on this 2-core machine class: both cores busy, guards, dumps and checkpoints
 included. `benchmarks/estimate_calibration.py` fits them from every kept run of the workflow
 (docs/results/*, each run.json's wall_s / (steps x N)), medians both: a mixture's factor
-is the median of its runs' cost over their group's median (style, wet, drum wall), learned
+is the median of its runs' cost over their group's median (style, wet, drum wall,
+pair-loop generation), learned
 across every style, since what a mixture costs (its contacts per atom: 3.1-3.9 neighbours per
 atom for 1:1 and 1.1:1, 5.3-5.5 for 1.3:1 and 1.9:1 in stop 12's logs) is a matter of its
 packing, not of the kernel; a style's cost is the median of cost / factor over the runs of

@@ -312,7 +312,7 @@ def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
         # what the cost model (granmix/cost.py) is calibrated by
         "contact_style": scene.get("contact_style", "granular"), "wet": bool(scene.get("wet")),
         "cost_style": engine.cost_style(scene.get("contact_style", "granular")),
-        "drum_wall": engine.drum_wall(scene),
+        "drum_wall": engine.drum_wall(scene), "kernel": engine.kernel(scene),
         "radius_m": list(scene["radius"]),
         "wall_s": wall, "wall_s_all_calls": wall_all, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,

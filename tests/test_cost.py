@@ -34,16 +34,16 @@ def test_a_mixture_is_named_by_its_radii_in_mm_and_an_unknown_one_costs_the_medi
 def test_costs_are_the_medians_of_the_kept_runs():
     """The factors and costs are the calibration table's (benchmarks/estimate_calibration.py):
     a mixture's factor is the median of its runs' cost over their group's median (style, wet,
-    wall); a style's cost the median of cost / factor over the runs of today's decks."""
+    wall, pair-loop generation); a style's cost the median of cost / factor over the runs of today's decks."""
     with open(CALIBRATION) as fh:
         rows = list(csv.DictReader(fh))
     groups = defaultdict(list)
     for r in rows:
-        groups[(r["contact_style"], r["wet"], r["drum_wall"])].append(float(r["us_per_atom_step"]))
+        groups[(r["contact_style"], r["wet"], r["drum_wall"], r["kernel"])].append(float(r["us_per_atom_step"]))
     rel = defaultdict(list)
     for r in rows:
         rel[r["mixture"]].append(float(r["us_per_atom_step"]) /
-                                 statistics.median(groups[(r["contact_style"], r["wet"], r["drum_wall"])]))
+                                 statistics.median(groups[(r["contact_style"], r["wet"], r["drum_wall"], r["kernel"])]))
     factor = {tuple(float(v) for v in m.split("/")): statistics.median(v) for m, v in rel.items()}
     assert set(factor) == set(cost.MIXTURE_FACTOR)
     for m, f in factor.items():

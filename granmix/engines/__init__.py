@@ -15,6 +15,7 @@ An engine is a module `granmix.engines.<name>` that provides:
     unsupported(scene)                  (knob, why) for what the engine cannot run, else None
     cost_style(contact_style)           the cost model's row (granmix/cost.py) for its runs
     drum_wall(scene)                    the drum wall the deck uses (the cost model tells them apart)
+    kernel(scene) -> str | None         granmix's pair loop generation the deck runs (cost model)
     missing() -> str | None             why the engine cannot run on this machine
 """
 from __future__ import annotations

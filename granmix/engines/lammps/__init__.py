@@ -77,6 +77,13 @@ def drum_wall(scene: dict) -> str:
     return "granmix/drum" if scene.get("contact_style", "granular") == "granmix" else "wall/gran/region"
 
 
+def kernel(scene: dict) -> str | None:
+    """Which generation of granmix/contact's pair loop the deck runs (the cost model prices
+    each apart, granmix/cost.py); None for the reference styles."""
+    from .plugin import KERNEL
+    return KERNEL if scene.get("contact_style", "granular") == "granmix" else None
+
+
 def checkpoint_unreadable(message: str) -> bool:
     return bool(re.search(r"Last (command|input line): read_restart", message))
 

@@ -14,6 +14,12 @@ import tempfile
 from pathlib import Path
 
 SOURCE_DIR = Path(__file__).resolve().parent / "plugin_src"
+# the generation of granmix/contact's pair loop, recorded in run.json: a change that changes what
+# an atom-step costs gets a new name, and the cost model (granmix/cost.py) prices it apart
+# 1: one pass over the list, periodic pairs from both sides (stops 11-15);
+# 2: periodic pairs once, a branch-free pass picks the touching entries, built for the host CPU
+KERNEL = "granmix/contact 2"
+KERNEL_BEFORE_RECORD = "granmix/contact 1"     # granmix/contact runs kept before run.json named it
 SOURCES = sorted(SOURCE_DIR.glob("*.cpp"))
 HEADERS = sorted(SOURCE_DIR.glob("*.h"))
 

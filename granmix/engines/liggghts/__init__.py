@@ -78,6 +78,10 @@ def drum_wall(scene: dict) -> str:
     return "mesh/surface + move/mesh"
 
 
+def kernel(scene: dict) -> None:
+    return None                          # LIGGGHTS' own pair styles
+
+
 def write(scene, outdir) -> dict:
     """Deck, initial data and STL drum of one simulation (deck.py); the particle counts."""
     from . import deck
