@@ -11,12 +11,14 @@ pair-loop generation), learned
 across every style, since what a mixture costs (its contacts per atom: 3.1-3.9 neighbours per
 atom for 1:1 and 1.1:1, 5.3-5.5 for 1.3:1 and 1.9:1 in stop 12's logs) is a matter of its
 packing, not of the kernel; a style's cost is the median of cost / factor over the runs of
-today's decks (pair granular on the region wall, granmix/contact on fix granmix/drum). The
+today's decks (pair granular on the region wall, granmix/contact's two-pass loop on fix
+granmix/drum, run.json's `kernel`). The
 script writes every run's measured and estimated time to docs/benchmarks/
 estimate_calibration.{csv,md}; tests/test_cost.py checks these numbers against that table.
 Out of sample, stop 13's `all` against factors learned without it: 26 of 26 runs within
-20 % (0.81-1.19); without the factors 7 of 26. Caveats: a mixture no kept run has simulated
-costs its style's median (factor 1; the four mixtures above span 0.73-1.14); the runs were
+20 % (0.81-1.19); without the factors 7 of 26. Stop 16's `all` against its prediction (stop 13's
+costs times the benchmark's kernel ratio): 21 of 26 within 20 % (0.70-0.98). Caveats: a mixture no kept run has simulated
+costs its style's median (factor 1; the four mixtures above span 0.74-1.20); the runs were
 made under different loads of a shared machine; and the largest kept scene holds 3,093
 particles, so the 26,500-particle 4:1 scenes of `overnight` are an extrapolation.
 `hertz_history` (dry only, never run by the workflow's kept results) is pair granular's cost
@@ -29,20 +31,20 @@ from .config import expected_count_of_radii
 # (cost style, wet) -> us per atom-step (medians, see the module docstring); the cost style is
 # the contact style for LAMMPS and the engine for LIGGGHTS (engines.<name>.cost_style)
 US_PER_ATOM_STEP = {
-    ("granular", False): 0.514,     # 16 runs (wall/gran/region)
-    ("granular", True): 0.654,      # 40 runs
-    ("granmix", False): 0.260,      # 12 runs (fix granmix/drum, stops 13 and 14)
-    ("granmix", True): 0.289,       # 22 runs
+    ("granular", False): 0.517,     # 16 runs (wall/gran/region)
+    ("granular", True): 0.659,      # 40 runs
+    ("granmix", False): 0.199,      # 8 runs (fix granmix/drum, two-pass loop: stop 16's `all`)
+    ("granmix", True): 0.217,       # 18 runs
     ("liggghts", False): 0.543,     # 4 runs (the engines study, stop 14: mesh drum)
     ("liggghts", True): 0.931,      # 4 runs (easo/capillary/viscous)
 }
 # mixture (radii in mm, smaller first) -> its cost per atom-step over its style's median, from
-# every kept run of the mixture (130 runs, any style, engine and wall)
+# every kept run of the mixture (156 runs, any style, engine, wall and pair-loop generation)
 MIXTURE_FACTOR: dict[tuple[float, float], float] = {
-    (0.4, 0.4): 0.744,              # 3a, 3b: 14 runs
-    (0.4, 0.75): 1.140,             # 4b, 4e, 4h, 4k: 24 runs
-    (0.75, 1.0): 1.071,             # 4c, 4f, 4i, 4l (7a, 7b): 50 runs
-    (0.9, 1.0): 0.774,              # 5a, 5b, 7d (7c): 42 runs
+    (0.4, 0.4): 0.744,              # 3a, 3b: 18 runs
+    (0.4, 0.75): 1.195,             # 4b, 4e, 4h, 4k: 32 runs
+    (0.75, 1.0): 1.065,             # 4c, 4f, 4i, 4l (7a, 7b): 58 runs
+    (0.9, 1.0): 0.767,              # 5a, 5b, 7d (7c): 48 runs
 }
 US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular", False)] * 0.228 / 0.393, 3)
 
