@@ -47,6 +47,8 @@ STYLE_OF_EARLIER_PROFILES = {"kernel_granmix": "granmix"}     # docs/results/ker
 # runs kept before run.json named its drum wall: the turning region (fix wall/gran/region),
 # except granmix/contact runs of these trees, made at 03fd05d with fix granmix/drum (stop 13)
 DRUM_WALL_TREES = {"drum_wall"}
+# granmix/contact runs kept before run.json named its pair-loop generation: the one-pass loop
+KERNEL_BEFORE_RECORD = "granmix/contact 1"
 CONFIG = ROOT / "config.yaml"
 
 
@@ -81,7 +83,6 @@ def kept_run(run_json: Path, tree: str | None = None) -> dict:
     earlier_wall = "granmix/drum" if style == "granmix" and tree in DRUM_WALL_TREES else "wall/gran/region"
     wall = r.get("drum_wall", earlier_wall)
     radii = r.get("radius_m") or _radii_of_sim(r["sim"])
-    from granmix.engines.lammps.plugin import KERNEL_BEFORE_RECORD
     kernel = r.get("kernel", KERNEL_BEFORE_RECORD if style == "granmix" else None)
     priced = wall == engine.drum_wall({"contact_style": style}) and kernel == engine.kernel({"contact_style": style})
     style = r.get("cost_style") or engine.cost_style(style)      # the cost model's row

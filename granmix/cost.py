@@ -6,20 +6,19 @@ dry or wet, x the factor of its mixture. The costs are those of granmix's own de
 `snakemake -j2` on this 2-core machine class: both cores busy, guards, dumps and checkpoints
 included. `benchmarks/estimate_calibration.py` fits them from every kept run of the workflow
 (docs/results/*, each run.json's wall_s / (steps x N)), medians both: a mixture's factor
-is the median of its runs' cost over their group's median (style, wet, drum wall,
-pair-loop generation), learned
-across every style, since what a mixture costs (its contacts per atom: 3.1-3.9 neighbours per
-atom for 1:1 and 1.1:1, 5.3-5.5 for 1.3:1 and 1.9:1 in stop 12's logs) is a matter of its
-packing, not of the kernel; a style's cost is the median of cost / factor over the runs of
-today's decks (pair granular on the region wall, granmix/contact's two-pass loop on fix
-granmix/drum, run.json's `kernel`). The
-script writes every run's measured and estimated time to docs/benchmarks/
-estimate_calibration.{csv,md}; tests/test_cost.py checks these numbers against that table.
-Out of sample, stop 13's `all` against factors learned without it: 26 of 26 runs within
-20 % (0.81-1.19); without the factors 7 of 26. Stop 16's `all` against its prediction (stop 13's
-costs times the benchmark's kernel ratio): 21 of 26 within 20 % (0.70-0.98). Caveats: a mixture no kept run has simulated
-costs its style's median (factor 1; the four mixtures above span 0.74-1.20); the runs were
-made under different loads of a shared machine; and the largest kept scene holds 3,093
+is the median of its runs' cost over their group's median (style, wet, drum wall, pair-loop
+generation), learned across every style, since what a mixture costs (its contacts per atom:
+3.1-3.9 neighbours per atom for 1:1 and 1.1:1, 5.3-5.5 for 1.3:1 and 1.9:1 in stop 12's logs)
+is a matter of its packing, not of the kernel; a style's cost is the median of cost / factor
+over the runs of today's decks (pair granular on the region wall, granmix/contact's two-pass
+loop on fix granmix/drum, run.json's `kernel`). The script writes every run's measured and
+estimated time to docs/benchmarks/estimate_calibration.{csv,md}; tests/test_cost.py checks
+these numbers against that table. Out of sample, stop 13's `all` against factors learned
+without it: 26 of 26 runs within 20 % (0.81-1.19); without the factors 7 of 26. Stop 16's
+`all` against its prediction (stop 13's costs times the benchmark's kernel ratio): 21 of 26
+within 20 % (0.70-0.98). Caveats: a mixture no kept run has simulated costs its style's
+median (factor 1; the four mixtures above span 0.74-1.20); the runs were made under
+different loads of a shared machine; and the largest kept scene holds 3,093
 particles, so the 26,500-particle 4:1 scenes of `overnight` are an extrapolation.
 `hertz_history` (dry only, never run by the workflow's kept results) is pair granular's cost
 times the ratio of the two in docs/benchmarks/contact_kernel.md (0.228 / 0.393 at N = 2000)."""

@@ -34,7 +34,8 @@ def test_a_mixture_is_named_by_its_radii_in_mm_and_an_unknown_one_costs_the_medi
 def test_costs_are_the_medians_of_the_kept_runs():
     """The factors and costs are the calibration table's (benchmarks/estimate_calibration.py):
     a mixture's factor is the median of its runs' cost over their group's median (style, wet,
-    wall, pair-loop generation); a style's cost the median of cost / factor over the runs of today's decks."""
+    wall, pair-loop generation); a style's cost the median of cost / factor over the runs of
+    today's decks."""
     with open(CALIBRATION) as fh:
         rows = list(csv.DictReader(fh))
     groups = defaultdict(list)

@@ -19,7 +19,6 @@ SOURCE_DIR = Path(__file__).resolve().parent / "plugin_src"
 # 1: one pass over the list, periodic pairs from both sides (stops 11-15);
 # 2: periodic pairs once, a branch-free pass picks the touching entries, built for the host CPU
 KERNEL = "granmix/contact 2"
-KERNEL_BEFORE_RECORD = "granmix/contact 1"     # granmix/contact runs kept before run.json named it
 SOURCES = sorted(SOURCE_DIR.glob("*.cpp"))
 HEADERS = sorted(SOURCE_DIR.glob("*.h"))
 
