@@ -327,10 +327,8 @@ def _write_md(rows, pts, path, budget):
 
 
 def _plot(rows, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7.0, 4.5))
+    from .report import figure
+    fig, ax = figure(figsize=(7.0, 4.5))
     markers = "osD^v<>pP*X"
     knobs = list(dict.fromkeys(r["knob"] for r in rows))
     pairs = list(dict.fromkeys(r["pair"] for r in rows))
@@ -349,4 +347,3 @@ def _plot(rows, path):
     ax.legend(fontsize=6, frameon=False, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
-    plt.close(fig)

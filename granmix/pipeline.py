@@ -7,6 +7,8 @@ import json
 import math
 import os
 import shutil
+import sys
+import threading
 import time
 from dataclasses import asdict, is_dataclass
 from pathlib import Path
@@ -20,6 +22,53 @@ from .engines import EngineError, GuardTripped
 from .scene import derive
 
 
+class _ThreadStreams:
+    """sys.stdout / sys.stderr while step logs are open. The workflow profile runs jobs as
+    threads of the one Snakemake process (force-use-threads: a spawned job would re-import
+    Snakemake and re-parse the workflow, about 3-12 s each), so a process-wide redirect would
+    send one job's output into another's log: each thread writes to its own step's log, every
+    other thread to the stream that was there before."""
+
+    def __init__(self, before):
+        self.before = before
+        self.local = threading.local()
+
+    def _target(self):
+        return getattr(self.local, "fh", None) or self.before
+
+    def write(self, text):
+        return self._target().write(text)
+
+    def __getattr__(self, name):          # flush, fileno, isatty, encoding ... of the target
+        return getattr(self._target(), name)
+
+
+_STREAMS_LOCK = threading.Lock()
+_STREAMS: dict = {"open": 0}
+
+
+@contextlib.contextmanager
+def _thread_output_to(fh):
+    """Route this thread's sys.stdout and sys.stderr to fh; the streams are swapped in while any
+    step log is open and put back when the last closes."""
+    with _STREAMS_LOCK:
+        if _STREAMS["open"] == 0:
+            _STREAMS["out"], _STREAMS["err"] = _ThreadStreams(sys.stdout), _ThreadStreams(sys.stderr)
+            sys.stdout, sys.stderr = _STREAMS["out"], _STREAMS["err"]
+        _STREAMS["open"] += 1
+        out, err = _STREAMS["out"], _STREAMS["err"]
+    before = getattr(out.local, "fh", None), getattr(err.local, "fh", None)
+    out.local.fh = err.local.fh = fh
+    try:
+        yield
+    finally:
+        out.local.fh, err.local.fh = before
+        with _STREAMS_LOCK:
+            _STREAMS["open"] -= 1
+            if _STREAMS["open"] == 0:
+                sys.stdout, sys.stderr = out.before, err.before
+
+
 @contextlib.contextmanager
 def step_log(path, what: str):
     """A rule's log (Snakemake's `log:`): when the step ran, what it printed, how long it took
@@ -31,7 +80,7 @@ def step_log(path, what: str):
         fh.write(f"{time.strftime('%Y-%m-%dT%H:%M:%S')} {what}: started\n")
         fh.flush()
         try:
-            with contextlib.redirect_stdout(fh), contextlib.redirect_stderr(fh):
+            with _thread_output_to(fh):
                 yield
         except BaseException as err:
             fh.write(f"{what}: failed after {time.time() - t0:.1f} s: {err}\n")

@@ -25,11 +25,12 @@ VERDICT_STYLE = {"agree": ("o", "#1a9850"), "disagree": ("X", "#d73027"),
                  None: ("^", "#4575b4")}       # None: no check.json (not run)
 
 
-def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+def figure(nrows=1, ncols=1, **kw):
+    """A figure and its axes, without pyplot: pyplot's current-figure state is one per process
+    and the workflow's jobs run as threads of one process (pipeline._ThreadStreams)."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=kw.pop("figsize", None))
+    return fig, fig.subplots(nrows, ncols, **kw)
 
 
 def _read(path: Path) -> dict:
@@ -70,10 +71,9 @@ def series_shown(cfg: Config) -> list[str]:
 
 
 def fig_phase_diagrams(cfg: Config, results: Path, out: Path) -> None:
-    plt = _plt()
     pts = case_points(cfg, results)
     alphas = sorted({1.0} | {round(p["alpha"], 3) for p in pts})
-    fig, axes = plt.subplots(1, len(alphas), figsize=(5.2 * len(alphas), 4.6), squeeze=False)
+    fig, axes = figure(1, len(alphas), figsize=(5.2 * len(alphas), 4.6), squeeze=False)
     for ax, alpha in zip(axes[0], alphas):
         B, L, remax, m_mask = phase_grid(alpha)
         cs = ax.contour(B, L, remax, levels=[1.0, 1.25, 1.5, 2, 3, 5], colors="k", linewidths=0.7)
@@ -101,13 +101,11 @@ def fig_phase_diagrams(cfg: Config, results: Path, out: Path) -> None:
         ax.legend(fontsize=7, loc="lower left", framealpha=0.8)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
-    plt.close(fig)
 
 
 def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
-    plt = _plt()
     pts = [p for p in case_points(cfg, results) if p["change"] is not None or p["unjudged"] is not None]
-    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    fig, ax = figure(figsize=(6.4, 4.6))
     shown = {}
     for p in pts:
         judged = p["change"] is not None
@@ -137,7 +135,6 @@ def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
     ax.set_title("Expected: E pairs below zero, M pairs above (as in the paper's Fig. 6)", fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=110)
-    plt.close(fig)
 
 
 def _last_frame(sim_dir: Path):
@@ -202,9 +199,8 @@ def _draw_polar_map(ax, frame, drum_radius: float, cfg: Config) -> None:
 
 def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
     """Final state, dry and wet side by side, each with its polar-grid concentration map."""
-    plt = _plt()
     pairs = [(c.dry_partner, n) for n, c in cfg.cases.items() if c.wet]
-    fig, axes = plt.subplots(len(pairs), 4, figsize=(11, 2.9 * len(pairs)), squeeze=False)
+    fig, axes = figure(len(pairs), 4, figsize=(11, 2.9 * len(pairs)), squeeze=False)
     for row, (dry, wet) in zip(axes, pairs):
         for k, case in enumerate((dry, wet)):
             sim_dir = sim_folder(results, cfg, cfg.sim_of[case])
@@ -230,15 +226,13 @@ def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
             _draw_polar_map(row[2 * k + 1], f, scene["drum_radius"], cfg)
     fig.tight_layout()
     fig.savefig(out, dpi=90)
-    plt.close(fig)
 
 
 def fig_is_series(cfg: Config, results: Path, out: Path) -> None:
-    plt = _plt()
     cases = list(cfg.cases)
     ncol = 4
     nrow = math.ceil(len(cases) / ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(3.2 * ncol, 2.3 * nrow), sharey=True, squeeze=False)
+    fig, axes = figure(nrow, ncol, figsize=(3.2 * ncol, 2.3 * nrow), sharey=True, squeeze=False)
     for ax, case in zip(axes.flat, cases):
         isj = _read(results / case / "is.json")
         if not isj.get("replicates"):
@@ -261,7 +255,6 @@ def fig_is_series(cfg: Config, results: Path, out: Path) -> None:
     fig.suptitle("IS against revolutions (grey: averaging window)", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=90)
-    plt.close(fig)
 
 
 FIGURES = {

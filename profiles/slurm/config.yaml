@@ -7,6 +7,8 @@ executor: slurm
 jobs: 8
 latency-wait: 30
 rerun-incomplete: true
+# the light rules run as threads of this process, as in profiles/default (why: there)
+force-use-threads: true
 default-resources:
   slurm_account: granmix
   slurm_partition: main
