@@ -53,6 +53,10 @@ rule simulate:
     log:
         rule_log("simulate", "engine", "sim"),
     threads: lambda w: SCENES[w.sim].mpi_ranks  # serial unless the profile asks for MPI ranks
+    params:
+        # a run lengthened toward its plateau stops by the analysis' plateau test: a change of
+        # that test reruns the job (it keeps the run, and lengthens it if the test now asks)
+        stopping=lambda w: ANALYSIS if SCENES[w.sim].cap_rotate_steps > SCENES[w.sim].rotate_steps else "",
     resources:
         # what a cluster scheduler is asked for, from the cost model (granmix/cost.py)
         runtime=lambda w: cost.runtime_minutes(SCENES[w.sim]),

@@ -98,6 +98,8 @@ profiles:
     youngs_modulus_Pa: 1.0e6
     timestep_fraction: 0.25
     revolutions: 5.0
+    revolutions_cap: 15.0         # a run without a plateau is lengthened by revolutions_step up to this
+    revolutions_step: 2.5         #   (README: Run length; the cap is set by the 2.5 h budget of `all`)
     froude: 0.01
     dumps_per_revolution: 20
     settle_s: 0.25

@@ -64,9 +64,13 @@ def _label(v) -> str:
 
 def points(raw: dict, cfg: Config, study: str = "accuracy") -> dict[str, Point]:
     """Base and ladder points, each a Config whose profile is the base with one knob changed
-    (profiles named '{study}-{point}'); the study's `common` knobs are set on every point."""
+    (profiles named '{study}-{point}'); the study's `common` knobs are set on every point.
+    Every point runs exactly `revolutions`: a study compares knobs at one length (the length
+    is a knob of its own), so the base's lengthening toward a plateau is off unless the
+    study's `common` or a ladder value sets revolutions_cap."""
     st = cfg.studies[study]
     base_d = {str(k): v for k, v in raw["profiles"].items()}[st.base]     # parse names keys as strings
+    base_d = {k: v for k, v in base_d.items() if k not in ("revolutions_cap", "revolutions_step")}
 
     def build(name, over):
         r = copy.deepcopy(raw)
@@ -123,13 +127,13 @@ def _attr(knob: str) -> str:
     return {"youngs_modulus_Pa": "youngs_modulus"}.get(knob, knob)
 
 
-def simulate_or_record(sim_dir, label: str, ranks: int | None = None) -> None:
+def simulate_or_record(sim_dir, label: str, ranks: int | None = None, cfg=None) -> None:
     """A ladder point whose scene trips a guard is a finding (that scaling is not admissible),
     not a crash of the study: the guard's message is recorded in run.json instead of a result,
     and dump.txt.gz holds no frame. Any other engine error still fails the rule."""
     sim_dir = Path(sim_dir)
     try:
-        pipeline.simulate(sim_dir, label, ranks)
+        pipeline.simulate(sim_dir, label, ranks, cfg)   # cfg: lengthened toward its plateau, if its profile caps
     except GuardTripped as err:
         scene = read_json(sim_dir / "scene.json")
         (sim_dir / pipeline.DUMP).write_bytes(gzip.compress(b"", mtime=0))     # no frame, valid gzip

@@ -64,7 +64,7 @@ def _estimate(args) -> int:
     if args.study:
         return _estimate_study(args, cfg)
     prof = cfg.profile
-    total = 0.0
+    total = longest = 0.0
     print(f"profile {cfg.fidelity}: estimated serial cost per simulation ({prof.replicates} replicate(s) each)")
     print(f"{'sim':>5} {'cases':<10} {'N':>6} {'steps':>8} {'dt (s)':>9} {'rev':>5} {'est (min)':>9}  resolution")
 
@@ -77,6 +77,7 @@ def _estimate(args) -> int:
         s, n, est = cost(cfg, sim)
         skipped = not_simulated(cfg, s)
         total += 0.0 if skipped else est
+        longest += 0.0 if skipped else engine_cost.core_seconds(s, n, longest=True) * prof.replicates
         cases = ",".join(c for c, si in cfg.sim_of.items() if si == sim)
         note = "resolved"
         if s.unresolved:
@@ -97,6 +98,9 @@ def _estimate(args) -> int:
           f"{engine_cost.us_per_atom_step(style, False):g} us per atom-step dry"
           + (f", {engine_cost.us_per_atom_step(style, True):g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
              else "") + ", times each mixture's factor, granmix/cost.py)")
+    if longest > total:
+        print(f"runs without a plateau are lengthened by {prof.revolutions_step:g} revolutions up to "
+              f"{prof.revolutions_cap:g}: at most {longest / 60:.0f} core-minutes, {longest / 120:.0f} min with -j2")
     return 0
 
 

@@ -161,6 +161,10 @@ class Profile:
                                       # profiles); their verdicts still say `unresolved`
     affordable_particles: int = 0     # >0: a case whose scene holds more is `unresolved` (not affordable in
                                       # this profile), never shrunk below the floor to fit
+    # a run's length (README: Run length): `revolutions`, then lengthened by revolutions_step
+    # until the verdict measure passes the plateau test or the run is revolutions_cap long
+    revolutions_cap: float = 0.0      # 0: every run is exactly `revolutions` long
+    revolutions_step: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -513,6 +517,13 @@ def _profile(name: str, d: dict) -> Profile:
         raise ConfigError(f"{_where(sec, 'slab_depth_in_large_d')} = {slab:g}: must be >= "
                           f"{2 * (1 + spread):.3g} (2 x (1 + size_spread)): a thinner periodic slab "
                           "wedges particles between a neighbour and its own periodic image")
+    revs, cap, step = f("revolutions"), f("revolutions_cap"), f("revolutions_step")
+    if cap and cap < revs:
+        raise ConfigError(f"{_where(sec, 'revolutions_cap')} = {cap:g}: must be 0 (every run exactly "
+                          f"`revolutions` long) or at least revolutions ({revs:g})")
+    if cap > revs and not step:
+        raise ConfigError(f"{_where(sec, 'revolutions_step')}: must be > 0 with revolutions_cap ({cap:g}) "
+                          f"above revolutions ({revs:g}): how much longer a run without a plateau gets")
     return Profile(
         name=name,
         drum_diameter_in_large_d=f("drum_diameter_in_large_d"),
@@ -543,6 +554,8 @@ def _profile(name: str, d: dict) -> Profile:
         replicates=f("replicates"),
         run_unresolved=f("run_unresolved"),
         affordable_particles=f("affordable_particles"),
+        revolutions_cap=cap,
+        revolutions_step=step,
     )
 
 

@@ -117,6 +117,8 @@ $defs:
       timestep_fraction: {description: timestep / Rayleigh time, type: number, exclusiveMinimum: 0.0, maximum: 1.0}
       steps_per_collision: {type: number, minimum: 1.0, maximum: 1000.0, default: 10.0}
       revolutions: {type: number, exclusiveMinimum: 0.0, maximum: 1000.0}
+      revolutions_cap: {description: "a run without a plateau is lengthened up to this (0: exactly `revolutions`)", type: number, minimum: 0.0, maximum: 1000.0, default: 0.0}
+      revolutions_step: {description: how much longer each lengthening makes a run without a plateau, type: number, minimum: 0.0, maximum: 1000.0, default: 0.0}
       froude: {description: "omega^2 R / g; with rpm absent too: the experiment's", type: [number, "null"], minimum: 1.0e-5, maximum: 0.5}
       rpm: {type: [number, "null"], minimum: 0.01, maximum: 600.0}
       dumps_per_revolution: {type: integer, minimum: 1, maximum: 10000}

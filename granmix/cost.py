@@ -86,11 +86,12 @@ def atom_step_seconds(n_particles: float, steps: int, contact_style: str, wet: b
     return n_particles * steps * us_per_atom_step(contact_style, wet, radii) * 1e-6
 
 
-def core_seconds(scene, n_particles: float | None = None) -> float:
-    """Engine core-seconds of one run of the scene (n_particles: the packing's count when known)."""
+def core_seconds(scene, n_particles: float | None = None, longest: bool = False) -> float:
+    """Engine core-seconds of one run of the scene (n_particles: the packing's count when known);
+    longest: of the run lengthened to its cap (a run without a plateau, README: Run length)."""
     n = expected_particles(scene) if n_particles is None else n_particles
-    return atom_step_seconds(n, scene.total_steps, style_of(scene.engine, scene.contact_style), scene.wet,
-                             scene.radius)
+    steps = scene.settle_steps + scene.cap_rotate_steps if longest else scene.total_steps
+    return atom_step_seconds(n, steps, style_of(scene.engine, scene.contact_style), scene.wet, scene.radius)
 
 
 # what a cluster's scheduler is asked for (the Snakefile's `resources:`): the estimate with a
@@ -102,8 +103,9 @@ MEMORY_BASE_MB, MEMORY_PER_ATOM_MB = 400, 0.01
 
 
 def runtime_minutes(scene) -> int:
-    """Wall minutes to request for one run: its core-seconds over its ranks, times the margin."""
-    return max(10, int(RUNTIME_MARGIN * core_seconds(scene) / max(1, scene.mpi_ranks) / 60) + 1)
+    """Wall minutes to request for one run: its core-seconds (lengthened to its cap) over its
+    ranks, times the margin."""
+    return max(10, int(RUNTIME_MARGIN * core_seconds(scene, longest=True) / max(1, scene.mpi_ranks) / 60) + 1)
 
 
 def memory_mb(scene) -> int:

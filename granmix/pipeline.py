@@ -117,12 +117,23 @@ def freeze_config(raw: dict, folder) -> Path:
 def prepare(cfg: Config, sim: str, outdir) -> None:
     """Deck, initial data, tables and scene.json for one simulation. A new deck makes every
     checkpoint and partial frame of the old one worthless: they go first, unless the old deck
-    finished and the new one only runs longer (same lineage): that run is continued."""
+    finished and the new one only runs longer (same lineage): that run is continued. A run
+    already lengthened toward its plateau (up to the cap) keeps its length: never shortened."""
     s = derive(cfg, sim)
-    if not _continuable(Path(outdir), s.lineage(), s.rotate_steps):
+    prog = _continuable(Path(outdir), s.lineage(), s.cap_rotate_steps)
+    if prog is None:
         discard_run_state(outdir)
+    elif _base_run(prog)["rotate_steps"] > s.rotate_steps:
+        s = derive(cfg, sim, rotate_steps=_base_run(prog)["rotate_steps"])
+    _write_scene(s, sim, outdir)
+
+
+def _write_scene(s, run: str, outdir, lengthened: dict | None = None) -> None:
+    """The deck and scene.json of run `run` (a simulation or one replicate of it)."""
     counts = engines.get(s.engine).write(s, outdir)
-    write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"digest": s.digest(), "lineage": s.lineage()})
+    write_json(Path(outdir) / "scene.json", s.as_dict() | counts | {"run": run, "digest": s.digest(),
+                                                                     "lineage": s.lineage()}
+               | ({"lengthened": lengthened} if lengthened else {}))
 
 
 CHECKPOINTS = ("checkpoint.a", "checkpoint.b")
@@ -190,13 +201,15 @@ def _continue_finished(sim_dir: Path, scene: dict) -> None:
     (sim_dir / FINAL_NEW).unlink(missing_ok=True)
     _discard_checkpoints(sim_dir)            # another length's checkpoints: frames would not join up
     if base["rotate_steps"] == scene["rotate_steps"]:
+        # the same run under this deck's name: another profile's, or another cap (lineage: the same physics)
         write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
                                         "engine": prog.get("engine", engines.DEFAULT), "attempts": base["engine_calls"], "continued": base.get("continued", []),
-                                        "finished": base})
+                                        "finished": base | {"digest": scene["digest"], "profile": scene["profile"]}})
         return
     write_with(sim_dir / "frames.part", lambda fh: dump.copy_frames(sim_dir / FINISHED, fh))  # decompressed
     cont = base.get("continued", []) + [{"from_revolutions": base["revolutions"], "from_step": base["steps"],
-                                         "to_revolutions": scene["revolutions"]}]
+                                         "to_revolutions": scene["revolutions"]}
+                                        | ({"because": scene["lengthened"]} if "lengthened" in scene else {})]
     write_json(sim_dir / PROGRESS, {"digest": scene["digest"], "lineage": scene["lineage"],
                                     "engine": prog.get("engine", engines.DEFAULT), "attempts": prog["attempts"],
                                     "continued": cont, "base": base})
@@ -292,15 +305,47 @@ def _engine(engine, sim_dir: Path, prog: dict, deck_name: str, log_name: str, la
         write_json(sim_dir / PROGRESS, prog)
 
 
-def simulate(sim_dir, label: str, ranks: int | None = None) -> None:
+def simulate(sim_dir, label: str, ranks: int | None = None, cfg: Config | None = None) -> None:
     """Run the engine; dump.txt.gz and run.json appear only after a complete, successful run.
 
     A killed run left its frames in frames.part, checkpoints and progress.json behind: the
     next call resumes from the newest readable checkpoint of the same deck digest (or only
     collects the frames when they are all there). A finished run is never redone or lost.
     ranks: MPI ranks to run on (the cores Snakemake granted); default the scene's.
+    cfg: the config of the run, to lengthen it toward its plateau (lengthen) when its profile
+    sets a revolutions_cap; without it the run is as long as its scene.
     """
-    sim_dir = Path(sim_dir)
+    _simulate_scene(Path(sim_dir), label, ranks)
+    while cfg is not None and lengthen(cfg, Path(sim_dir)):
+        _simulate_scene(Path(sim_dir), label, ranks)
+
+
+def lengthen(cfg: Config, sim_dir: Path) -> bool:
+    """The protocol's stopping rule (README: Run length), fixed before any verdict: a finished
+    run whose verdict measure fails the plateau test (stats.asymptotic_stationary, the test
+    `measure` applies) gets revolutions_step more, up to revolutions_cap. Its deck and scene
+    become the longer run's, which continues the finished one (_continue_finished): True.
+    False when the run has its plateau or its cap. The decision reads only the run's own
+    series, never its dry or wet partner's, nor the verdict."""
+    scene = read_json(sim_dir / "scene.json")
+    if scene.get("cap_rotate_steps", 0) <= scene["rotate_steps"]:
+        return False                                   # a fixed length, or at its cap
+    run = scene.get("run", sim_dir.name)
+    current = derive(cfg, run, rotate_steps=scene["rotate_steps"])
+    if current.digest() != scene["digest"]:
+        raise ResultError(f"{sim_dir / 'scene.json'}: not the scene this config gives (deck {scene['digest']}, "
+                          f"config {current.digest()}): rerun snakemake")
+    key = _raw_of(cfg.analysis.verdict_measure)
+    raw = measurement(cfg, sim_dir)[key]
+    if raw["stationary"]:
+        return False
+    _write_scene(derive(cfg, run, rotate_steps=current.longer_rotate_steps()), run, sim_dir,
+                 lengthened={"from_revolutions": scene["revolutions"], "measure": key, "reason": raw["reason"]})
+    return True
+
+
+def _simulate_scene(sim_dir: Path, label: str, ranks: int | None) -> None:
+    """One run to its scene's length (simulate)."""
     scene = read_json(sim_dir / "scene.json")
     ranks = ranks or scene.get("mpi_ranks", 1)
     engine = engines.get(scene.get("engine", engines.DEFAULT))
@@ -425,6 +470,11 @@ def _restore_finished(sim_dir: Path, scene: dict, prog: dict) -> bool:
 
 def measure(cfg: Config, sim_dir, out) -> None:
     """Per-frame IS, surface angle and wall drag; asymptotic IS with its sem."""
+    write_json(out, measurement(cfg, sim_dir))
+
+
+def measurement(cfg: Config, sim_dir) -> dict:
+    """What measure writes of a finished run (also the plateau test of lengthen)."""
     sim_dir = Path(sim_dir)
     scene = read_json(sim_dir / "scene.json")
     run = read_json(sim_dir / "run.json")
@@ -486,7 +536,7 @@ def measure(cfg: Config, sim_dir, out) -> None:
             "analysis_commit": provenance.code_state()["commit"], "analysis_dirty": provenance.code_state()["dirty"],
             "analysis_digest": settings_digest(cfg.analysis, cfg.guards, cfg.fidelity)},
     }
-    write_json(out, out_d)
+    return out_d
 
 
 def _readable_frames(path: Path, snapshots=None):

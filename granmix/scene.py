@@ -77,6 +77,9 @@ class Scene:
     engine: str = engines.DEFAULT        # granmix.engines: the DEM code that runs this scene
     mpi_ranks: int = 1                   # >1: comm_style tiled, RCB rebalanced at every dump
     hertz_history: dict = field(default_factory=dict)   # its Kn, Kt, gamma_n, gamma_t
+    # lengthening toward a plateau (config.Profile): 0 = a fixed length; whole frames, like rotate_steps
+    cap_rotate_steps: int = 0            # the longest a run of this scene gets
+    step_rotate_steps: int = 0           # how much longer each lengthening makes it
 
     @property
     def wet(self) -> bool:
@@ -113,7 +116,13 @@ class Scene:
         """The digest without the run length and the profile's name: two scenes of one lineage
         are the same physics from the same start, one run longer; the longer continues the
         shorter's final state (also when another profile asks for it, e.g. a study's base)."""
-        return self._hash(("revolutions", "rotate_steps", "profile"))
+        return self._hash(("revolutions", "rotate_steps", "profile", "cap_rotate_steps", "step_rotate_steps"))
+
+    def longer_rotate_steps(self) -> int | None:
+        """The next length of a run without a plateau (README: Run length), None at the cap."""
+        if self.rotate_steps >= self.cap_rotate_steps:
+            return None
+        return min(self.rotate_steps + self.step_rotate_steps, self.cap_rotate_steps)
 
     def _hash(self, leave_out: tuple[str, ...]) -> str:
         physics = self.as_dict()
@@ -265,11 +274,14 @@ def step_counts(cfg: Config, dt: float, period: float) -> dict:
     return {"dump_every": dump_every,
             "settle_steps": math.ceil(prof.settle_s / dt / dump_every) * dump_every,
             "rotate_steps": math.ceil(prof.revolutions * steps_per_rev / dump_every) * dump_every,
+            "cap_rotate_steps": math.ceil(prof.revolutions_cap * steps_per_rev / dump_every) * dump_every,
+            "step_rotate_steps": math.ceil(prof.revolutions_step * steps_per_rev / dump_every) * dump_every,
             "thermo_every": max(1, round(steps_per_rev / 100))}
 
 
-def derive(cfg: Config, run: str) -> Scene:
-    """The scene of one run: a simulation, or replicate k of it ('4c+r2': seed + k - 1)."""
+def derive(cfg: Config, run: str, rotate_steps: int | None = None) -> Scene:
+    """The scene of one run: a simulation, or replicate k of it ('4c+r2': seed + k - 1);
+    rotate_steps: a run lengthened toward its plateau (pipeline.simulate), else the profile's."""
     sim, replicate = split_run(run)
     case: Case = cfg.cases[sim]
     prof = cfg.profile
@@ -308,6 +320,11 @@ def derive(cfg: Config, run: str) -> Scene:
     steps_per_rev = period / dt
     counts = step_counts(cfg, dt, period)
     dump_every, settle, rotate = counts["dump_every"], counts["settle_steps"], counts["rotate_steps"]
+    if rotate_steps is not None:
+        if rotate_steps % dump_every or not rotate <= rotate_steps <= max(rotate, counts["cap_rotate_steps"]):
+            raise ValueError(f"{run}: {rotate_steps} rotating steps: not whole frames of {dump_every} "
+                             f"between {rotate} and the cap {counts['cap_rotate_steps']}")
+        rotate = rotate_steps
     t_r = next(lim.dt for lim in lims if lim.name == "rayleigh") / prof.timestep_fraction
 
     scene = Scene(
@@ -320,6 +337,7 @@ def derive(cfg: Config, run: str) -> Scene:
         timestep_limits={lim.name: lim.dt for lim in lims}, rayleigh_time=t_r,
         omega=omega, froude=froude, revolutions=rotate * dt / period,
         settle_steps=settle, rotate_steps=rotate, dump_every=dump_every,
+        cap_rotate_steps=max(rotate, counts["cap_rotate_steps"]), step_rotate_steps=counts["step_rotate_steps"],
         thermo_every=counts["thermo_every"], skin=_skin(r_small, bridges if bridge else [], prof.size_spread), seed=prof.seed + replicate - 1,
         capillary=model, gamma=gamma,
         cohesion_scale=cohesion if case.wet else 1.0, bridges=bridges,

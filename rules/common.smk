@@ -94,7 +94,7 @@ def sim_step(step, w, log, threads=1, out=None):
         if step == "prepare":
             pipeline.prepare(CFG, w.sim, sim_dir(w))
         elif step == "simulate":
-            pipeline.simulate(sim_dir(w), f"simulation {w.sim} (profile {PROFILE})", threads)
+            pipeline.simulate(sim_dir(w), f"simulation {w.sim} (profile {PROFILE})", threads, CFG)
         else:
             pipeline.measure(CFG, sim_dir(w), out)
 
@@ -160,7 +160,7 @@ def study_step(step, w, log, threads=1, out=None):
         if step == "prepare":
             pipeline.prepare(cfg, w.sim, study_dir(w))
         elif step == "simulate":
-            accuracy.simulate_or_record(study_dir(w), label, threads)
+            accuracy.simulate_or_record(study_dir(w), label, threads, cfg)
         else:
             accuracy.measure_or_record(cfg, study_dir(w), out)
 

@@ -90,7 +90,7 @@ def test_a_guard_trip_is_recorded_as_a_failed_point_not_a_crash(raw, tmp_path, m
     soft = accuracy.sim_dir(tmp_path, "youngs_modulus_Pa-300000", "4i")
     (soft / "scene.json").write_text(json.dumps({"n_particles": 100, "settle_steps": 10, "rotate_steps": 90}))
     trip = "simulation 4i: guard max_overlap tripped at step 55798: a pair overlaps 25.0% ..."
-    def tripping(sim_dir, label, ranks=None):
+    def tripping(sim_dir, label, ranks=None, cfg=None):
         raise lammps.GuardTripped(trip)
     monkeypatch.setattr(accuracy.pipeline, "simulate", tripping)
     accuracy.simulate_or_record(soft, "soft")
@@ -100,7 +100,7 @@ def test_a_guard_trip_is_recorded_as_a_failed_point_not_a_crash(raw, tmp_path, m
     accuracy.measure_or_record(pts["youngs_modulus_Pa-300000"].cfg, soft, soft / "is.json")
     assert json.loads((soft / "is.json").read_text()) == {"failed": trip, "n_particles": 100}
     # any other engine error still fails the rule
-    def crashing(sim_dir, label, ranks=None):
+    def crashing(sim_dir, label, ranks=None, cfg=None):
         raise lammps.EngineError("LAMMPS failed (exit 1): ERROR: Unknown pair style")
     monkeypatch.setattr(accuracy.pipeline, "simulate", crashing)
     with pytest.raises(lammps.EngineError, match="Unknown pair style"):

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from granmix import config, dump, pipeline
+from granmix.scene import derive
 from granmix.engines import lammps
 from conftest import dump_text, run_and_kill
 
@@ -273,6 +274,40 @@ def test_raising_revolutions_continues_the_finished_run(tmp_path, raw_config, re
     assert within_3_sigma(res, ref), (res["IS_radial"]["mean"], ref["IS_radial"]["mean"])
     # and a later raise continues again, from the half revolution's final state
     assert json.loads((tmp_path / "progress.json").read_text())["finished"]["rotate_steps"] == scene["rotate_steps"]
+
+
+def test_a_run_without_a_plateau_is_lengthened_to_its_cap_and_kept_there(tmp_path, raw_config, reference):
+    """revolutions 0.25, lengthened by 0.125 up to the cap 0.5 while the plateau test fails (here
+    it cannot pass: min_window_frames above the run's frames). Each lengthening continues the
+    finished run (one resume call each); the result has the half revolution's frames; a rerun
+    of prepare (a code change, say) keeps the lengthened run; a raised cap continues it again."""
+    raw = json.loads(json.dumps(raw_config))
+    raw["analysis"]["min_window_frames"] = 1000
+    cfg = _smoke_revolutions(raw, 0.25, revolutions_cap=0.5, revolutions_step=0.125)
+    pipeline.prepare(cfg, "4c", tmp_path)
+    pipeline.simulate(tmp_path, "capped", cfg=cfg)
+    run = json.loads((tmp_path / "run.json").read_text())
+    scene = json.loads((tmp_path / "scene.json").read_text())
+    assert [a["deck"] for a in run["engine_calls"]] == ["in.lammps", "resume.lammps", "resume.lammps"]
+    assert [c["because"]["reason"].split(":")[0] for c in run["continued"]] == ["too short"] * 2
+    assert scene["rotate_steps"] == scene["cap_rotate_steps"] == derive(cfg, "4c").cap_rotate_steps
+    ref = dump.blocks_by_step(reference["4c"][1])             # the uninterrupted half revolution
+    assert dump.steps(tmp_path / pipeline.DUMP) == list(ref) == pipeline.expected_steps(scene)
+    assert run["wall_s"] == pytest.approx(sum(a["wall_s"] for a in run["engine_calls"]))
+    for out in (pipeline.DUMP, "run.json"):                      # Snakemake reruns prepare and simulate
+        (tmp_path / out).unlink()
+    pipeline.prepare(cfg, "4c", tmp_path)
+    assert json.loads((tmp_path / "scene.json").read_text())["rotate_steps"] == scene["rotate_steps"]
+    t0 = time.perf_counter()
+    pipeline.simulate(tmp_path, "rerun", cfg=cfg)
+    assert time.perf_counter() - t0 < 5.0
+    assert len(json.loads((tmp_path / "run.json").read_text())["engine_calls"]) == 3
+    more = _smoke_revolutions(raw, 0.25, revolutions_cap=0.625, revolutions_step=0.125)
+    pipeline.prepare(more, "4c", tmp_path)
+    pipeline.simulate(tmp_path, "raised cap", cfg=more)
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert [a["deck"] for a in run["engine_calls"]][-1] == "resume.lammps" and len(run["engine_calls"]) == 4
+    assert run["rotate_steps"] == derive(more, "4c").cap_rotate_steps > scene["rotate_steps"]
 
 
 def test_fewer_revolutions_or_other_physics_start_over(tmp_path, raw_config):
