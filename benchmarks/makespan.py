@@ -36,8 +36,13 @@ def main() -> None:
     ap.add_argument("--name", required=True)
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--dag-wall-s", type=float, default=None, help="the whole DAG's wall time, if measured")
+    ap.add_argument("--since", type=float, default=None,
+                    help="only the engine calls started after this time (epoch s): a DAG run that continued "
+                         "runs finished by an earlier one (their estimates are of whole runs: not compared)")
     args = ap.parse_args()
     rows = calls(Path(args.sims))
+    if args.since is not None:
+        rows = [r for r in rows if r["started"] >= args.since]
     t0 = min(r["started"] for r in rows)
     end = max(r["started"] + r["wall_s"] for r in rows)
     core_s = sum(r["wall_s"] * r["ranks"] for r in rows)
@@ -50,16 +55,20 @@ def main() -> None:
              f"- engine core-seconds: {core_s:.0f} ({core_s / 60:.0f} core-min); / {args.cores} cores = "
              f"{core_s / args.cores / 60:.1f} min: makespan = {makespan / (core_s / args.cores):.3f} x that",
              f"- estimated (granmix/cost.py): {est / 60:.0f} core-min; measured "
-             f"{measured / 60:.0f} (x{measured / est:.2f})"]
+             f"{measured / 60:.0f} (x{measured / est:.2f})" if args.since is None else
+             "- only the calls of this DAG run: it continued runs an earlier one finished, so the estimates "
+             "(of whole runs) are not compared"]
     if args.dag_wall_s:
         lines.append(f"- the whole DAG (Snakemake start to end): {args.dag_wall_s / 60:.1f} min")
     intro = (f"# Makespan of `{args.name}`\n\n" + "\n".join(lines) +
-             f"\n\nMade by `.venv/bin/python benchmarks/makespan.py --sims {args.sims} --name {args.name}`.")
+             f"\n\nMade by `.venv/bin/python benchmarks/makespan.py --sims {args.sims} --name {args.name}"
+             + (f" --since {args.since:.0f}" if args.since is not None else "") + "`.")
     rows.sort(key=lambda r: r["started"])
     write([{k: v for k, v in r.items() if k != "started"} for r in rows], f"makespan_{args.name}", intro,
           ["run", "N", "wet", "start (min)", "wall (min)", "estimated (min)", "measured / estimated"],
           lambda r: (f"| {r['run']} | {r['n_particles']} | {'wet' if r['wet'] else 'dry'} | {r['start_s'] / 60:.1f} | "
-                     f"{r['wall_s'] / 60:.1f} | {r['estimated_s'] / 60:.1f} | {r['run_wall_s'] / r['estimated_s']:.2f} |"))
+                     f"{r['wall_s'] / 60:.1f} | " + (f"{r['estimated_s'] / 60:.1f} | {r['run_wall_s'] / r['estimated_s']:.2f} |"
+                                                     if args.since is None else "- | - |")))
     _gantt(rows, OUT / f"makespan_{args.name}.png", args.cores, makespan)
     print(intro)
 

@@ -244,7 +244,9 @@ def _protocols(args) -> int:
         row |= dict(zip(("change_unjudged", "change_unjudged_sem"),
                         unjudged_change(ck, cfg.analysis.verdict_measure)))
         row |= {"N": wet.get("n_particles"), "wall_s": sum(j["wall_s"] for j in dry_runs + wet_runs),
-                "revolutions": wet.get("revolutions"),
+                # each run's own length (a run is lengthened toward its plateau on its own)
+                "revolutions_dry_wet": "/".join(",".join(f"{j['revolutions']:.1f}" for j in js)
+                                                for js in (dry_runs, wet_runs)),
                 "regime_dry_wet": "/".join(",".join(j["flow"]["regime"] for j in js) for js in (dry_runs, wet_runs)),
                 "plateau_rev_dry_wet": "/".join(",".join(plateau(j) for j in js) for js in (dry_runs, wet_runs)),
                 "old_change_pct": old.get("change_pct"), "old_change_sem": old.get("change_sem"),
@@ -256,13 +258,14 @@ def _protocols(args) -> int:
                  else "      -")
         print(f"{case:>4} {row['predicted'] or '-':>2}  new {shown:>17} "
               f"{row['verdict']:<16} old {f(row['old_change_pct']):>7} +- {row['old_change_sem'] or 0:5.1f} % "
-              f"{row['old_verdict']:<13} regime {row['regime_dry_wet']}, plateau at {row['plateau_rev_dry_wet']} rev, "
+              f"{row['old_verdict']:<13} regime {row['regime_dry_wet']}, plateau at {row['plateau_rev_dry_wet']} of "
+              f"{row['revolutions_dry_wet']} rev, "
               f"K={row['K']}, N={row['N']}, engine wall {row['wall_s'] / 60:.0f} min (dry and wet runs)")
     for label, key in (("now", "verdict"), ("stop 8's protocol", "old_verdict")):
         counts = Counter(r[key] for r in rows)
         print(f"{label}: " + ", ".join(f"{counts.get(v, 0)} {v}" for v in (*verdict.VERDICTS, "pending")))
     if args.csv and rows:
-        write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions", "wall_s", "regime_dry_wet",
+        write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions_dry_wet", "wall_s", "regime_dry_wet",
                                    "plateau_rev_dry_wet", "change_pct", "change_sem", "verdict",
                                    "change_unjudged", "change_unjudged_sem",
                                    "old_change_pct", "old_change_sem", "old_verdict", "reason"])

@@ -694,7 +694,9 @@ def unjudged_change(ck: dict, measure: str) -> tuple[float | None, float | None]
 SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
                    "predicted_phase", "replicates", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
                    "change_sem", "verdict", "unjudged_change_pct", "unjudged_change_sem", "regime", "surface_angle_deg", "n_particles",
-                   "revolutions", "cohesion_scale", "wall_s", "profile", "unresolved"]
+                   "revolutions", "cohesion_scale", "wall_s", "profile", "unresolved",
+                   # per replicate in seed order (';'): each run ends at its own length (lengthen)
+                   "revolutions_each", "plateau_revolution_each", "regime_each", "wall_s_all_replicates"]
 
 
 def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
@@ -704,6 +706,10 @@ def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
     if not reps:
         return None, None
     return stats.replicate_mean([r["mean"] for r in reps], [r["sem"] for r in reps])
+
+
+def _fmt_or_dash(value, fmt: str) -> str:
+    return "-" if value is None else fmt.format(value)
 
 
 def summary(cfg: Config, results: Path, out) -> None:
@@ -720,7 +726,12 @@ def summary(cfg: Config, results: Path, out) -> None:
                "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
                "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", ""),
                # surface tension x this (1: the paper's material; a scaling rule makes it smaller)
-               "cohesion_scale": derive(cfg, cfg.sim_of[case]).cohesion_scale if c.wet else None}
+               "cohesion_scale": derive(cfg, cfg.sim_of[case]).cohesion_scale if c.wet else None,
+               "wall_s_all_replicates": isj.get("wall_s_all_replicates")}
+        reps = isj.get("replicates") or []
+        row |= {"revolutions_each": ";".join(_fmt_or_dash(r.get("revolutions"), "{:.2f}") for r in reps),
+                "plateau_revolution_each": ";".join(_fmt_or_dash(r.get("plateau_revolution"), "{:.2f}") for r in reps),
+                "regime_each": ";".join(str(r["flow"]["regime"]) for r in reps)}
         if c.wet:
             ck = read_json(results / case / "check.json")
             dry = read_json(results / c.dry_partner / "is.json")

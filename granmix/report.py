@@ -277,8 +277,8 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
     rows = list(csv.DictReader(summary_csv.open()))
     cols = ["case", "alpha", "beta", "lambda", "Re1", "Re2", "predicted_phase", "IS_dry", "IS_dry_sem",
             "IS_mean", "IS_sem", "change_pct", "change_sem", "verdict", "unjudged_change_pct",
-            "unjudged_change_sem", "regime", "replicates", "cohesion_scale",
-            "n_particles", "wall_s"]
+            "unjudged_change_sem", "regime", "regime_each", "replicates", "revolutions_each",
+            "plateau_revolution_each", "cohesion_scale", "n_particles", "wall_s_all_replicates"]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(c, '')))}</td>" for c in cols) + "</tr>"
                    for r in rows)
