@@ -68,6 +68,8 @@ def sim_state(sim_dir: Path, now: float, engine) -> dict:
         detail += f", ETA {left / 60:.1f} min"
     if log.name != engine.LOG:
         detail += f" (resumed, {log.name})"
+    if scene.get("lengthened"):              # pipeline.lengthen: why this run is longer than the profile's
+        detail += f", lengthened from {scene['lengthened']['from_revolutions']:.3g}: no plateau there"
     return {"state": "running", "detail": detail}
 
 

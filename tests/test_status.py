@@ -31,7 +31,9 @@ def test_states_from_the_results_tree(raw, tmp_path):
     (sims / "3a" / "run.json").write_text("{not json")
     # 4a was resumed: log.lammps is old, the resume log is the one being written
     (sims / "4a" / "log.lammps").write_text("   Step Time v_rev\n")
-    (sims / "4a" / "log.resume1.lammps").write_text("   Step Time v_rev Atoms KinEng CPULeft\n 100 0.1 0.25 300 1e-6 60\n")
+    (sims / "4a" / "log.resume1.lammps").write_text("   Step Time v_rev Atoms KinEng CPULeft\n 100 0.1 5.25 300 1e-6 60\n")
+    (sims / "4a" / "scene.json").write_text(json.dumps({"revolutions": 7.5, "lengthened": {
+        "from_revolutions": 5.0, "measure": "IS_cells", "reason": "trend in the window"}}))
     import os
     os.utime(sims / "4f" / "log.lammps", (1, 1))
     os.utime(sims / "4a" / "log.lammps", (1, 1))
@@ -48,6 +50,7 @@ def test_states_from_the_results_tree(raw, tmp_path):
     assert rows["4k"]["state"] == "damaged" and "4k/is.json" in rows["4k"]["detail"]
     assert rows["4e"]["state"] != "done"
     assert rows["4a"]["state"] == "running" and "log.resume1.lammps" in rows["4a"]["detail"]
+    assert "5.25 of 7.5 revolutions" in rows["4a"]["detail"] and "lengthened from 5: no plateau" in rows["4a"]["detail"]
     text = status.render(list(rows.values()), profile="smoke")
     assert text.splitlines()[0] == "profile smoke"
     assert text.splitlines()[1].split() == ["case", "sim", "state", "detail"]
