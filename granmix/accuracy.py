@@ -136,6 +136,7 @@ def simulate_or_record(sim_dir, label: str, ranks: int | None = None, cfg=None) 
         pipeline.simulate(sim_dir, label, ranks, cfg)   # cfg: lengthened toward its plateau, if its profile caps
     except GuardTripped as err:
         scene = read_json(sim_dir / "scene.json")
+        (sim_dir / pipeline.DUMP).unlink(missing_ok=True)     # may be a link to a finished run's frames
         (sim_dir / pipeline.DUMP).write_bytes(gzip.compress(b"", mtime=0))     # no frame, valid gzip
         write_json(sim_dir / "run.json", {"failed": str(err), "n_particles": scene["n_particles"],
                                       "digest": scene.get("digest"),

@@ -122,10 +122,24 @@ def prepare(cfg: Config, sim: str, outdir) -> None:
     s = derive(cfg, sim)
     prog = _continuable(Path(outdir), s.lineage(), s.cap_rotate_steps)
     if prog is None:
+        _say_what_is_discarded(Path(outdir))
         discard_run_state(outdir)
     elif _base_run(prog)["rotate_steps"] > s.rotate_steps:
         s = derive(cfg, sim, rotate_steps=_base_run(prog)["rotate_steps"])
     _write_scene(s, sim, outdir)
+
+
+def _say_what_is_discarded(sim_dir: Path) -> None:
+    """One line in the step's log when a finished run is thrown away (another physics, or a run
+    longer than this config allows): its cost is then spent again."""
+    try:
+        fin = _base_run(read_json(sim_dir / PROGRESS))
+    except ResultError:
+        return
+    if fin.get("revolutions") is not None:
+        print(f"{sim_dir}: discarding a finished run of {fin['revolutions']:.3g} revolutions "
+              f"({sum(a.get('wall_s') or 0 for a in fin.get('engine_calls', [])) / 60:.0f} engine min): another "
+              "physics, or longer than this config's revolutions_cap allows")
 
 
 def _write_scene(s, run: str, outdir, lengthened: dict | None = None) -> None:
@@ -328,20 +342,32 @@ def lengthen(cfg: Config, sim_dir: Path) -> bool:
     False when the run has its plateau or its cap. The decision reads only the run's own
     series, never its dry or wet partner's, nor the verdict."""
     scene = read_json(sim_dir / "scene.json")
-    if scene.get("cap_rotate_steps", 0) <= scene["rotate_steps"]:
-        return False                                   # a fixed length, or at its cap
     run = scene.get("run", sim_dir.name)
+    if derive(cfg, run).cap_rotate_steps <= scene["rotate_steps"]:
+        return False                    # a fixed length, or at (or past: a lowered) cap: never shortened
     current = derive(cfg, run, rotate_steps=scene["rotate_steps"])
     if current.digest() != scene["digest"]:
         raise ResultError(f"{sim_dir / 'scene.json'}: not the scene this config gives (deck {scene['digest']}, "
                           f"config {current.digest()}): rerun snakemake")
     key = _raw_of(cfg.analysis.verdict_measure)
-    raw = measurement(cfg, sim_dir)[key]
+    try:
+        raw = measurement(cfg, sim_dir)[key]
+    except GuardTripped:
+        return False                    # measure names the guard; a broken run is not run longer
     if raw["stationary"]:
         return False
     _write_scene(derive(cfg, run, rotate_steps=current.longer_rotate_steps()), run, sim_dir,
                  lengthened={"from_revolutions": scene["revolutions"], "measure": key, "reason": raw["reason"]})
     return True
+
+
+def stopping_digest(cfg: Config) -> str:
+    """What the stopping rule (lengthen) decides by: the cap and step, and the settings of the
+    verdict measure's series and plateau test. A change of it reruns `simulate` (Snakefile)."""
+    a, p = cfg.analysis, cfg.profile
+    return settings_digest(p.revolutions_cap, p.revolutions_step, a.verdict_measure, a.min_window_frames,
+                           a.min_window_fraction, a.cell_size_in_large_d, a.min_cell_particles, a.radial_bins,
+                           a.sector_bins, a.floor_shuffles, cfg.guards.max_overlap_fraction)
 
 
 def _simulate_scene(sim_dir: Path, label: str, ranks: int | None) -> None:

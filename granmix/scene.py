@@ -18,6 +18,27 @@ from .config import (Case, Config, ConfigError, expected_count, max_bridges_per_
 
 G = 9.81
 
+# the scene fields of the stopping rule (pipeline.lengthen): in neither digest nor lineage
+LENGTHENING = ("cap_rotate_steps", "step_rotate_steps")
+
+# the code files a digest hashes, as this process first read them. The workflow's jobs are
+# threads of one Snakemake process (profiles/default): the Python it imported at start packs and
+# writes every deck, so a source edited while it runs must not be hashed as if it had
+_CODE_AS_IMPORTED: dict[Path, bytes] = {}
+
+
+def _input_bytes(path: Path) -> bytes:
+    """The bytes of one digest input; a Python source changed since this process first hashed
+    it is refused, with what to do (templates are read when rendered: hashed as they are)."""
+    data = Path(path).read_bytes()
+    if Path(path).suffix != ".py":
+        return data
+    first = _CODE_AS_IMPORTED.setdefault(Path(path), data)
+    if first != data:
+        raise ConfigError(f"{path}: changed while this workflow runs (its decks are written by the code it "
+                          "started with): let it finish or stop it, then run snakemake again")
+    return data
+
 
 @dataclass(frozen=True)
 class PairBridge:
@@ -109,14 +130,16 @@ class Scene:
 
     def digest(self) -> str:
         """Changes whenever anything that reaches the engine changes: the scene, the deck
-        template, the code that packs the initial state and, for bridge decks, the plugin."""
-        return self._hash(())
+        template, the code that packs the initial state and, for bridge decks, the plugin.
+        The lengthening cap and step never reach the engine: a change of them is simulate's
+        (its `stopping` trigger, pipeline.stopping_digest), not a new deck."""
+        return self._hash(LENGTHENING)
 
     def lineage(self) -> str:
         """The digest without the run length and the profile's name: two scenes of one lineage
         are the same physics from the same start, one run longer; the longer continues the
         shorter's final state (also when another profile asks for it, e.g. a study's base)."""
-        return self._hash(("revolutions", "rotate_steps", "profile", "cap_rotate_steps", "step_rotate_steps"))
+        return self._hash(("revolutions", "rotate_steps", "profile", *LENGTHENING))
 
     def longer_rotate_steps(self) -> int | None:
         """The next length of a run without a plateau (README: Run length), None at the cap."""
@@ -132,7 +155,7 @@ class Scene:
         h = hashlib.sha256(json.dumps(physics, sort_keys=True).encode())
         eng = engines.get(self.engine)
         for f in eng.inputs(self):
-            h.update(f.name.encode() + f.read_bytes())
+            h.update(f.name.encode() + _input_bytes(f))
         h.update(eng.version().encode())       # another engine build: another trajectory
         return h.hexdigest()[:16]
 

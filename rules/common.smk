@@ -2,9 +2,10 @@
 #
 # One invocation, one config: the main Snakemake process reads config.yaml (or the files of
 # --configfile, merged in Snakemake's way, then --config overrides), validates it and freezes it
-# into a snapshot named by its digest. The jobs it spawns (every `run:` rule re-parses this file in
-# a subprocess) inherit GRANMIX_CONFIG_SNAPSHOT and read that snapshot, so editing config.yaml
-# while a workflow runs changes nothing in it.
+# into a snapshot named by its digest. Jobs run as threads of this process (profiles/default:
+# force-use-threads) and use CFG as parsed; a job Snakemake spawns instead (a cluster's job, or a
+# profile without threads re-parses this file in a subprocess) inherits GRANMIX_CONFIG_SNAPSHOT
+# and reads that snapshot, so editing config.yaml while a workflow runs changes nothing in it.
 import json
 import os
 import sys
@@ -16,7 +17,7 @@ from snakemake.utils import validate
 from granmix.config import SCHEMA_PATH, ConfigError, load_workflow, parse as parse_config
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive, not_simulated
-from granmix import accuracy, cost, crossengine, pipeline, report
+from granmix import accuracy, cost, crossengine, pipeline, provenance, report
 from granmix.config import STUDIES
 from granmix.engines import NAMES as ENGINE_NAMES
 
@@ -54,6 +55,10 @@ WET = CFG.wet_cases()
 RESULTS = Path("results")
 # what each analysis output was computed with: a change reruns it (Snakemake's params trigger)
 ANALYSIS = pipeline.settings_digest(CFG.analysis, CFG.guards, PROFILE)
+# what a run's length is decided by (pipeline.lengthen): a change reruns simulate, which keeps the run
+STOPPING = pipeline.stopping_digest(CFG)
+# the code state provenance records: the one this process imported, not a commit made later
+provenance.code_state()
 
 
 # The order jobs start in. Engines longest first (priority = estimated engine core-minutes,

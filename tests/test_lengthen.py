@@ -105,3 +105,46 @@ def test_without_its_config_or_cap_a_run_keeps_its_length(raw, tmp_path, monkeyp
     pipeline.prepare(fixed, "4c", tmp_path)
     pipeline.simulate(tmp_path, "no cap", cfg=fixed)
     assert lengths == [derive(cfg, "4c").rotate_steps, derive(fixed, "4c").rotate_steps]
+
+
+def test_the_cap_is_not_part_of_the_deck_but_of_the_stopping_rule(raw):
+    """A cap or step never reaches the engine: the deck digest ignores them (no prepare rerun,
+    no killed run thrown away for it); simulate's stopping trigger sees them, and the plateau
+    test's settings, not the verdict's threshold."""
+    a, b = capped(raw, 1.0, 2.0, 0.5), capped(raw, 1.0, 4.0, 1.0)
+    assert derive(a, "4c").digest() == derive(b, "4c").digest() == derive(capped(raw, 1.0, 0.0, 0.0), "4c").digest()
+    assert pipeline.stopping_digest(a) != pipeline.stopping_digest(b)
+    r2 = json.loads(json.dumps(raw))
+    r2["analysis"]["min_window_frames"] = 12
+    assert pipeline.stopping_digest(capped(r2, 1.0, 2.0, 0.5)) != pipeline.stopping_digest(a)
+    r3 = json.loads(json.dumps(raw))
+    r3["analysis"]["verdict_sigma"] = 3.0
+    assert pipeline.stopping_digest(capped(r3, 1.0, 2.0, 0.5)) == pipeline.stopping_digest(a)
+
+
+def test_a_lowered_cap_keeps_a_longer_run(raw, tmp_path, monkeypatch):
+    cfg = capped(raw, 1.0, 2.2, 0.5)
+    pipeline.prepare(cfg, "4c", tmp_path)
+    lengths = _run_without_engine(monkeypatch, None)
+    pipeline.simulate(tmp_path, "to the cap", cfg=cfg)
+    lower = capped(raw, 1.0, 1.5, 0.5)
+    pipeline.simulate(tmp_path, "lowered cap", cfg=lower)      # the stopping trigger reruns simulate
+    assert lengths[-1] == lengths[-2] == derive(cfg, "4c").cap_rotate_steps
+
+
+def test_python_code_changed_while_the_workflow_runs_is_refused(tmp_path):
+    """Jobs are threads of one process: the code it imported writes the decks, so a digest must
+    not hash an edited source as if it had (scene._input_bytes)."""
+    from granmix import scene
+    src = tmp_path / "packing_like.py"
+    src.write_text("X = 1\n")
+    assert scene._input_bytes(src) == b"X = 1\n"
+    assert scene._input_bytes(src) == b"X = 1\n"
+    src.write_text("X = 2\n")
+    with pytest.raises(config.ConfigError, match="changed while this workflow runs"):
+        scene._input_bytes(src)
+    tpl = tmp_path / "drum.lammps.j2"                 # templates are read when rendered: hashed as they are
+    tpl.write_text("a")
+    scene._input_bytes(tpl)
+    tpl.write_text("b")
+    assert scene._input_bytes(tpl) == b"b"

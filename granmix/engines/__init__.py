@@ -40,6 +40,17 @@ class DeckError(ValueError):
     """A value that must not reach a deck (it would end the line it sits in)."""
 
 
+def dies_with_caller(cmd: list[str]) -> list[str]:
+    """An engine command that gets SIGTERM when the thread that started it ends (Linux
+    PR_SET_PDEATHSIG, set by util-linux' setpriv before it execs the engine). The workflow's
+    jobs are threads of the one Snakemake process, so an engine would otherwise outlive a
+    killed Snakemake and, after `unlock`, run beside its own rerun on the same checkpoints.
+    Not preexec_fn: that is unsafe in a process with threads. Without setpriv: the command."""
+    import shutil
+    setpriv = shutil.which("setpriv")
+    return [setpriv, "--pdeathsig", "TERM", "--", *cmd] if setpriv else list(cmd)
+
+
 def _one_line(value):
     """Every value rendered into a deck stays on its line: a newline would start a new command
     (e.g. `shell ...`). Config validation refuses such names first; this is the second wall."""

@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from .. import EngineError, GuardTripped, last_thermo  # noqa: F401  (last_thermo: this engine's too)
+from .. import EngineError, GuardTripped, dies_with_caller, last_thermo  # noqa: F401  (last_thermo: this engine's too)
 
 NAME = "lammps"
 FRESH_DECK = "in.lammps"
@@ -176,7 +176,7 @@ def run(deck: str | Path, workdir: str | Path, log_name: str = "log.lammps",
     workdir = Path(workdir)
     cmd = command(deck, log_name, ranks, variables)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=workdir, env=environment(), capture_output=True, text=True)
+    proc = subprocess.run(dies_with_caller(cmd), cwd=workdir, env=environment(), capture_output=True, text=True)
     wall = time.perf_counter() - t0
     if proc.returncode < 0:                 # killed: no engine message to show, name the signal
         sig = signal.Signals(-proc.returncode)

@@ -22,7 +22,7 @@ import subprocess
 import time
 from pathlib import Path
 
-from .. import EngineError, GuardTripped, last_thermo as _last_thermo
+from .. import EngineError, GuardTripped, dies_with_caller, last_thermo as _last_thermo
 from ... import packing
 from .deck import FRESH_DECK, NTYPES  # noqa: F401  (the interface's FRESH_DECK; NTYPES for tests)
 
@@ -149,7 +149,7 @@ def run(deck, workdir, log_name: str = LOG, ranks: int = 1, label: str = "",
     env = dict(os.environ, OMP_NUM_THREADS="1")
     t0 = time.perf_counter()
     with open(workdir / SCREEN, "w") as screen:
-        proc = subprocess.run(command(deck, log_name, ranks), cwd=workdir, env=env, stdout=screen,
+        proc = subprocess.run(dies_with_caller(command(deck, log_name, ranks)), cwd=workdir, env=env, stdout=screen,
                               stderr=subprocess.STDOUT, text=True)
     wall = time.perf_counter() - t0
     where = f" for {label}" if label else ""
