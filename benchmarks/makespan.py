@@ -43,6 +43,8 @@ def main() -> None:
     rows = calls(Path(args.sims))
     if args.since is not None:
         rows = [r for r in rows if r["started"] >= args.since]
+    if not rows:
+        raise SystemExit(f"{args.sims}: no engine call" + (" started after --since" if args.since is not None else ""))
     t0 = min(r["started"] for r in rows)
     end = max(r["started"] + r["wall_s"] for r in rows)
     core_s = sum(r["wall_s"] * r["ranks"] for r in rows)
