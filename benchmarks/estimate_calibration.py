@@ -28,7 +28,10 @@ from _common import ROOT, kept_run, write
 TREES = ROOT / "docs" / "results"
 # the accuracy study's points change the stiffness, the slab and the timestep (its neighbour
 # counts and list rebuilds): its runs would teach the mixture factors what is not the mixture
-OUTSIDE_THE_MODEL = {"accuracy"}
+# stop 17's lengthened `all` continued two_pass_kernel's runs (their first 5 revolutions are that
+# tree's engine calls again), and two of its calls (4k, 4k+r2) include a 12-minute SIGSTOP while
+# the CI ran (docs/results/lengthened/paused.json): kept for its verdicts, not for the prices
+OUTSIDE_THE_MODEL = {"accuracy", "lengthened"}
 
 
 def runs() -> list[dict]:
