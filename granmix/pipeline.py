@@ -652,14 +652,16 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
               for k, pr in enumerate(pairs) for side, j in zip(("dry", "wet"), pr)
               if not j[key].get("stationary", True)]
     mismatch = [k + 1 for k, (a, b) in enumerate(pairs) if verdict.regimes_differ(a["flow"]["regime"], b["flow"]["regime"])]
+    # the change is relative to the dry IS: undefined where the dry bed cannot be told from a mixed
+    # one (its IS within verdict_sigma in-run sems of 0: a ratio over noise, e.g. a 1:1 pair)
     undefined = [k + 1 for k, (a, b) in enumerate(pairs) if a[key]["mean"] is None or b[key]["mean"] is None
-                 or a[key]["mean"] == 0]
+                 or abs(a[key]["mean"]) <= analysis.verdict_sigma * (a[key].get("sem") or 0.0)]
     if moving:
         res |= {"change_pct": None, "change_sem": None, "verdict": "not_stationary", "reason": "; ".join(moving)}
     elif undefined:
         res |= {"change_pct": None, "change_sem": None, "verdict": "inconclusive",
-                "reason": f"{key} undefined or zero dry (too few useful cells, or a mixed dry bed) in "
-                          f"replicates {undefined}"}
+                "reason": f"{key} undefined, or dry within {analysis.verdict_sigma:g} sems of 0 (too few useful "
+                          f"cells, or a dry bed that does not segregate) in replicates {undefined}"}
     elif mismatch:
         a, b = pairs[mismatch[0] - 1]
         res |= {"change_pct": None, "change_sem": None, "verdict": "regime_mismatch",

@@ -74,6 +74,12 @@ def test_no_verdict_off_the_plateau_or_across_regimes(cfg, tmp_path):
     # a dry bed indistinguishable from mixed leaves the change undefined
     ck = _check(cfg, tmp_path, [_is(0.0, 0.01)], [_is(0.05, 0.01)])
     assert ck["verdict"] == "inconclusive" and ck["change_pct"] is None
+    # ... and so does one within verdict_sigma (2) in-run sems of 0 (stop 17's 3a seed 1: 0.017 +- 0.013),
+    # where the ratio would read -1300 %; a dry IS clear of 0 is judged as before
+    ck = _check(cfg, tmp_path, [_is(0.017, 0.013), _is(0.062, 0.003)], [_is(0.40, 0.002), _is(0.34, 0.002)], "E")
+    assert ck["verdict"] == "inconclusive" and ck["change_pct"] is None and "replicates [1]" in ck["reason"]
+    ck = _check(cfg, tmp_path, [_is(0.030, 0.013), _is(0.062, 0.003)], [_is(0.40, 0.002), _is(0.34, 0.002)], "E")
+    assert ck["change_pct"] is not None and "sems of 0" not in ck.get("reason", "")
 
 
 def test_replicate_mean_of_a_case(cfg):
