@@ -56,7 +56,7 @@ rule simulate:
     params:
         # a run lengthened toward its plateau stops by the analysis' plateau test: a change of
         # that test reruns the job (it keeps the run, and lengthens it if the test now asks)
-        stopping=lambda w: STOPPING if SCENES[w.sim].cap_rotate_steps > SCENES[w.sim].rotate_steps else "",
+        stopping=lambda w: STOPPING if SCENES[w.sim].lengthens else "",
     resources:
         # what a cluster scheduler is asked for, from the cost model (granmix/cost.py)
         runtime=lambda w: cost.runtime_minutes(SCENES[w.sim]),

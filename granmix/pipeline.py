@@ -139,7 +139,7 @@ def _say_what_is_discarded(sim_dir: Path) -> None:
     if fin.get("revolutions") is not None:
         print(f"{sim_dir}: discarding a finished run of {fin['revolutions']:.3g} revolutions "
               f"({sum(a.get('wall_s') or 0 for a in fin.get('engine_calls', [])) / 60:.0f} engine min): another "
-              "physics, or longer than this config's revolutions_cap allows")
+              "physics, or a length this config does not continue (revolutions, revolutions_cap)")
 
 
 def _write_scene(s, run: str, outdir, lengthened: dict | None = None) -> None:

@@ -141,9 +141,14 @@ class Scene:
         shorter's final state (also when another profile asks for it, e.g. a study's base)."""
         return self._hash(("revolutions", "rotate_steps", "profile", *LENGTHENING))
 
+    @property
+    def lengthens(self) -> bool:
+        """A run of this scene is lengthened toward its plateau (README: Run length)."""
+        return self.cap_rotate_steps > self.rotate_steps
+
     def longer_rotate_steps(self) -> int | None:
         """The next length of a run without a plateau (README: Run length), None at the cap."""
-        if self.rotate_steps >= self.cap_rotate_steps:
+        if not self.lengthens:
             return None
         return min(self.rotate_steps + self.step_rotate_steps, self.cap_rotate_steps)
 

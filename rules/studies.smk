@@ -66,8 +66,7 @@ rule study_simulate:
     params:
         # as simulate's (Snakefile): only a point whose profile lengthens runs has a stopping rule
         stopping=lambda w: (pipeline.stopping_digest(STUDY_POINTS[w.study][w.point].cfg)
-                            if STUDY_SCENES[w.study][(w.point, w.sim)].cap_rotate_steps
-                            > STUDY_SCENES[w.study][(w.point, w.sim)].rotate_steps else ""),
+                            if STUDY_SCENES[w.study][(w.point, w.sim)].lengthens else ""),
     resources:
         runtime=lambda w: cost.runtime_minutes(STUDY_SCENES[w.study][(w.point, w.sim)]),
         mem_mb=lambda w: cost.memory_mb(STUDY_SCENES[w.study][(w.point, w.sim)]),

@@ -58,7 +58,7 @@ def unsupported(scene) -> tuple[str, str] | None:
                           "bridge_viscosity: false for LIGGGHTS")
     if scene.contact_style == "hertz_history":
         return "engine", "LIGGGHTS runs Hertz-Mindlin from the material (contact_style granmix or granular), not hertz_history"
-    if scene.cap_rotate_steps > scene.rotate_steps:
+    if scene.lengthens:
         return "engine", ("granmix does not continue a finished LIGGGHTS run (no resume deck), so it cannot "
                           "lengthen one toward its plateau: set revolutions_cap: 0 for LIGGGHTS")
     if scene.capillary == "bridge" and scene.bridge_volume_radius > 0:
