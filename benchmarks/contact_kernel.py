@@ -41,20 +41,28 @@ VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_sty
     "wet granmix": (1, "granmix"),
 }
 EARLIER = "earlier kernel"
-EARLIER_REV = "6e302b3"          # stop 15: one pass over the list, every periodic pair twice, -O3 only
+EARLIER_REV = "9bbd4e9"          # stop 17: the two-pass loop, history in the atoms' slots only (kernel 2)
 
 
 def earlier_plugin(rev: str, workdir: Path) -> Path:
-    """The plugin of git revision `rev`, built from its own sources with its own flags (-O3,
-    no -march: granmix's build before this stop)."""
+    """The plugin of git revision `rev`, built from its own sources with its own flags (before
+    stop 16, -O3 alone; since, the host CPU's code generation of plugin.arch_flags)."""
     from granmix.engines.lammps import plugin
     src = Path(workdir) / f"plugin_{rev}"
     shutil.rmtree(src, ignore_errors=True)
     tree = subprocess.run(["git", "-C", str(ROOT), "archive", rev, "granmix/engines/lammps/plugin_src"],
                           capture_output=True, check=True).stdout
     tarfile.open(fileobj=io.BytesIO(tree)).extractall(src)
+    builder = subprocess.run(["git", "-C", str(ROOT), "show", f"{rev}:granmix/engines/lammps/plugin.py"],
+                             capture_output=True, text=True, check=True).stdout
+    arch = plugin.arch_flags() if "def arch_flags" in builder else []
     sources = sorted((src / "granmix/engines/lammps/plugin_src").glob("*.cpp"))
-    return plugin.compile_sources(sources, src / "granmix_bridge.so", arch=[])
+    return plugin.compile_sources(sources, src / "granmix_bridge.so", arch=arch)
+
+
+def same_frames(a: Path, b: Path) -> bool:
+    """Whether two runs of one deck wrote the same frames, byte for byte (the last repeat's)."""
+    return (a / "frames.part").read_bytes() == (b / "frames.part").read_bytes()
 
 
 def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir: Path, pair,
@@ -95,22 +103,27 @@ def main() -> None:
             new_dry = statistics.median(times["dry granmix"]) / prepared["dry granmix"][1]["n_particles"]
             for v, (d, info) in prepared.items():
                 t = statistics.median(times[v])
+                twin = f"{v}, {EARLIER}"
+                same = same_frames(d, prepared[twin][0]) if twin in prepared else ""
                 per = t / info["n_particles"]
                 rows.append({"pair": pair, "N_target": n, "variant": v, "n_particles": info["n_particles"],
                              "steps": args.steps, "loop_s_median": round(t, 4),
                              "loop_s_all": " ".join(f"{x:.3f}" for x in times[v]),
                              "spread_pct": round(100 * (max(times[v]) - min(times[v])) / t, 1),
                              "us_per_atom_step": round(t / (info["n_particles"] * args.steps) * 1e6, 4),
-                             "x_dry_granular": round(per / ref, 3), "x_dry_granmix": round(per / new_dry, 3)})
+                             "x_dry_granular": round(per / ref, 3), "x_dry_granmix": round(per / new_dry, 3),
+                             "frames_identical_to_earlier": same})
                 print(rows[-1])
     write(rows, "contact_kernel",
           f"Serial cost per step of the rotating drum, median of {args.repeats} interleaved runs of "
           f"{args.steps} steps (LAMMPS loop time) and their spread, only `contact_style` changed, "
           "and, in the `earlier kernel` rows, the plugin built from the sources and flags of "
-          f"{args.earlier} in place of this checkout's, `benchmarks/contact_kernel.py`.",
-          ["pair", "N", "variant", "us / atom-step", "spread %", "x dry granular", "x dry granmix"],
+          f"{args.earlier} in place of this checkout's, `benchmarks/contact_kernel.py`. `same frames`: "
+          "whether this kernel's run wrote the earlier kernel's frames byte for byte.",
+          ["pair", "N", "variant", "us / atom-step", "spread %", "x dry granular", "x dry granmix", "same frames"],
           lambda r: f"| {r['pair']} | {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | "
-                    f"{r['spread_pct']:.1f} | {r['x_dry_granular']:.2f} | {r['x_dry_granmix']:.2f} |")
+                    f"{r['spread_pct']:.1f} | {r['x_dry_granular']:.2f} | {r['x_dry_granmix']:.2f} | "
+                    f"{({True: 'yes', False: 'NO'}).get(r['frames_identical_to_earlier'], '')} |")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -194,6 +194,47 @@ dump_modify d sort id format float %.15g
     assert f < 1e-12 and t < 1e-12, f"force error {f:.2e}, torque error {t:.2e}"
 
 
+def _setup_forces(tmp_path, name, plugin_path, restart):
+    """The forces and torques of a restart file's state (run 0), read back as a resumed
+    checkpoint is."""
+    deck = restart_head(plugin_path, restart, 40) + f"""fix w all wall/gran granular {_granular(0.5)} zplane 0 NULL
+fix g all gravity 9.81 vector 0 0 -1
+fix nve all nve/sphere
+timestep {DT}
+dump s all custom 1 setup.txt id fx fy fz tqx tqy tqz
+dump_modify s sort id format float %.15g
+run 0
+"""
+    d = tmp_path / name
+    d.mkdir()
+    (d / "in.x").write_text(deck)
+    lammps.run(d / "in.x", d, label=name)
+    return next(iter(_frames(d / "setup.txt").values()))
+
+
+@pytest.mark.parametrize("wet", [False, True], ids=["dry", "wet"])
+def test_a_checkpoint_written_mid_run_holds_the_history_of_its_step(tmp_path, plugin_path, wet):
+    """Between neighbour-list builds each list entry holds its contact's history; a checkpoint
+    (`restart N`) written in the middle of a run must still carry the history of the step it
+    is written at, not of the last build. The same pile is checkpointed at step 8000 of a
+    10000-step run and written with write_restart after a run of exactly 8000 steps: read
+    back, both give the same forces and torques to rounding."""
+    radii = MIXTURES["1.33:1"]
+    mid = tmp_path / "mid"
+    mid.mkdir()
+    (mid / "in.x").write_text(_pile("fused", plugin_path, radii, wet, 10000, extra="restart 8000 ck.*\n"))
+    lammps.run(mid / "in.x", mid, label="mid")
+    end = tmp_path / "end"
+    end.mkdir()
+    (end / "in.x").write_text(_pile("fused", plugin_path, radii, wet, 8000) + "write_restart end.restart\n")
+    lammps.run(end / "in.x", end, label="end")
+    from_mid = _setup_forces(tmp_path, "read_mid", plugin_path, "../mid/ck.8000")
+    from_end = _setup_forces(tmp_path, "read_end", plugin_path, "../end/end.restart")
+    assert np.count_nonzero(np.abs(from_end[:, 4:7]).max(axis=1) > 0) >= 15     # tangential contacts
+    f, t = _worst(from_end, from_mid)
+    assert f < 1e-12 and t < 1e-12, f"force error {f:.2e}, torque error {t:.2e}"
+
+
 def _two_spheres(style, r1, r2, vn, vt, e, steps, dt=1e-7, omega=False, x1=0.0):
     """Sphere 2 hits sphere 1 (both free, no gravity) with normal speed vn and tangential vt.
     x1 != 0: sphere 1 at x1 in a box periodic along x, 2 cm wide, sphere 2 where the gap puts

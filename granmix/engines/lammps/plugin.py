@@ -17,8 +17,11 @@ SOURCE_DIR = Path(__file__).resolve().parent / "plugin_src"
 # the generation of granmix/contact's pair loop, recorded in run.json: a change that changes what
 # an atom-step costs gets a new name, and the cost model (granmix/cost.py) prices it apart
 # 1: one pass over the list, periodic pairs from both sides (stops 11-15);
-# 2: periodic pairs once, a branch-free pass picks the touching entries, built for the host CPU
-KERNEL = "granmix/contact 2"
+# 2: periodic pairs once, a branch-free pass picks the touching entries, built for the host CPU;
+# 3: each list entry holds its contact history between neighbour-list builds (the atoms' slots
+#    only across builds), so the loop no longer writes the partner's slot every step; positions
+#    and radii in one row per atom; wet, each entry's radius-only bridge factors per build
+KERNEL = "granmix/contact 3"
 SOURCES = sorted(SOURCE_DIR.glob("*.cpp"))
 HEADERS = sorted(SOURCE_DIR.glob("*.h"))
 

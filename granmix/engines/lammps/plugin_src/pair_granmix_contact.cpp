@@ -8,6 +8,7 @@
 #include "error.h"
 #include "force.h"
 #include "memory.h"
+#include "modify.h"
 #include "neigh_list.h"
 #include "neighbor.h"
 #include "update.h"
@@ -42,13 +43,20 @@ PairGranmixContact::PairGranmixContact(LAMMPS *lmp) : Pair(lmp)
   youngs = restitution = poisson = friction = costh = vfrac = nullptr;
   kn = kt = damp = srup_coef = f0_coef = v_coef = k_coef = nullptr;
   maxrad = nullptr;
-  ent_i = ent_j = ent_o = slot_i = slot_j = active = nullptr;
-  n_entries = slot_max = 0;
-  slot_build = -1;
+  ent_i = ent_j = ent_o = held = active = nullptr;
+  hist = xr = bridge = nullptr;
+  n_entries = entries_max = xr_max = 0;
+  entries_build = -1;
+  entries_stored = 1;
   n_formed = n_broken = e_ruptured = 0.0;
   nextra = 4;
   pvector = new double[nextra];
   for (int k = 0; k < nextra; k++) pvector[k] = 0.0;
+  // created with the pair style (pair_style or read_restart), so that it comes before the
+  // deck's later fixes in pre_exchange order (fix balance moves atoms there)
+  history_fix_id = utils::strdup("GRANMIX_CONTACT_HISTORY");
+  if (!modify->get_fix_by_id(history_fix_id))
+    modify->add_fix(std::string(history_fix_id) + " all granmix/contact/history");
 }
 
 PairGranmixContact::~PairGranmixContact()
@@ -62,7 +70,12 @@ PairGranmixContact::~PairGranmixContact()
       memory->destroy(a);
   }
   delete[] maxrad;
-  for (int *a : {ent_i, ent_j, ent_o, slot_i, slot_j, active}) memory->destroy(a);
+  for (int *a : {ent_i, ent_j, ent_o, held, active}) memory->destroy(a);
+  memory->destroy(hist);
+  memory->destroy(xr);
+  memory->destroy(bridge);
+  if (modify && modify->get_fix_by_id(history_fix_id)) modify->delete_fix(history_fix_id);
+  delete[] history_fix_id;
 }
 
 void PairGranmixContact::allocate()
@@ -192,7 +205,7 @@ void PairGranmixContact::init_style()
     neighbor->add_request(this, NeighConst::REQ_SIZE);
   else
     neighbor->add_request(this);
-  slot_build = -1;
+  entries_build = -1;
 }
 
 double PairGranmixContact::init_one(int i, int j)
@@ -212,9 +225,7 @@ double PairGranmixContact::init_one(int i, int j)
 }
 
 // Slots are compact: the partners of an atom fill slots 0..n-1 and slot n is free (0), so a
-// search or an insertion reads only the cache lines in use. Ending a contact moves the atom's last
-// partner into the freed slot; cached slots are checked against the partner's ID on every use,
-// so an entry whose partner moved finds it again.
+// search reads only the cache lines in use; store_history writes them so.
 int PairGranmixContact::find_partner(const int *list, tagint t) const
 {
   for (int k = 0; k < max_partners && list[k] != 0; k++)
@@ -222,40 +233,21 @@ int PairGranmixContact::find_partner(const int *list, tagint t) const
   return -1;
 }
 
-int PairGranmixContact::new_slot(int *list, double *shear, tagint t) const
+// the next free slot of a compact list takes partner t with displacement sign * s
+void PairGranmixContact::append_slot(int *list, double *shear, tagint t, const double *s, double sign,
+                                     tagint owner) const
 {
-  for (int k = 0; k < max_partners; k++)
-    if (list[k] == 0) {
-      list[k] = t;
-      shear[3 * k] = shear[3 * k + 1] = shear[3 * k + 2] = 0.0;
-      return k;
-    }
-  return -1;
+  int k = 0;
+  while (k < max_partners && list[k] != 0) k++;
+  if (k == max_partners) overflow(owner);
+  list[k] = t;
+  shear[3 * k] = sign * s[0];
+  shear[3 * k + 1] = sign * s[1];
+  shear[3 * k + 2] = sign * s[2];
 }
 
-// moves the partner in slot `from` to the free slot `to` and frees `from`
-static void move_slot(int *list, double *shear, int from, int to)
-{
-  list[to] = list[from];
-  shear[3 * to] = shear[3 * from];
-  shear[3 * to + 1] = shear[3 * from + 1];
-  shear[3 * to + 2] = shear[3 * from + 2];
-  list[from] = 0;
-  shear[3 * from] = shear[3 * from + 1] = shear[3 * from + 2] = 0.0;
-}
-
-// frees slot k of a compact list: the last partner takes its place
-void PairGranmixContact::free_slot(int *list, double *shear, int k) const
-{
-  int last = k;
-  while (last + 1 < max_partners && list[last + 1] != 0) last++;
-  list[k] = 0;
-  shear[3 * k] = shear[3 * k + 1] = shear[3 * k + 2] = 0.0;
-  if (last != k) move_slot(list, shear, last, k);
-}
-
-// Every local atom's slots made compact once per run setup: restart files written before the
-// lists were compact (or edited by hand) may have holes.
+// Every local atom's slots made compact once per run setup: restart files written by earlier
+// kernels (or edited by hand) may have holes.
 void PairGranmixContact::compact_all()
 {
   int **partners = atom->iarray[partner_index];
@@ -266,28 +258,48 @@ void PairGranmixContact::compact_all()
     int n = 0;
     for (int k = 0; k < max_partners; k++)
       if (p[k] != 0) {
-        if (k != n) move_slot(p, s, k, n);
+        if (k != n) {
+          p[n] = p[k];
+          for (int c = 0; c < 3; c++) {
+            s[3 * n + c] = s[3 * k + c];
+            s[3 * k + c] = 0.0;
+          }
+          p[k] = 0;
+        }
         n++;
       }
   }
 }
 
-// After each neighbour-list build (and when the list changed size): the flat entries and the
-// slot of every entry's partner in both partner lists, so the pair loop finds its history
-// without a search.
-void PairGranmixContact::map_slots()
+// After each neighbour-list build: the flat entries, each with the history its atom i holds
+// for its partner, so that the pair loop reads and writes history in list order. Partners are
+// atom IDs, and in a thin periodic slab a far image of a partner can be in the list as well:
+// the history goes to the image nearest now (within half a period on every periodic axis),
+// and a contact or bridge acts through that image until the next build. (A bridge between
+// spheres about half a period apart along the slab can reach both images; through the
+// stop-17 loop it moved to the other image on the step that one became the nearer.)
+void PairGranmixContact::load_history()
 {
   int **partners = atom->iarray[partner_index];
+  double **shear = atom->darray[shear_index];
+  double **x = atom->x;
   tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
+  const double hx = domain->xperiodic ? domain->prd_half[0] : INFINITY;
+  const double hy = domain->yperiodic ? domain->prd_half[1] : INFINITY;
+  const double hz = domain->zperiodic ? domain->prd_half[2] : INFINITY;
   int total = 0;
   for (int ii = 0; ii < list->inum; ii++) total += list->numneigh[list->ilist[ii]];
-  if (total > slot_max) {
-    slot_max = total + total / 4 + 16;
-    for (int **a : {&ent_i, &ent_j, &ent_o, &slot_i, &slot_j, &active}) {
+  if (total > entries_max) {
+    entries_max = total + total / 4 + 16;
+    for (int **a : {&ent_i, &ent_j, &ent_o, &held, &active}) {
       memory->destroy(*a);
-      memory->create(*a, slot_max, "pair:granmix_contact_entries");
+      memory->create(*a, entries_max, "pair:granmix_contact_entries");
     }
+    memory->destroy(hist);
+    memory->create(hist, 3 * entries_max, "pair:granmix_contact_history");
+    memory->destroy(bridge);
+    if (wet) memory->create(bridge, 3 * entries_max, "pair:granmix_contact_bridge");
   }
   int e = 0;
   for (int ii = 0; ii < list->inum; ii++) {
@@ -304,13 +316,60 @@ void PairGranmixContact::map_slots()
       ent_i[e] = i;
       ent_j[e] = j;
       ent_o[e] = o;
-      slot_i[e] = find_partner(partners[i], tag[j]);
-      slot_j[e] = o >= 0 ? find_partner(partners[o], tag[i]) : -1;
+      const int k = find_partner(partners[i], tag[j]);
+      const bool nearest = std::fabs(x[i][0] - x[j][0]) <= hx && std::fabs(x[i][1] - x[j][1]) <= hy &&
+          std::fabs(x[i][2] - x[j][2]) <= hz;
+      double *h = hist + 3 * e;
+      held[e] = k >= 0 && nearest;
+      if (held[e]) {
+        const double *s = shear[i] + 3 * k;
+        h[0] = s[0];
+        h[1] = s[1];
+        h[2] = s[2];
+      } else {
+        h[0] = h[1] = h[2] = 0.0;
+      }
+      if (wet) {
+        // the same expressions as the pair loop's before (so the same roundings)
+        const int it = atom->type[i], jt = atom->type[j];
+        const double ri = atom->radius[i], rj = atom->radius[j], radsum = ri + rj;
+        const double rmax = volume_radius(ri, rj), rr = ri * rj;
+        double *b = bridge + 3 * e;
+        b[0] = radsum + srup_coef[it][jt] * rmax;                              // rupture distance
+        b[1] = k_coef[it][jt] * std::sqrt(rr / (radsum * rmax * rmax * rmax));  // k, times S
+        b[2] = -2.0 * f0_coef[it][jt] * rr;                                     // F, times (...) radsum
+      }
       e++;
     }
   }
   n_entries = e;
-  slot_build = neighbor->ncalls;
+  entries_build = neighbor->ncalls;
+}
+
+// The entries' history into the atoms' slots: every local atom's slots are rewritten from
+// the entries that hold a contact or bridge, i's displacement for i, its negation for the
+// owner of j. Called by fix GRANMIX_CONTACT_HISTORY before atoms move and before restarts.
+void PairGranmixContact::store_history()
+{
+  if (entries_stored) return;
+  int **partners = atom->iarray[partner_index];
+  double **shear = atom->darray[shear_index];
+  tagint *tag = atom->tag;
+  for (int i = 0; i < atom->nlocal; i++) {
+    int *p = partners[i];
+    double *s = shear[i];
+    for (int k = 0; k < max_partners && p[k] != 0; k++) {
+      p[k] = 0;
+      s[3 * k] = s[3 * k + 1] = s[3 * k + 2] = 0.0;
+    }
+  }
+  for (int e = 0; e < n_entries; e++) {
+    if (!held[e]) continue;
+    const int i = ent_i[e], j = ent_j[e], o = ent_o[e];
+    append_slot(partners[i], shear[i], tag[j], hist + 3 * e, 1.0, tag[i]);
+    if (o >= 0) append_slot(partners[o], shear[o], tag[i], hist + 3 * e, -1.0, tag[o]);
+  }
+  entries_stored = 1;
 }
 
 // More partners than the geometry allows: spheres are being driven into each other (a run
@@ -325,36 +384,51 @@ void PairGranmixContact::overflow(tagint atom_id) const
 void PairGranmixContact::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
-  if (slot_build < 0) compact_all();
-  if (slot_build != neighbor->ncalls) map_slots();
+  if (entries_build != neighbor->ncalls) {
+    if (!entries_stored)      // atoms moved while the entries held history: it would be lost
+      error->one(FLERR, "pair granmix/contact: neighbour lists rebuilt before the contact history was "
+                        "stored into the atoms (fix GRANMIX_CONTACT_HISTORY deleted?)");
+    if (entries_build < 0) compact_all();
+    load_history();
+  }
+  entries_stored = 0;
 
-  double **x = atom->x, **v = atom->v, **f = atom->f, **omega = atom->omega, **torque = atom->torque;
+  // the per-atom vectors as flat arrays (LAMMPS allocates each in one block): an atom's row is
+  // then found without first loading its row pointer, a second random access per partner
+  const double *x = atom->x[0], *v = atom->v[0], *omega = atom->omega[0];
+  double *f = atom->f[0], *torque = atom->torque[0];
   double *radius = atom->radius, *rmass = atom->rmass;
   int *type = atom->type;
-  tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
-  int **partners = atom->iarray[partner_index];
-  double **shear = atom->darray[shear_index];
   const double dt = update->dt;
   const bool history_update = update->setupflag == 0;
 
-  // partners are atom IDs: in a thin periodic slab a pair also meets far images of j in the
-  // list; only the nearest image (within half a period on every periodic axis) is the contact
-  const double hx = domain->xperiodic ? domain->prd_half[0] : INFINITY;
-  const double hy = domain->yperiodic ? domain->prd_half[1] : INFINITY;
-  const double hz = domain->zperiodic ? domain->prd_half[2] : INFINITY;
-
   double n_active = 0.0;
 
-  // pass 1, without branches: the entries whose spheres touch or that hold a partner slot
+  // an atom's position and radius in one row (LAMMPS aligns allocations to 64 bytes, so a row
+  // never straddles two cache lines): one random access per partner instead of two
+  const int nall = nlocal + atom->nghost;
+  if (nall > xr_max) {
+    xr_max = nall + nall / 4 + 16;
+    memory->destroy(xr);
+    memory->create(xr, 4 * xr_max, "pair:granmix_contact_xr");
+  }
+  for (int i = 0; i < nall; i++) {
+    xr[4 * i] = x[3 * i];
+    xr[4 * i + 1] = x[3 * i + 1];
+    xr[4 * i + 2] = x[3 * i + 2];
+    xr[4 * i + 3] = radius[i];
+  }
+
+  // pass 1, without branches: the entries whose spheres touch or that hold a contact or bridge
   // (most entries are neither; a branch per entry would be mispredicted about half the time)
   int n_act = 0;
   for (int e = 0; e < n_entries; e++) {
-    const int i = ent_i[e], j = ent_j[e];
-    const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
-    const double radsum = radius[i] + radius[j];
+    const double *pi = xr + 4 * ent_i[e], *pj = xr + 4 * ent_j[e];
+    const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
+    const double radsum = pi[3] + pj[3];
     active[n_act] = e;
-    n_act += (dx * dx + dy * dy + dz * dz < radsum * radsum) | (slot_i[e] >= 0);
+    n_act += (dx * dx + dy * dy + dz * dz < radsum * radsum) | held[e];
   }
 
   // pass 2: the contact and bridge law of those entries
@@ -362,54 +436,31 @@ void PairGranmixContact::compute(int eflag, int vflag)
     const int e = active[a];
     const int i = ent_i[e], j = ent_j[e], jo = ent_o[e];
     const int itype = type[i];
-    const double ri = radius[i], mi = rmass[i];
-    int *pi = partners[i];
-    double *si = shear[i];
-    const double dx = x[i][0] - x[j][0], dy = x[i][1] - x[j][1], dz = x[i][2] - x[j][2];
+    const double *pi = xr + 4 * i, *pj = xr + 4 * j;
+    const double ri = pi[3], mi = rmass[i];
+    const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
     const double rsq = dx * dx + dy * dy + dz * dz;
-    const double rj = radius[j];
+    const double rj = pj[3];
     const double radsum = ri + rj;
     const bool touching = rsq < radsum * radsum;
-    const tagint tj = tag[j];
-    int ki = slot_i[e];
-    if (ki >= 0 && pi[ki] != tj) ki = slot_i[e] = find_partner(pi, tj);    // a slot freed since
-    if (ki < 0 && !touching) continue;       // its slot had gone stale, and the spheres are apart
-    if (ki >= 0 && (std::fabs(dx) > hx || std::fabs(dy) > hy || std::fabs(dz) > hz))
-      continue;                              // a far periodic image of a partner
-    const bool jlocal = jo >= 0;             // j's force and history go to atom jo
-    int *pj = jlocal ? partners[jo] : nullptr;
-    double *sj = jlocal ? shear[jo] : nullptr;
-    int kj = -1;
-    if (ki < 0) {                            // surfaces touch: a contact (and bridge) starts
-      ki = slot_i[e] = new_slot(pi, si, tj);
-      if (ki < 0) overflow(tag[i]);
-      if (jlocal) {
-        kj = slot_j[e] = new_slot(pj, sj, tag[i]);
-        if (kj < 0) overflow(tj);
-      }
+    const bool jlocal = jo >= 0;             // j's force goes to atom jo
+    double *xii = hist + 3 * e;              // tangential displacement of i relative to j
+    if (!held[e]) {                          // surfaces touch: a contact (and bridge) starts
+      held[e] = 1;
+      xii[0] = xii[1] = xii[2] = 0.0;
       if (wet) n_formed += jlocal ? 1.0 : 0.5;
-    } else if (jlocal) {
-      kj = slot_j[e];
-      if (kj < 0 || pj[kj] != tag[i]) kj = slot_j[e] = find_partner(pj, tag[i]);
     }
-    const int jtype = type[j];
-    double *xii = si + 3 * ki;               // tangential displacement of i relative to j
-    double *xij = kj >= 0 ? sj + 3 * kj : nullptr;
-
-    // the contact (dry) or the bridge (wet) has ended: both atoms' slots are freed
-    auto free_slots = [&]() {
-      free_slot(pi, si, ki);
-      slot_i[e] = -1;
-      if (kj >= 0) {
-        free_slot(pj, sj, kj);
-        slot_j[e] = -1;
-      }
+    // the contact (dry) or the bridge (wet) has ended
+    auto release = [&]() {
+      held[e] = 0;
+      xii[0] = xii[1] = xii[2] = 0.0;
     };
     if (!touching && !wet) {
-      free_slots();
+      release();
       continue;
     }
 
+    const int jtype = type[j];
     const double r = std::sqrt(rsq);
     const double rinv = 1.0 / r;
     const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;
@@ -422,17 +473,12 @@ void PairGranmixContact::compute(int eflag, int vflag)
       const double reff = ri * rj / radsum;
       const double mj = rmass[j];
       const double meff = mi * mj / (mi + mj);
-      const double w[3] = {ri * omega[i][0] + rj * omega[j][0], ri * omega[i][1] + rj * omega[j][1],
-                           ri * omega[i][2] + rj * omega[j][2]};
+      const double *wi = omega + 3 * i, *wj = omega + 3 * j, *vi = v + 3 * i, *vj = v + 3 * j;
+      const double w[3] = {ri * wi[0] + rj * wj[0], ri * wi[1] + rj * wj[1], ri * wi[2] + rj * wj[2]};
       double fc[3], tc[3];
-      granmix::hertz_mindlin(nx, ny, nz, delta, reff, meff, v[i][0] - v[j][0], v[i][1] - v[j][1],
-                             v[i][2] - v[j][2], w[0], w[1], w[2], kn[itype][jtype], kt[itype][jtype],
+      granmix::hertz_mindlin(nx, ny, nz, delta, reff, meff, vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2], w[0],
+                             w[1], w[2], kn[itype][jtype], kt[itype][jtype],
                              damp[itype][jtype], friction[itype][jtype], dt, history_update, xii, fc, tc);
-      if (xij) {
-        xij[0] = -xii[0];
-        xij[1] = -xii[1];
-        xij[2] = -xii[2];
-      }
       fx = fc[0];
       fy = fc[1];
       fz = fc[2];
@@ -441,21 +487,20 @@ void PairGranmixContact::compute(int eflag, int vflag)
       tz = tc[2];
       li = ri - 0.5 * delta;
       lj = rj - 0.5 * delta;
-    } else if (xii[0] != 0.0 || xii[1] != 0.0 || xii[2] != 0.0) {
-      // wet and apart: the bridge holds, the contact history ends (once: j's copy mirrors i's,
-      // so it is zero too from then on and is not written again while the bridge stretches)
+    } else {
+      // wet and apart: the bridge holds, the contact history ends
       xii[0] = xii[1] = xii[2] = 0.0;
-      if (xij) xij[0] = xij[1] = xij[2] = 0.0;
     }
 
     double evdwl = 0.0;
     if (wet) {
-      const double rmax = volume_radius(ri, rj);
-      const double s_rup = srup_coef[itype][jtype] * rmax;
-      const double rup = radsum + s_rup;
-      const double reff2 = 2.0 * ri * rj / radsum;       // Willett's R = 2 r_i r_j / (r_i + r_j)
+      const double *b = bridge + 3 * e;
+      const double rup = b[0];
       if (rsq > rup * rup) {                 // stretched past rupture: the bridge is gone
-        free_slots();
+        release();
+        const double rmax = volume_radius(ri, rj);
+        const double s_rup = srup_coef[itype][jtype] * rmax;
+        const double reff2 = 2.0 * ri * rj / radsum;     // Willett's R = 2 r_i r_j / (r_i + r_j)
         const double wgt = jlocal ? 1.0 : 0.5;
         const double V = v_coef[itype][jtype] * rmax * rmax * rmax;
         n_broken += wgt;
@@ -465,39 +510,46 @@ void PairGranmixContact::compute(int eflag, int vflag)
       }
       n_active += jlocal ? 1.0 : 0.5;
       // Willett: F = 2 pi R gamma cos / (1 + 2.1 k S + 10 (k S)^2), k = sqrt(R / V) / 2
-      const double rr = ri * rj;
       const double S = r - radsum;
       const double Sc = S > 0.0 ? S : 0.0;
-      const double Sp = k_coef[itype][jtype] * std::sqrt(rr / (radsum * rmax * rmax * rmax)) * Sc;
-      double fcap = -2.0 * f0_coef[itype][jtype] * rr / ((1.0 + 2.1 * Sp + 10.0 * Sp * Sp) * radsum);
+      const double Sp = b[1] * Sc;
+      double fcap = b[2] / ((1.0 + 2.1 * Sp + 10.0 * Sp * Sp) * radsum);
       if (mu > 0.0) {                        // Nase et al. viscous normal force, gap floored at s_min
-        const double rstar = rr / radsum;
-        const double vn = (v[i][0] - v[j][0]) * nx + (v[i][1] - v[j][1]) * ny + (v[i][2] - v[j][2]) * nz;
+        const double rstar = ri * rj / radsum;
+        const double *vi = v + 3 * i, *vj = v + 3 * j;
+        const double vn = (vi[0] - vj[0]) * nx + (vi[1] - vj[1]) * ny + (vi[2] - vj[2]) * nz;
         fcap -= 6.0 * MY_PI * mu * rstar * rstar * vn / (S > smin ? S : smin);
       }
       fx += fcap * nx;                       // fcap < 0 attracts
       fy += fcap * ny;
       fz += fcap * nz;
       if (eflag) {
+        const double rmax = volume_radius(ri, rj);
+        const double s_rup = srup_coef[itype][jtype] * rmax;
+        const double reff2 = 2.0 * ri * rj / radsum;
         const double F0 = f0_coef[itype][jtype] * reff2;
         const double k = 0.5 * std::sqrt(reff2 / (v_coef[itype][jtype] * rmax * rmax * rmax));
         evdwl = -F0 * willett_work_factor(k, Sc, s_rup) - (S < 0 ? F0 * (-S) : 0.0);
       }
     }
 
-    f[i][0] += fx;
-    f[i][1] += fy;
-    f[i][2] += fz;
-    torque[i][0] -= li * tx;
-    torque[i][1] -= li * ty;
-    torque[i][2] -= li * tz;
+    f[3 * i] += fx;
+    f[3 * i + 1] += fy;
+    f[3 * i + 2] += fz;
     if (jlocal) {
-      f[jo][0] -= fx;
-      f[jo][1] -= fy;
-      f[jo][2] -= fz;
-      torque[jo][0] -= lj * tx;
-      torque[jo][1] -= lj * ty;
-      torque[jo][2] -= lj * tz;
+      f[3 * jo] -= fx;
+      f[3 * jo + 1] -= fy;
+      f[3 * jo + 2] -= fz;
+    }
+    if (touching) {                          // a stretched bridge pulls along the normal only
+      torque[3 * i] -= li * tx;
+      torque[3 * i + 1] -= li * ty;
+      torque[3 * i + 2] -= li * tz;
+      if (jlocal) {
+        torque[3 * jo] -= lj * tx;
+        torque[3 * jo + 1] -= lj * ty;
+        torque[3 * jo + 2] -= lj * tz;
+      }
     }
     if (evflag) ev_tally_xyz(i, jlocal ? jo : j, nlocal, 0, evdwl, 0.0, fx, fy, fz, dx, dy, dz);
   }

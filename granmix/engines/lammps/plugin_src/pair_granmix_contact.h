@@ -15,14 +15,19 @@
    capillary force of granmix/bridge: a bridge forms when surfaces touch and pulls until
    Lian's rupture distance. Without it no bridge is stored or computed.
 
-   State: one slot per contact (dry) or bridge (wet) in `fix property/atom i2_contact K
-   d2_shear 3K ghost no` (partner atom ID and tangential displacement), which migrates with
-   atoms and goes into restart files. Each atom keeps its own copy (the partner's holds the
-   negated displacement); a pair across ranks is computed on both, each updating its own. A
-   pair of local atoms that meet across a periodic boundary, which newton off lists once from
-   each side, is computed once, by the atom with the smaller ID, for both.
+   State: between neighbour-list builds, each list entry holds its own contact history (held
+   or not, tangential displacement), read and written in list order by the pair loop. The
+   atoms hold it across builds: one slot per contact (dry) or bridge (wet) in `fix
+   property/atom i2_contact K d2_shear 3K ghost no` (partner atom ID and tangential
+   displacement), which migrates with atoms and goes into restart files. Each atom keeps its
+   own copy (the partner's holds the negated displacement); a pair across ranks is computed on
+   both, each updating its own. The entries are stored into the atoms' slots before atoms move
+   between ranks or are reordered, before a restart file is written and at the end of a run
+   (fix GRANMIX_CONTACT_HISTORY, which the pair style creates), and read back after the next
+   build. A pair of local atoms that meet across a periodic boundary, which newton off lists
+   once from each side, is computed once, by the atom with the smaller ID, for both.
    The pair loop runs in two passes: a branch-free pass over the flat entries picks those that
-   touch or hold a slot, the second computes only those.
+   touch or hold a contact, the second computes only those.
    Requires newton_pair off, an atom map and an orthogonal box. */
 
 #ifndef LMP_PAIR_GRANMIX_CONTACT_H
@@ -46,6 +51,7 @@ class PairGranmixContact : public Pair {
   void write_restart_settings(FILE *) override;
   void read_restart_settings(FILE *) override;
   void *extract(const char *, int &) override;
+  void store_history();     // the entries' history into the atoms' slots (before atoms move)
 
  protected:
   int max_partners;
@@ -63,26 +69,31 @@ class PairGranmixContact : public Pair {
   double *maxrad;
 
   // The pair entries, flat, rebuilt with the neighbour list: i, j, the atom that takes j's
-  // force, torque and history (owner), and the slot of each entry's partner in the partner
-  // lists of i and of the owner (checked against the partner's ID on every use: slots are
-  // compact, a partner moves when an earlier one ends). The owner is j when local; for a
+  // force, torque and history (owner), and the entry's own history: whether it holds a contact
+  // or bridge, and i's tangential displacement relative to j. The owner is j when local; for a
   // periodic image of a local atom (serial, or a rank holding both) the atom itself, and the
   // copy of the pair in the other atom's list is left out (newton off lists it twice); -1 for
   // an image of an atom another rank owns (computed there as well, each rank its own copy).
-  int *ent_i, *ent_j, *ent_o, *slot_i, *slot_j;
+  int *ent_i, *ent_j, *ent_o, *held;
+  double *hist;
+  double *bridge;   // wet: per entry its rupture distance and the two radius-only factors of
+                    // Willett's force, computed once per list build (the radii do not change)
   int *active;      // entries whose spheres touch or that hold a contact or bridge, this step
-  int n_entries, slot_max;
-  bigint slot_build;
+  int n_entries, entries_max;
+  double *xr;       // this step's x, y, z and radius of every local and ghost atom, 32 bytes a row
+  int xr_max;
+  bigint entries_build;
+  int entries_stored;       // 1: the atoms' slots hold what the entries hold
+  char *history_fix_id;
 
   double n_formed, n_broken, e_ruptured;
 
   void allocate();
   double volume_radius(double ri, double rj) const { return rvol > 0.0 ? rvol : (ri > rj ? ri : rj); }
   int find_partner(const int *list, tagint t) const;
-  int new_slot(int *list, double *shear, tagint t) const;
-  void free_slot(int *list, double *shear, int k) const;
+  void append_slot(int *list, double *shear, tagint t, const double *s, double sign, tagint owner) const;
   void compact_all();
-  void map_slots();
+  void load_history();
   void overflow(tagint atom_id) const;
 };
 

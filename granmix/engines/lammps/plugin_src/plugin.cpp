@@ -1,9 +1,11 @@
-/* Registers pair styles granmix/bridge and granmix/contact and fix granmix/drum with LAMMPS' `plugin load`.
+/* Registers pair styles granmix/bridge and granmix/contact, fix granmix/drum and granmix/contact's
+   own fix granmix/contact/history with LAMMPS' `plugin load`.
    The wheel ships no lammpsplugin.h; this is its documented C interface. */
 
 #include "lammps.h"
 #include "pair_granmix_bridge.h"
 #include "pair_granmix_contact.h"
+#include "fix_granmix_contact_history.h"
 #include "fix_granmix_drum.h"
 
 extern "C" {
@@ -30,6 +32,10 @@ using namespace LAMMPS_NS;
 static Pair *bridge_creator(LAMMPS *lmp) { return new PairGranmixBridge(lmp); }
 static Pair *contact_creator(LAMMPS *lmp) { return new PairGranmixContact(lmp); }
 static Fix *drum_creator(LAMMPS *lmp, int argc, char **argv) { return new FixGranmixDrum(lmp, argc, argv); }
+static Fix *history_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixGranmixContactHistory(lmp, argc, argv);
+}
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
@@ -53,5 +59,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "granmix/drum";
   plugin.info = "granmix rotating drum wall (Hertz-Mindlin of granmix/contact)";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &drum_creator;
+  (*register_plugin)(&plugin, lmp);
+
+  plugin.name = "granmix/contact/history";
+  plugin.info = "granmix/contact's per-entry contact history into the atoms (created by the pair style)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &history_creator;
   (*register_plugin)(&plugin, lmp);
 }
