@@ -9,7 +9,7 @@ The fit, in two steps, both medians:
   wet) of its us per atom-step over the median of its group (style, wet, drum wall, pair-loop generation): what one
   mixture costs relative to the others, learned across every style;
 - us(style, wet) = the median of us / factor(mixture) over the runs of the style and wall the
-  decks use today (pair granular on the region wall, granmix/contact's two-pass loop on fix granmix/drum).
+  decks use today (pair granular on the region wall, granmix/contact's current pair loop on fix granmix/drum).
 `--holdout TREE` learns the factors without TREE's runs and reports TREE's runs against them
 (the factors out of sample; the style costs still in sample). Writes every run's measured /
 estimated ratio to docs/benchmarks/estimate_calibration.{csv,md}; `--fit` prints the numbers
@@ -133,8 +133,8 @@ def main() -> None:
              "Every kept run of the workflow (docs/results/*/sims): its engine wall time against "
              "granmix/cost.py's N x steps x us(contact style, dry/wet) x factor(mixture). Factors and costs are "
              "medians of these same runs (the script's docstring): in sample. The runs priced are those of "
-             "today's decks (pair granular on the region wall, granmix/contact's two-pass loop on fix granmix/drum); "
-             f"granmix/contact's runs on the region wall or with the one-pass loop ({len(rows) - len(priced)}) only "
+             "today's decks (pair granular on the region wall, granmix/contact's current pair loop (run.json `kernel`) on fix granmix/drum); "
+             f"granmix/contact's runs on the region wall or with an earlier pair loop ({len(rows) - len(priced)}) only "
              "teach the factors.\n\n"
              f"In sample: {summary(priced)}.\n\n" + holdout_line +
              "Factors: " + ", ".join(f"{m} mm x{f:.2f}" for m, f in sorted(factor.items())) + ".\n\n"

@@ -10,13 +10,15 @@ is the median of its runs' cost over their group's median (style, wet, drum wall
 generation), learned across every style, since what a mixture costs (its contacts per atom:
 3.1-3.9 neighbours per atom for 1:1 and 1.1:1, 5.3-5.5 for 1.3:1 and 1.9:1 in stop 12's logs)
 is a matter of its packing, not of the kernel; a style's cost is the median of cost / factor
-over the runs of today's decks (pair granular on the region wall, granmix/contact's two-pass
-loop on fix granmix/drum, run.json's `kernel`). The script writes every run's measured and
+over the runs of today's decks (pair granular on the region wall, granmix/contact's current
+pair loop on fix granmix/drum, run.json's `kernel`). The script writes every run's measured and
 estimated time to docs/benchmarks/estimate_calibration.{csv,md}; tests/test_cost.py checks
 these numbers against that table. Out of sample, stop 13's `all` against factors learned
 without it: 26 of 26 runs within 20 % (0.81-1.19); without the factors 7 of 26. Stop 16's
 `all` against its prediction (stop 13's costs times the benchmark's kernel ratio): 21 of 26
-within 20 % (0.70-0.98). Caveats: a mixture no kept run has simulated costs its style's
+within 20 % (0.70-0.98). Stop 18's kernel-3 runs (docs/results/kernel3) against their prediction
+(stop 16's costs times the benchmark's side-by-side ratio at N = 2000): 18 of 18 within 20 %
+(0.88-1.17). Caveats: a mixture no kept run has simulated costs its style's
 median (factor 1; the four mixtures above span 0.74-1.20); the runs were made under
 different loads of a shared machine; and the largest kept scene holds 3,093
 particles, so the 26,500-particle 4:1 scenes of `overnight` are an extrapolation.
@@ -30,20 +32,20 @@ from .config import expected_count_of_radii
 # (cost style, wet) -> us per atom-step (medians, see the module docstring); the cost style is
 # the contact style for LAMMPS and the engine for LIGGGHTS (engines.<name>.cost_style)
 US_PER_ATOM_STEP = {
-    ("granular", False): 0.517,     # 16 runs (wall/gran/region)
-    ("granular", True): 0.659,      # 40 runs
-    ("granmix", False): 0.199,      # 8 runs (fix granmix/drum, two-pass loop: stop 16's `all`)
-    ("granmix", True): 0.217,       # 18 runs
+    ("granular", False): 0.511,     # 16 runs (wall/gran/region)
+    ("granular", True): 0.646,      # 40 runs
+    ("granmix", False): 0.204,      # 6 runs (fix granmix/drum, pair-loop generation 3: stop 18's kernel3 runs)
+    ("granmix", True): 0.225,       # 12 runs
     ("liggghts", False): 0.543,     # 4 runs (the engines study, stop 14: mesh drum)
     ("liggghts", True): 0.931,      # 4 runs (easo/capillary/viscous)
 }
 # mixture (radii in mm, smaller first) -> its cost per atom-step over its style's median, from
-# every kept run of the mixture (156 runs, any style, engine, wall and pair-loop generation)
+# every kept run of the mixture (174 runs, any style, engine, wall and pair-loop generation)
 MIXTURE_FACTOR: dict[tuple[float, float], float] = {
-    (0.4, 0.4): 0.744,              # 3a, 3b: 18 runs
+    (0.4, 0.4): 0.744,              # 3a, 3b: 22 runs
     (0.4, 0.75): 1.195,             # 4b, 4e, 4h, 4k: 32 runs
-    (0.75, 1.0): 1.065,             # 4c, 4f, 4i, 4l (7a, 7b): 58 runs
-    (0.9, 1.0): 0.767,              # 5a, 5b, 7d (7c): 48 runs
+    (0.75, 1.0): 1.078,             # 4c, 4f, 4i, 4l (7a, 7b): 66 runs
+    (0.9, 1.0): 0.788,              # 5a, 5b, 7d (7c): 54 runs
 }
 US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular", False)] * 0.228 / 0.393, 3)
 
