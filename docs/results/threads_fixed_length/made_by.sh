@@ -13,23 +13,8 @@ date -u +%FT%TZ > ../s21-start.txt
 .venv/bin/snakemake -j2 all --config 'profiles={"default": {"revolutions_cap": 0}}'
 echo "rc=$?" ; date -u +%FT%TZ > ../s21-end.txt
 
-# ---- .runs/keep-s21.sh
-# copy the kept JSON of stop 18's fresh `all` (default, fixed 5 revolutions: revolutions_cap 0, jobs as threads)
-set -e
-SRC=/work/main/.runs/s21/results
-DST=/work/main/docs/results/threads_fixed_length
-mkdir -p $DST
-for c in $SRC/*/; do
-  c=$(basename $c); [ "$c" = sims ] || [ "$c" = accuracy ] || [ "$c" = benchmarks ] || [ "$c" = logs ] && continue
-  mkdir -p $DST/$c; cp $SRC/$c/*.json $DST/$c/ 2>/dev/null || true
-done
-for r in $SRC/sims/default/lammps/*/; do
-  r=$(basename $r); [ -f $SRC/sims/default/lammps/$r/run.json ] || continue
-  mkdir -p $DST/sims/default/lammps/$r
-  cp $SRC/sims/default/lammps/$r/is.json $SRC/sims/default/lammps/$r/run.json $SRC/sims/default/lammps/$r/scene.json $DST/sims/default/lammps/$r/
-done
-cp $SRC/summary.csv $DST/
-if [ -d $SRC/figures ]; then mkdir -p $DST/figures; cp $SRC/figures/*.png $DST/figures/; fi
+# ---- .runs/keep-s21.sh: the keep script of docs/results/lengthened/made_by.sh (.runs/keep-s19.sh) with
+#      SRC=/work/main/.runs/s21/results and DST=/work/main/docs/results/threads_fixed_length
 
 # ---- then
 cp .runs/s21-estimate_before.txt docs/results/threads_fixed_length/estimate_before.txt
