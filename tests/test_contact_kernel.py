@@ -162,38 +162,6 @@ def test_two_ranks_give_the_forces_of_one(tmp_path, plugin_path):
         assert f < 1e-9 and t < 1e-9, f"step {step}: force error {f:.2e}, torque error {t:.2e}"
 
 
-@pytest.mark.parametrize("wet", [False, True], ids=["dry", "wet"])
-def test_a_restart_in_the_middle_of_contacts_brings_back_every_contact(tmp_path, plugin_path, wet):
-    """Stop at step 8000 with the pile in contact and write a restart; evaluate the forces of
-    that state (run 0) before and after reading it back: partners and tangential displacements
-    return from fix property/atom, so every force and torque is the same to rounding. (A
-    restart is not a bitwise continuation of any velocity-dependent contact law: setup uses
-    full-step velocities where the step used half-step ones; the comparison is setup to setup.)"""
-    radii = MIXTURES["1.33:1"]
-    setup_dump = ("undump d\ndump s all custom 1 setup.txt id fx fy fz tqx tqy tqz\n"
-                  "dump_modify s sort id format float %.15g\nrun 0\n")
-    first = _pile("fused", plugin_path, radii, wet, 8000) + "write_restart half.restart\n" + setup_dump
-    d1 = tmp_path / "first"
-    d1.mkdir()
-    (d1 / "in.x").write_text(first)
-    lammps.run(d1 / "in.x", d1, label="first")
-    second = restart_head(plugin_path, "../first/half.restart", 40) + f"""fix w all wall/gran granular {_granular(0.5)} zplane 0 NULL
-fix g all gravity 9.81 vector 0 0 -1
-fix nve all nve/sphere
-timestep {DT}
-dump d all custom 1 forces.txt id fx fy fz tqx tqy tqz
-dump_modify d sort id format float %.15g
-{setup_dump}"""
-    d2 = tmp_path / "second"
-    d2.mkdir()
-    (d2 / "in.x").write_text(second)
-    lammps.run(d2 / "in.x", d2, label="second")
-    before, after = _frames(d1 / "setup.txt")[8000], _frames(d2 / "setup.txt")[8000]
-    assert np.count_nonzero(np.abs(before[:, 4:7]).max(axis=1) > 0) >= 15     # tangential contacts
-    f, t = _worst(before, after)
-    assert f < 1e-12 and t < 1e-12, f"force error {f:.2e}, torque error {t:.2e}"
-
-
 def _setup_forces(tmp_path, name, plugin_path, restart):
     """The forces and torques of a restart file's state (run 0), read back as a resumed
     checkpoint is."""
@@ -210,6 +178,28 @@ run 0
     (d / "in.x").write_text(deck)
     lammps.run(d / "in.x", d, label=name)
     return next(iter(_frames(d / "setup.txt").values()))
+
+
+@pytest.mark.parametrize("wet", [False, True], ids=["dry", "wet"])
+def test_a_restart_in_the_middle_of_contacts_brings_back_every_contact(tmp_path, plugin_path, wet):
+    """Stop at step 8000 with the pile in contact and write a restart; evaluate the forces of
+    that state (run 0) before and after reading it back: partners and tangential displacements
+    return from fix property/atom, so every force and torque is the same to rounding. (A
+    restart is not a bitwise continuation of any velocity-dependent contact law: setup uses
+    full-step velocities where the step used half-step ones; the comparison is setup to setup.)"""
+    radii = MIXTURES["1.33:1"]
+    setup_dump = ("undump d\ndump s all custom 1 setup.txt id fx fy fz tqx tqy tqz\n"
+                  "dump_modify s sort id format float %.15g\nrun 0\n")
+    first = _pile("fused", plugin_path, radii, wet, 8000) + "write_restart half.restart\n" + setup_dump
+    d1 = tmp_path / "first"
+    d1.mkdir()
+    (d1 / "in.x").write_text(first)
+    lammps.run(d1 / "in.x", d1, label="first")
+    before = _frames(d1 / "setup.txt")[8000]
+    after = _setup_forces(tmp_path, "second", plugin_path, "../first/half.restart")
+    assert np.count_nonzero(np.abs(before[:, 4:7]).max(axis=1) > 0) >= 15     # tangential contacts
+    f, t = _worst(before, after)
+    assert f < 1e-12 and t < 1e-12, f"force error {f:.2e}, torque error {t:.2e}"
 
 
 @pytest.mark.parametrize("wet", [False, True], ids=["dry", "wet"])

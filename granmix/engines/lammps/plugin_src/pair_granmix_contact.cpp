@@ -496,16 +496,21 @@ void PairGranmixContact::compute(int eflag, int vflag)
     if (wet) {
       const double *b = bridge + 3 * e;
       const double rup = b[0];
+      // the bridge's work from gap S_from to rupture, and its force at contact F0 (only for a
+      // rupture or an energy tally, so not among the entry's precomputed factors)
+      auto work_to_rupture = [&](double S_from, double &F0) {
+        const double rmax = volume_radius(ri, rj);
+        const double reff2 = 2.0 * ri * rj / radsum;     // Willett's R = 2 r_i r_j / (r_i + r_j)
+        F0 = f0_coef[itype][jtype] * reff2;
+        const double k = 0.5 * std::sqrt(reff2 / (v_coef[itype][jtype] * rmax * rmax * rmax));
+        return F0 * willett_work_factor(k, S_from, srup_coef[itype][jtype] * rmax);
+      };
       if (rsq > rup * rup) {                 // stretched past rupture: the bridge is gone
         release();
-        const double rmax = volume_radius(ri, rj);
-        const double s_rup = srup_coef[itype][jtype] * rmax;
-        const double reff2 = 2.0 * ri * rj / radsum;     // Willett's R = 2 r_i r_j / (r_i + r_j)
         const double wgt = jlocal ? 1.0 : 0.5;
-        const double V = v_coef[itype][jtype] * rmax * rmax * rmax;
+        double F0;
         n_broken += wgt;
-        e_ruptured += wgt * f0_coef[itype][jtype] * reff2 *
-            willett_work_factor(0.5 * std::sqrt(reff2 / V), 0.0, s_rup);
+        e_ruptured += wgt * work_to_rupture(0.0, F0);
         continue;
       }
       n_active += jlocal ? 1.0 : 0.5;
@@ -524,12 +529,9 @@ void PairGranmixContact::compute(int eflag, int vflag)
       fy += fcap * ny;
       fz += fcap * nz;
       if (eflag) {
-        const double rmax = volume_radius(ri, rj);
-        const double s_rup = srup_coef[itype][jtype] * rmax;
-        const double reff2 = 2.0 * ri * rj / radsum;
-        const double F0 = f0_coef[itype][jtype] * reff2;
-        const double k = 0.5 * std::sqrt(reff2 / (v_coef[itype][jtype] * rmax * rmax * rmax));
-        evdwl = -F0 * willett_work_factor(k, Sc, s_rup) - (S < 0 ? F0 * (-S) : 0.0);
+        double F0;
+        const double work = work_to_rupture(Sc, F0);
+        evdwl = -work - (S < 0 ? F0 * (-S) : 0.0);
       }
     }
 
