@@ -187,15 +187,21 @@ switches:
     wetting_rule: [mean]          # an unlike pair wets with the mean of both cosines
     bridge_viscosity: [true]      # the Nase viscous force on (the liquid's viscosity)
 
-# Full cohesion against the scaling rule (`snakemake -j2 cohesion`, results/cohesion/), on the
-# M and E pairs at 12 revolutions. The rule is chosen by the flow alone, never by IS or a
-# verdict (README: Studies, fixed before the runs): the primary is the one whose wet beds roll
-# like their dry partners, as the experiment's did; both columns are reported.
+# Full cohesion against the scaling rules (`snakemake -j2 cohesion`, results/cohesion/), on the
+# M pair, an E pair and the most cohesive cheap pair (3b: Bo_g 26) at 12 revolutions. The rule is
+# chosen by the flow alone, never by IS or a verdict (README: Studies, fixed before the runs):
+# the primary is the point of strongest cohesion at which every wet run of the study rolls
+# (`flow.regime`, each seed; indeterminate is not rolling), as the experiment's beds did;
+# ladder.md names it (`accuracy.flow_primary`), and full cohesion stays in every report.
 cohesion:
   base: long
-  pairs: [[4c, 4i], [5a, 5b]]
+  pairs: [[4c, 4i], [5a, 5b], [3a, 3b]]
   ladder:
     cohesion_rule: [drum]         # surface tension x D_sim / D_experiment: keeps Bo_g d / D
+  combos:                         # surface tension lowered until the case's largest Bo_g is the cap
+    - {cohesion_rule: bond, bond_number_cap: 2.0}   # (full cohesion: 3b 26, 4i 8.4, 5b 6.2; the
+    - {cohesion_rule: bond, bond_number_cap: 1.0}   #  drum rule leaves 4.4, 3.6 and 2.7, and its
+    - {cohesion_rule: bond, bond_number_cap: 0.5}   #  wet 4i and 5b beds slumped at stop 11)
 
 # The same scenes on every engine (`snakemake -j2 engines`, results/engines/): the M pair 4c/4i
 # and the E pair 5a/5b on LAMMPS (granmix's kernel and bridge) and on LIGGGHTS (its own Hertz-

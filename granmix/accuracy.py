@@ -47,6 +47,10 @@ class Point:
     value: object
     cfg: Config
     study: str = "accuracy"   # config.STUDIES: whose pairs it runs
+    combo: dict | None = None  # a combo point's knobs and values
+
+    def value_knobs(self) -> list[str]:
+        return list(self.combo or ({self.knob: self.value} if self.knob not in (None, COMBO) else {}))
 
     @property
     def pairs(self) -> tuple[tuple[str, str], ...]:
@@ -85,7 +89,7 @@ def points(raw: dict, cfg: Config, study: str = "accuracy") -> dict[str, Point]:
     for combo in st.combos:
         name = "+".join(f"{k}-{_label(v)}" for k, v in combo.items())
         value = " ".join(f"{k}={_label(v)}" for k, v in combo.items())
-        out[name] = Point(name, COMBO, value, build(f"{study}-{name}", combo), study)
+        out[name] = Point(name, COMBO, value, build(f"{study}-{name}", combo), study, dict(combo))
     return out
 
 
@@ -293,6 +297,30 @@ def answer_right(point_rows) -> bool:
     return bool(ok) and all(ok) and {r["predicted_phase"] for r in point_rows} >= {"M", "E"}
 
 
+COHESION_KNOBS = {"cohesion_rule", "cohesion_scale", "bond_number_cap"}
+
+
+def flow_primary(rows, pts) -> str | None:
+    """The cohesion study's selection, fixed before its runs and blind to IS and verdicts: of
+    the points that vary cohesion (and the base, full cohesion), the one of strongest cohesion
+    at which every wet run of every pair rolls (indeterminate or slumping beds disqualify a
+    point, and so does a pair without numbers); None when no point qualifies. Cohesion is
+    compared by the geometric mean of the points' surface-tension factors over the pairs."""
+    best = None
+    for name, p in pts.items():
+        mine = [r for r in rows if r["point"] == name]
+        if not mine or not (p.knob is None or set(p.value_knobs()) & COHESION_KNOBS):
+            continue
+        rolls = all(r["verdict"] not in NO_NUMBERS and r["regime_wet"]
+                    and set(r["regime_wet"].split(",")) == {"rolling"} for r in mine)
+        if not rolls:
+            continue
+        strength = math.exp(sum(math.log(r["cohesion_factor"]) for r in mine) / len(mine))
+        if best is None or strength > best[0]:
+            best = (strength, name)
+    return best and best[1]
+
+
 def _write_md(rows, pts, path, budget):
     lines = ["| point | pair | phase | K | N wet | wall s | IS dry | IS wet | change % | verdict | regime dry/wet | "
              "err change % |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -311,6 +339,12 @@ def _write_md(rows, pts, path, budget):
     lines += ["", "Points where the E pair comes out more segregated wet AND the M pair more mixed, "
               f"both beyond {pts[BASE].cfg.analysis.verdict_sigma:g} combined sems: "
               + (", ".join(right) if right else "none")]
+    if any(set(p.value_knobs()) & COHESION_KNOBS for p in pts.values()):
+        primary = flow_primary(rows, pts)
+        lines += ["", "Primary cohesion by the flow criterion (fixed before the runs; reads only the wet "
+                  "runs' regimes): the strongest cohesion at which every wet run rolls: "
+                  + (f"**{primary}**" if primary else "**none** (no point's wet beds all roll: full "
+                     "cohesion stays the primary)")]
     floor = [r for r in rows if r["knob"] == "seed"]
     if floor:
         lines += ["", "Noise floor (the base with another seed, nothing else changed): "

@@ -143,7 +143,8 @@ class Profile:
     packing_fraction: float
     size_spread: float
     cohesion_scale: float
-    cohesion_rule: str        # "none", or "drum": also x D_sim / D_experiment (keeps Bo_g d / D)
+    cohesion_rule: str        # "none", "drum": also x D_sim / D_experiment (keeps Bo_g d / D), or
+                              # "bond": lowered so that no pair's Bo_g exceeds bond_number_cap
     contact_style: str        # "granmix" (the plugin's fused contact + bridge kernel, the default),
                               # "granular" (pair granular, its reference) or "hertz_history" (dry only)
     capillary: str
@@ -152,6 +153,7 @@ class Profile:
     plumbing_only: bool = False  # the report says in a banner that it shows no physics (smoke)
     engine: str = "lammps"        # granmix.engines: which DEM code runs the decks (a case may override it)
     max_particles: int = MAX_PARTICLES  # refuse a scene estimated to hold more (check_particle_budget)
+    bond_number_cap: float | None = None  # cohesion_rule "bond": the cap on the case's largest Bo_g
     # the paper's bridge model, and its deviations as switches (README: Wet)
     bridge_volume: str = "system"     # "system": 0.1 % of the largest particle, every bridge; "pair": of its pair's larger
     bridge_viscosity: bool = False    # the paper avoided liquid-bridge viscosity: the Nase force only when asked
@@ -524,6 +526,13 @@ def _profile(name: str, d: dict) -> Profile:
     if cap > revs and not step:
         raise ConfigError(f"{_where(sec, 'revolutions_step')}: must be > 0 with revolutions_cap ({cap:g}) "
                           f"above revolutions ({revs:g}): how much longer a run without a plateau gets")
+    rule, bond_cap = f("cohesion_rule"), f("bond_number_cap")
+    if rule == "bond" and bond_cap is None:
+        raise ConfigError(f"{_where(sec, 'bond_number_cap')}: required with cohesion_rule bond (the largest "
+                          "Bond number a pair of the case may keep)")
+    if rule != "bond" and bond_cap is not None:
+        raise ConfigError(f"{_where(sec, 'bond_number_cap')} = {bond_cap:g}: only means something with "
+                          f"cohesion_rule bond (here {rule})")
     return Profile(
         name=name,
         drum_diameter_in_large_d=f("drum_diameter_in_large_d"),
@@ -540,7 +549,8 @@ def _profile(name: str, d: dict) -> Profile:
         packing_fraction=f("packing_fraction"),
         size_spread=spread,
         cohesion_scale=f("cohesion_scale"),
-        cohesion_rule=f("cohesion_rule"),
+        cohesion_rule=rule,
+        bond_number_cap=bond_cap,
         contact_style=f("contact_style"),
         capillary=f("capillary"),
         seed=f("seed"),

@@ -126,7 +126,8 @@ $defs:
       packing_fraction: {type: number, minimum: 0.3, maximum: 0.64}
       size_spread: {description: relative half-width of each component's uniform radius spread, type: number, minimum: 0.0, maximum: 0.3, default: 0.0}
       cohesion_scale: {type: number, minimum: 0.0, maximum: 100.0, default: 1.0}
-      cohesion_rule: {description: "none: full cohesion; drum: surface tension x D_sim / D_experiment", enum: [none, drum], default: none}
+      cohesion_rule: {description: "none: full cohesion; drum: surface tension x D_sim / D_experiment; bond: surface tension lowered so that the case's largest Bond number is at most bond_number_cap", enum: [none, drum, bond], default: none}
+      bond_number_cap: {description: "with cohesion_rule bond: the largest Bo_g of any pair of the case (the classifier's Bond numbers); never raises cohesion", type: [number, "null"], exclusiveMinimum: 0.0, maximum: 1000.0, default: null}
       contact_style: {description: "granmix (fused kernel), granular (pair granular, the reference), hertz_history", enum: [granmix, granular, hertz_history], default: granmix}
       capillary: {enum: [bridge, table], default: bridge}
       seed: {type: integer, minimum: 1, maximum: 2147483647, default: 1}

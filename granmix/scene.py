@@ -13,6 +13,7 @@ from dataclasses import dataclass, asdict, field
 
 from . import contact, engines, timestep
 from .capillary import BridgeLaw
+from .phase import classify_case
 from .config import (Case, Config, ConfigError, expected_count, max_bridges_per_particle, scene_size, split_run,
                      unaffordable)
 
@@ -267,14 +268,20 @@ def rotation_rate(cfg: Config, drum_radius: float) -> float:
     return math.sqrt(fr * G / drum_radius)
 
 
-def cohesion_factor(cfg: Config, drum_radius: float) -> float:
+def cohesion_factor(cfg: Config, case: Case, drum_radius: float) -> float:
     """Surface tension x this. The drum rule weakens cohesion in a drum smaller than the
     experiment's as D_sim / D_exp, keeping Bo_g x d / D (capillary stress over the bed's
-    hydrostatic stress) at its value; cohesion_scale multiplies either."""
+    hydrostatic stress) at its value; cohesion_scale multiplies either. The bond rule lowers
+    it (never raises it) until the case's largest Bond number, Bo_11, Bo_22 or Bo_12 of the
+    classifier, is bond_number_cap: a uniform factor leaves Re1 and Re2, hence the predicted
+    phase, unchanged, and gives every case the same strongest bond relative to weight."""
     prof = cfg.profile
     factor = prof.cohesion_scale
     if prof.cohesion_rule == "drum":
         factor *= drum_radius / cfg.experiment.drum_radius
+    elif prof.cohesion_rule == "bond" and case.wet:
+        c = classify_case(case)
+        factor = min(factor, prof.bond_number_cap / max(c.Bo11, c.Bo22, c.Bo12))
     return factor
 
 
@@ -321,7 +328,7 @@ def derive(cfg: Config, run: str, rotate_steps: int | None = None) -> Scene:
     omega = rotation_rate(cfg, drum_radius)
     froude = omega ** 2 * drum_radius / G
     period = 2 * math.pi / omega
-    cohesion = cohesion_factor(cfg, drum_radius)
+    cohesion = cohesion_factor(cfg, case, drum_radius)
     gamma = case.liquid.surface_tension * cohesion if case.wet else None
     bridges = pair_bridges(cfg, case, gamma) if case.wet else []
 

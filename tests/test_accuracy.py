@@ -2,6 +2,7 @@
 import csv
 import gzip
 import json
+import math
 
 import pytest
 
@@ -231,6 +232,40 @@ def test_drum_rule_weakens_cohesion_by_the_drum_ratio(raw):
     assert s.gamma == pytest.approx(0.072 * s.drum_radius / 0.070)
 
 
+def test_bond_rule_caps_the_cases_largest_bond_number_and_never_raises_cohesion(raw):
+    from granmix.scene import derive
+    raw["profiles"]["default"].update(cohesion_rule="bond", bond_number_cap=2.0)
+    cfg = config.parse(raw, "default")
+    (p1, p2), g = cfg.cases["4i"].particles, 9.81
+    gamma = cfg.cases["4i"].liquid.surface_tension
+    cos = min(math.cos(p1.contact_angle), math.cos(p2.contact_angle))
+    # Bo_ij = 3 gamma R_e cos / (2 g m_min / (4/3 pi)), R_e the harmonic mean radius (2 R1 R2 / (R1 + R2))
+    def bo(a, b):
+        r_e = 2 * a.radius * b.radius / (a.radius + b.radius)
+        return 3 * gamma * r_e * cos / (2 * g * min(a.radius ** 3 * a.density, b.radius ** 3 * b.density))
+    bo_max = max(bo(p1, p1), bo(p2, p2), bo(p1, p2))
+    assert bo_max > 2.0                                   # 4i is capped (Bo_12 of about 8.4)
+    s = derive(cfg, "4i")
+    assert s.cohesion_scale == pytest.approx(2.0 / bo_max)
+    assert s.gamma == pytest.approx(gamma * 2.0 / bo_max)
+    assert derive(cfg, "4c").cohesion_scale == 1.0        # dry: nothing to scale
+    raw["profiles"]["default"].update(bond_number_cap=100.0, cohesion_scale=0.1)
+    assert derive(config.parse(raw, "default"), "4i").cohesion_scale == pytest.approx(0.1)   # never raised
+    raw["profiles"]["default"].update(bond_number_cap=0.5, cohesion_scale=1.0)
+    assert derive(config.parse(raw, "default"), "4i").cohesion_scale == pytest.approx(0.5 / bo_max)
+
+
+@pytest.mark.parametrize("over,message", [
+    ({"cohesion_rule": "bond"}, "profile default: bond_number_cap: required with cohesion_rule bond"),
+    ({"bond_number_cap": 2.0}, "profile default: bond_number_cap = 2: only means something with cohesion_rule bond"),
+    ({"cohesion_rule": "bond", "bond_number_cap": 0.0}, "profile default: bond_number_cap = 0"),
+])
+def test_bond_rule_needs_its_cap_and_the_cap_its_rule(raw, over, message):
+    raw["profiles"]["default"].update(over)
+    with pytest.raises(config.ConfigError, match=message):
+        config.parse(raw, "default")
+
+
 @pytest.mark.parametrize("ladder,message", [
     ({"colour": [1]}, "accuracy: ladder: colour: not a profile knob"),
     ({"revolutions": 3}, "accuracy: ladder: revolutions = 3: must be a list"),
@@ -305,3 +340,30 @@ def test_tiny_ladder_end_to_end(tmp_path, raw):
     # the base is its own revolutions reference here (0.5 > 0.25 turns), so only the
     # quadrature line is left in its budget, and it is zero
     assert "| 4c/4i | all (quadrature) |  |" in md and by["base"]["err_change_sem"] == 0.0
+
+
+def _flow_row(point, pair, factor, regimes, verdict="not_stationary"):
+    return {"point": point, "pair": pair, "cohesion_factor": factor, "regime_wet": regimes, "verdict": verdict}
+
+
+def test_flow_primary_is_the_strongest_cohesion_whose_wet_beds_all_roll(raw):
+    raw = _raw(raw, {"cohesion_rule": ["drum"], "revolutions": [1.0]}, pairs=(("4c", "4i"), ("5a", "5b")))
+    raw["accuracy"]["combos"] = [{"cohesion_rule": "bond", "bond_number_cap": c} for c in (2.0, 1.0)]
+    pts = accuracy.points(raw, config.parse(raw))
+    bond2, bond1 = "cohesion_rule-bond+bond_number_cap-2", "cohesion_rule-bond+bond_number_cap-1"
+    rows = [_flow_row("base", "4c/4i", 1.0, "slumping,slumping"), _flow_row("base", "5a/5b", 1.0, "rolling,rolling"),
+            _flow_row("cohesion_rule-drum", "4c/4i", 0.43, "rolling,indeterminate"),
+            _flow_row("cohesion_rule-drum", "5a/5b", 0.43, "rolling,rolling"),
+            # rolls everywhere, but changes no cohesion: never a candidate
+            _flow_row("revolutions-1", "4c/4i", 1.0, "rolling,rolling"),
+            _flow_row("revolutions-1", "5a/5b", 1.0, "rolling,rolling"),
+            _flow_row(bond2, "4c/4i", 0.24, "rolling,rolling"), _flow_row(bond2, "5a/5b", 0.32, "rolling,rolling"),
+            _flow_row(bond1, "4c/4i", 0.12, "rolling,rolling"), _flow_row(bond1, "5a/5b", 0.16, "rolling,rolling")]
+    # drum fails on one indeterminate seed; of the two bond caps that roll, 2 is the stronger
+    assert accuracy.flow_primary(rows, pts) == bond2
+    rows[6]["regime_wet"] = "rolling,slumping"
+    assert accuracy.flow_primary(rows, pts) == bond1
+    rows[8] |= {"verdict": "failed", "regime_wet": ""}          # a failed pair has no regime to read
+    assert accuracy.flow_primary(rows, pts) is None
+    rows[2]["regime_wet"] = "rolling,rolling"
+    assert accuracy.flow_primary(rows, pts) == "cohesion_rule-drum"

@@ -266,6 +266,7 @@ def test_numeric_names_are_their_decimal_strings(raw):
     """`3:` in YAML is the int 3: the case is named "3", and so is a reference to it."""
     raw["cases"] = _rename(raw["cases"], "3a", 3)
     raw["cases"]["3b"]["dry_partner"] = 3
+    raw["cohesion"]["pairs"] = [[3 if c == "3a" else c for c in pr] for pr in raw["cohesion"]["pairs"]]
     raw["liquids"] = _rename(raw["liquids"], "water", 7)
     for c in raw["cases"].values():
         if "liquid" in c:

@@ -318,7 +318,7 @@ def _accepted(route: str, cfg: config.Config) -> None:
         for f in ("min_particles", "dumps_per_revolution", "seed", "mpi_ranks", "max_particles"):
             assert type(getattr(p, f)) is int, f
         assert 1 <= p.seed < 2 ** 31 and 1 <= p.mpi_ranks <= 4096 and 1 <= p.max_particles <= 10 ** 8
-        assert p.capillary in ("bridge", "table") and p.cohesion_rule in ("none", "drum")
+        assert p.capillary in ("bridge", "table") and p.cohesion_rule in config.COHESION_RULES
         assert p.contact_style in config.CONTACT_STYLES and 0 <= p.cohesion_scale <= 100
     prof = cfg.profile
     for n, c in cfg.cases.items():
