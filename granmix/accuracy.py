@@ -222,6 +222,8 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "IS_wet": _num(is_wet[0]), "IS_wet_sem": _num(is_wet[1]),
                 "change_pct": _num(change["change_pct"]), "change_sem": _num(change["change_sem"]),
                 "observed": v.get("observed") or "", "verdict": v["verdict"], "reason": v.get("reason", ""),
+                # the verdict's measure where the dry bed does not segregate (pipeline.judge)
+                "difference": _num(v.get("difference")), "difference_sem": _num(v.get("difference_sem")),
                 "regime_dry": ",".join(r["flow"]["regime"] for r in dry_reps),
                 "regime_wet": ",".join(r["flow"]["regime"] for r in wet_reps),
             })
@@ -333,7 +335,10 @@ def _write_md(rows, pts, path, budget):
         lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['replicates']} | {r['n_wet']} | "
                      f"{r['wall_s']:.0f} | "
                      f"{r['IS_dry']:.3f} +- {r['IS_dry_sem']:.3f} | {r['IS_wet']:.3f} +- {r['IS_wet_sem']:.3f} | "
-                     f"{r['change_pct']:+.1f} +- {r['change_sem']:.1f} | {r['verdict']} | "
+                     f"{r['change_pct']:+.1f} +- {r['change_sem']:.1f}"
+                     + ("" if math.isnan(r.get("difference", math.nan)) else
+                        f" (judged on IS dry - wet: {r['difference']:+.3f} +- {r['difference_sem']:.3f})")
+                     + f" | {r['verdict']} | "
                      f"{r['regime_dry']}/{r['regime_wet']} | {r['err_change_pct']:.1f} +- {r['err_change_sem']:.1f} |")
     right = [name for name in pts if answer_right([r for r in rows if r["point"] == name])]
     lines += ["", "Points where the E pair comes out more segregated wet AND the M pair more mixed, "

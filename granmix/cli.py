@@ -226,7 +226,8 @@ def _protocols(args) -> int:
             print(f"{case:>4}     pending (no check.json of profile {cfg.fidelity} yet)")
             continue
         row = {"case": case, "predicted": ck.get("predicted_phase"), "K": ck.get("replicates"),
-               "verdict": ck["verdict"], "change_pct": ck.get("change_pct"), "change_sem": ck.get("change_sem")}
+               "verdict": ck["verdict"], "change_pct": ck.get("change_pct"), "change_sem": ck.get("change_sem"),
+               "difference": ck.get("difference"), "difference_sem": ck.get("difference_sem")}
         if not ck.get("replicates"):                 # not simulated: unresolved, and why
             rows.append(row | {"old_verdict": "unresolved", "reason": ck.get("reason", "")})
             print(f"{case:>4} {row['predicted'] or '-':>2}  unresolved ({rows[-1]['reason']})")
@@ -254,6 +255,7 @@ def _protocols(args) -> int:
         rows.append(row)
         f = lambda v: "" if v is None else f"{v:+.1f}"  # noqa: E731
         shown = (f"{f(row['change_pct']):>7} +- {row['change_sem'] or 0:5.1f} %" if row["change_pct"] is not None else
+                 f"dIS {row['difference']:+.3f} +- {row['difference_sem'] or 0:.3f}" if row["difference"] is not None else
                  f"({f(row['change_unjudged'])} +- {row['change_unjudged_sem'] or 0:.1f})" if row["change_unjudged"] is not None
                  else "      -")
         print(f"{case:>4} {row['predicted'] or '-':>2}  new {shown:>17} "
@@ -266,7 +268,7 @@ def _protocols(args) -> int:
         print(f"{label}: " + ", ".join(f"{counts.get(v, 0)} {v}" for v in (*verdict.VERDICTS, "pending")))
     if args.csv and rows:
         write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions_dry_wet", "wall_s", "regime_dry_wet",
-                                   "plateau_rev_dry_wet", "change_pct", "change_sem", "verdict",
+                                   "plateau_rev_dry_wet", "change_pct", "change_sem", "difference", "difference_sem", "verdict",
                                    "change_unjudged", "change_unjudged_sem",
                                    "old_change_pct", "old_change_sem", "old_verdict", "reason"])
     return 0

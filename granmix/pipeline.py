@@ -652,32 +652,47 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
               for k, pr in enumerate(pairs) for side, j in zip(("dry", "wet"), pr)
               if not j[key].get("stationary", True)]
     mismatch = [k + 1 for k, (a, b) in enumerate(pairs) if verdict.regimes_differ(a["flow"]["regime"], b["flow"]["regime"])]
-    # the change is relative to the dry IS: undefined where the dry bed cannot be told from a mixed
-    # one (its IS within verdict_sigma in-run sems of 0: a ratio over noise, e.g. a 1:1 pair)
-    undefined = [k + 1 for k, (a, b) in enumerate(pairs) if a[key]["mean"] is None or b[key]["mean"] is None
-                 or abs(a[key]["mean"]) <= analysis.verdict_sigma * (a[key].get("sem") or 0.0)]
+    missing = [k + 1 for k, (a, b) in enumerate(pairs) if a[key]["mean"] is None or b[key]["mean"] is None]
+    # the change is relative to the dry IS: a ratio over noise where the dry bed cannot be told
+    # from a mixed one (its IS within verdict_sigma in-run sems of 0, e.g. a 1:1 pair); there the
+    # verdict is taken on the paired difference IS_dry - IS_wet, which has the change's sign
+    # wherever both exist (fixed by this statistical rule, before any such pair was judged)
+    unmixed = [k + 1 for k, (a, _) in enumerate(pairs) if k + 1 not in missing
+               and abs(a[key]["mean"]) <= analysis.verdict_sigma * (a[key].get("sem") or 0.0)]
     if moving:
         res |= {"change_pct": None, "change_sem": None, "verdict": "not_stationary", "reason": "; ".join(moving)}
-    elif undefined:
+    elif missing:
         res |= {"change_pct": None, "change_sem": None, "verdict": "inconclusive",
-                "reason": f"{key} undefined, or dry within {analysis.verdict_sigma:g} sems of 0 (too few useful "
-                          f"cells, or a dry bed that does not segregate) in replicates {undefined}"}
+                "reason": f"{key} undefined (too few useful cells) in replicates {missing}"}
     elif mismatch:
         a, b = pairs[mismatch[0] - 1]
         res |= {"change_pct": None, "change_sem": None, "verdict": "regime_mismatch",
                 "reason": f"replicates {mismatch}: the dry bed is {a['flow']['regime']}, the wet one "
                           f"{b['flow']['regime']}"}
     else:
-        pc = stats.paired_change([a[key]["mean"] for a, _ in pairs], [b[key]["mean"] for _, b in pairs],
-                                 [a[key]["sem"] for a, _ in pairs], [b[key]["sem"] for _, b in pairs])
+        means = ([a[key]["mean"] for a, _ in pairs], [b[key]["mean"] for _, b in pairs],
+                 [a[key]["sem"] for a, _ in pairs], [b[key]["sem"] for _, b in pairs])
+        if unmixed:
+            pc = stats.paired_difference(*means)
+            value, value_sem, what = pc["difference"], pc["difference_sem"], f"|{key} dry - wet|"
+        else:
+            pc = stats.paired_change(*means)
+            value, value_sem, what = pc["change_pct"], pc["change_sem"], "|change %|"
         # the seeds' spread has K - 1 degrees of freedom (Student's t); the verdict must clear
         # both its threshold and the in-run sem's (verdict.decisive_term)
         sem, dof = verdict.decisive_term(pc["replicate_spread"], pc["n_replicates"] - 1, pc["propagated_sem"],
                                          analysis.verdict_sigma)
-        res |= verdict.verdict_from_change(pc["change_pct"], pc["change_sem"], phase_predicted,
-                                           analysis.verdict_sigma, dof, sem) | {
-            "sem_source": pc["sem_source"], "per_seed_change_pct": pc["per_seed_change_pct"],
-            "replicate_spread": pc["replicate_spread"]}
+        decided = verdict.verdict_from_change(value, value_sem, phase_predicted, analysis.verdict_sigma, dof, sem,
+                                              what=what)
+        res |= decided | {"sem_source": pc["sem_source"], "replicate_spread": pc["replicate_spread"]}
+        if unmixed:
+            res |= {"change_pct": None, "change_sem": None, "difference": value, "difference_sem": value_sem,
+                    "per_seed_difference": pc["per_seed_difference"],
+                    "judged_on": f"the difference {key} dry - wet: the dry bed is within "
+                                 f"{analysis.verdict_sigma:g} sems of 0 (does not segregate) in replicates {unmixed}"}
+            res["threshold_difference"] = res.pop("threshold_pct")
+        else:
+            res["per_seed_change_pct"] = pc["per_seed_change_pct"]
     res["all_measures"] = {}
     for m in IS_MEASURES:
         try:
@@ -713,7 +728,7 @@ def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
 def unjudged_change(ck: dict, measure: str) -> tuple[float | None, float | None]:
     """The paired change of a check.json without a verdict (not_stationary, regime_mismatch), to
     be shown beside it and never as one; (None, None) when the case has a verdict's change."""
-    if ck.get("change_pct") is not None:
+    if ck.get("change_pct") is not None or ck.get("difference") is not None:
         return None, None
     un = (ck.get("all_measures") or {}).get(measure, {})
     return un.get("change_pct"), un.get("change_sem")
@@ -721,7 +736,7 @@ def unjudged_change(ck: dict, measure: str) -> tuple[float | None, float | None]
 
 SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
                    "predicted_phase", "replicates", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
-                   "change_sem", "verdict", "unjudged_change_pct", "unjudged_change_sem", "regime", "surface_angle_deg", "n_particles",
+                   "change_sem", "difference", "difference_sem", "verdict", "unjudged_change_pct", "unjudged_change_sem", "regime", "surface_angle_deg", "n_particles",
                    "revolutions", "cohesion_scale", "wall_s", "profile", "unresolved",
                    # per replicate in seed order (';'): each run ends at its own length (lengthen)
                    "revolutions_each", "plateau_revolution_each", "regime_each", "wall_s_all_replicates"]
@@ -766,7 +781,9 @@ def summary(cfg: Config, results: Path, out) -> None:
             row |= {k: ph[k] for k in ("alpha", "beta", "lambda", "Re1", "Re2")}
             is_dry, is_dry_sem = replicate_mean(dry, key)
             row |= {"predicted_phase": ph["phase"], "IS_dry": is_dry, "IS_dry_sem": is_dry_sem,
-                    "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"]}
+                    "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"],
+                    # judged on IS_dry - IS_wet where the dry bed does not segregate (judge)
+                    "difference": ck.get("difference"), "difference_sem": ck.get("difference_sem")}
             un_pct, un_sem = unjudged_change(ck, key)
             row |= {"unjudged_change_pct": un_pct, "unjudged_change_sem": un_sem}
         rows.append(row)

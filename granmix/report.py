@@ -276,7 +276,8 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
         made.append(figdir / name)
     rows = list(csv.DictReader(summary_csv.open()))
     cols = ["case", "alpha", "beta", "lambda", "Re1", "Re2", "predicted_phase", "IS_dry", "IS_dry_sem",
-            "IS_mean", "IS_sem", "change_pct", "change_sem", "verdict", "unjudged_change_pct",
+            "IS_mean", "IS_sem", "change_pct", "change_sem", "difference", "difference_sem", "verdict",
+            "unjudged_change_pct",
             "unjudged_change_sem", "regime", "regime_each", "replicates", "revolutions_each",
             "plateau_revolution_each", "cohesion_scale", "n_particles", "wall_s_all_replicates"]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
@@ -289,7 +290,9 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
              f"inconclusive unless dry and wet differ by more than {cfg.analysis.verdict_sigma:g} combined "
              f"standard errors of the change paired by packing seed. IS column: the case's own asymptotic IS "
              f"(wet: IS_wet). unjudged_change: the paired change of a case without a verdict (not_stationary, "
-             f"regime_mismatch), shown for what it is and never judged. cohesion_scale: the surface tension's "
+             f"regime_mismatch), shown for what it is and never judged. difference: IS_dry - IS_wet, paired as the "
+             f"change, on which a case is judged instead when its dry bed does not segregate (its IS within "
+             f"{cfg.analysis.verdict_sigma:g} sems of 0, where a change % would be a ratio over noise). cohesion_scale: the surface tension's "
              f"factor (1 = the paper's material).</p>",
              "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>",
              "<h2>Provenance</h2>", _provenance_html(cfg, results)]

@@ -205,16 +205,42 @@ def paired_change(dry_means, wet_means, dry_sems, wet_sems) -> dict:
         if d[i] is None or w[i] is None or not math.isfinite(d[i]) or not math.isfinite(w[i]) or d[i] == 0:
             raise ValueError(f"paired_change: replicate {i}: dry {d[i]}, wet {w[i]}: need finite means, "
                              "dry != 0")
-    c = np.array([(d[i] - w[i]) / d[i] * 100.0 for i in range(k)])
-    if any(v is None for v in sd + sw):
-        e = None
-        prop = None
-    else:
-        e = [100.0 * math.hypot(sw[i] / d[i], w[i] * sd[i] / d[i] ** 2) for i in range(k)]
-        prop = math.sqrt(sum(v * v for v in e)) / k
+    c = [(d[i] - w[i]) / d[i] * 100.0 for i in range(k)]
+    e = None if any(v is None for v in sd + sw) else [
+        100.0 * math.hypot(sw[i] / d[i], w[i] * sd[i] / d[i] ** 2) for i in range(k)]
+    est = _paired_estimate(c, e)
+    return {"change_pct": est["mean"], "change_sem": est["sem"]} | est["terms"] | {
+        "per_seed_change_pct": est["per_seed"], "per_seed_sem": e}
+
+
+def paired_difference(dry_means, wet_means, dry_sems, wet_sems) -> dict:
+    """IS_dry - IS_wet over K replicates paired by seed, with the sem rule of paired_change
+    (the larger of the seeds' spread and the propagated in-run sems, per seed hypot(sd, sw)).
+    Defined where the change % is not: a dry bed that does not segregate (IS_dry about 0),
+    whose relative change is a ratio over noise; positive means more mixed when wet."""
+    d, w = list(dry_means), list(wet_means)
+    sd, sw = list(dry_sems), list(wet_sems)
+    k = len(d)
+    if not (len(w) == len(sd) == len(sw) == k) or k == 0:
+        raise ValueError(f"paired_difference: need K >= 1 equally long lists, got {len(d)}, {len(w)}, "
+                         f"{len(sd)}, {len(sw)}")
+    if any(v is None or not math.isfinite(v) for v in d + w):
+        raise ValueError(f"paired_difference: dry {d}, wet {w}: need finite means")
+    c = [d[i] - w[i] for i in range(k)]
+    e = None if any(v is None for v in sd + sw) else [math.hypot(sd[i], sw[i]) for i in range(k)]
+    est = _paired_estimate(c, e)
+    return {"difference": est["mean"], "difference_sem": est["sem"]} | est["terms"] | {
+        "per_seed_difference": est["per_seed"], "per_seed_sem": e}
+
+
+def _paired_estimate(c: list[float], e: list[float] | None) -> dict:
+    """Mean of K per-seed values c and its sem: the larger of the between-seed standard error
+    (K >= 2) and the propagated in-run sems e (None: not known), named by sem_source."""
+    k = len(c)
+    prop = None if e is None else math.sqrt(sum(v * v for v in e)) / k
     spread = float(np.std(c, ddof=1) / math.sqrt(k)) if k >= 2 else None
     options = [(v, name) for v, name in ((spread, "replicates"), (prop, "in_run")) if v is not None]
     sem, source = max(options) if options else (None, None)
-    return {"change_pct": float(np.mean(c)), "change_sem": sem, "sem_source": source,
-            "replicate_spread": spread, "propagated_sem": prop, "n_replicates": k,
-            "per_seed_change_pct": [float(v) for v in c], "per_seed_sem": e}
+    return {"mean": float(np.mean(c)), "sem": sem, "per_seed": [float(v) for v in c],
+            "terms": {"sem_source": source, "replicate_spread": spread, "propagated_sem": prop,
+                      "n_replicates": k}}

@@ -58,7 +58,8 @@ def student_sigmas(n_sigma: float, dof: int | None) -> float:
 
 
 def verdict_from_change(change: float, change_sem: float | None, predicted: str | None,
-                        n_sigma: float, dof: int | None = None, decisive_sem: float | None = None) -> dict:
+                        n_sigma: float, dof: int | None = None, decisive_sem: float | None = None,
+                        what: str = "|change %|") -> dict:
     """agree / disagree when the change % (over paired replicates) excludes zero at the
     coverage of n_sigma normal sigmas of `decisive_sem` (default change_sem); a sem with dof
     degrees of freedom (the spread of K seeds: K - 1) is scaled by Student's t
@@ -68,7 +69,7 @@ def verdict_from_change(change: float, change_sem: float | None, predicted: str 
     out = {"change_pct": change, "change_sem": change_sem, "predicted_phase": predicted, "n_sigma": n_sigma,
            "sem_dof": dof, "threshold_sigmas": k_sigma,
            "threshold_pct": None if noise is None else k_sigma * noise}
-    return _decide(out, change, noise, predicted, k_sigma, "|change %|", "sigma of the change")
+    return _decide(out, change, noise, predicted, k_sigma, what, "sigma of the change")
 
 
 def decisive_term(spread: float | None, dof: int, propagated: float | None, n_sigma: float) -> tuple:

@@ -1,5 +1,6 @@
 """The protocol around the verdict: replicates paired by seed, the resolution floor."""
 import json
+import math
 
 import pytest
 
@@ -71,15 +72,29 @@ def test_no_verdict_off_the_plateau_or_across_regimes(cfg, tmp_path):
     wet = [_is(0.10, 0.01), _is(0.10, 0.01, regime="slumping")]
     ck = _check(cfg, tmp_path, dry, wet)
     assert ck["verdict"] == "regime_mismatch" and "replicates [2]" in ck["reason"]
-    # a dry bed indistinguishable from mixed leaves the change undefined
+    # a dry bed indistinguishable from mixed leaves the change % undefined (a ratio over noise):
+    # the verdict is taken on the paired difference IS_dry - IS_wet instead, which has its sign
     ck = _check(cfg, tmp_path, [_is(0.0, 0.01)], [_is(0.05, 0.01)])
-    assert ck["verdict"] == "inconclusive" and ck["change_pct"] is None
-    # ... and so does one within verdict_sigma (2) in-run sems of 0 (stop 17's 3a seed 1: 0.017 +- 0.013),
-    # where the ratio would read -1300 %; a dry IS clear of 0 is judged as before
+    assert ck["change_pct"] is None and ck["difference"] == pytest.approx(-0.05)
+    assert ck["difference_sem"] == pytest.approx(math.hypot(0.01, 0.01))     # K = 1: the in-run sems
+    assert ck["verdict"] == "disagree" and "replicates [1]" in ck["judged_on"]   # M predicted, wet segregates
+    # ... and so is one within verdict_sigma (2) in-run sems of 0 (stop 17's 3a seed 1: 0.017 +- 0.013),
+    # where the ratio would read -1300 %; two seeds whose differences spread by 0.1 are not enough
     ck = _check(cfg, tmp_path, [_is(0.017, 0.013), _is(0.062, 0.003)], [_is(0.40, 0.002), _is(0.34, 0.002)], "E")
-    assert ck["verdict"] == "inconclusive" and ck["change_pct"] is None and "replicates [1]" in ck["reason"]
+    spread = abs(-0.383 - -0.278) / 2                    # std(ddof=1) / sqrt(2) of two values
+    assert ck["difference"] == pytest.approx(-0.3305) and ck["difference_sem"] == pytest.approx(spread)
+    assert ck["verdict"] == "inconclusive" and ck["change_pct"] is None and "replicates [1]" in ck["judged_on"]
+    # three seeds of a mixed dry bed and a clearly segregated wet one: E observed, beyond 2 sigma of
+    # the seeds' spread scaled by Student's t with 2 degrees of freedom
+    dry = [_is(0.01, 0.01), _is(0.0, 0.01), _is(0.02, 0.01)]
+    wet = [_is(0.30, 0.01), _is(0.32, 0.01), _is(0.28, 0.01)]
+    ck = _check(cfg, tmp_path, dry, wet, "E")
+    assert ck["per_seed_difference"] == pytest.approx([-0.29, -0.32, -0.26])
+    assert ck["difference_sem"] == pytest.approx(0.03 / math.sqrt(3))
+    assert ck["verdict"] == "agree" and ck["observed"] == "E"
+    # a dry IS clear of 0 is judged on the change % as before
     ck = _check(cfg, tmp_path, [_is(0.030, 0.013), _is(0.062, 0.003)], [_is(0.40, 0.002), _is(0.34, 0.002)], "E")
-    assert ck["change_pct"] is not None and "sems of 0" not in ck.get("reason", "")
+    assert ck["change_pct"] is not None and "difference" not in ck and "judged_on" not in ck
 
 
 def test_replicate_mean_of_a_case(cfg):
