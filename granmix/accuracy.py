@@ -226,6 +226,9 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "difference": _num(v.get("difference")), "difference_sem": _num(v.get("difference_sem")),
                 "regime_dry": ",".join(r["flow"]["regime"] for r in dry_reps),
                 "regime_wet": ",".join(r["flow"]["regime"] for r in wet_reps),
+                # the velocities' view of the regime (flow.rest_fraction; a diagnostic, not the criterion)
+                "rest_dry": ",".join(_fraction(r["flow"].get("rest_fraction")) for r in dry_reps),
+                "rest_wet": ",".join(_fraction(r["flow"].get("rest_fraction")) for r in wet_reps),
             })
     # error against the finest point of each knob that ran, pair by pair
     by = {(r["point"], r["pair"]): r for r in rows}
@@ -248,6 +251,10 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     _write_md(rows, pts, out_md, base_error_budget(rows, pts))
     _plot(rows, out_png)
     return rows
+
+
+def _fraction(v) -> str:
+    return "-" if v is None else f"{v:.2f}"
 
 
 def _num(v) -> float:
@@ -325,12 +332,12 @@ def flow_primary(rows, pts) -> str | None:
 
 def _write_md(rows, pts, path, budget):
     lines = ["| point | pair | phase | K | N wet | wall s | IS dry | IS wet | change % | verdict | regime dry/wet | "
-             "err change % |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "rest fraction dry/wet | err change % |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if r["verdict"] in NO_NUMBERS:
             why = r["failed"] or r["reason"]
             lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['replicates']} | {r['n_wet']} | "
-                         f"{r['wall_s']:.0f} | | | | **{r['verdict']}**: {why} | | |")
+                         f"{r['wall_s']:.0f} | | | | **{r['verdict']}**: {why} | | | |")
             continue
         lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['replicates']} | {r['n_wet']} | "
                      f"{r['wall_s']:.0f} | "
@@ -339,7 +346,8 @@ def _write_md(rows, pts, path, budget):
                      + ("" if math.isnan(r.get("difference", math.nan)) else
                         f" (judged on IS dry - wet: {r['difference']:+.3f} +- {r['difference_sem']:.3f})")
                      + f" | {r['verdict']} | "
-                     f"{r['regime_dry']}/{r['regime_wet']} | {r['err_change_pct']:.1f} +- {r['err_change_sem']:.1f} |")
+                     f"{r['regime_dry']}/{r['regime_wet']} | {r.get('rest_dry', '')}/{r.get('rest_wet', '')} | "
+                     f"{r['err_change_pct']:.1f} +- {r['err_change_sem']:.1f} |")
     right = [name for name in pts if answer_right([r for r in rows if r["point"] == name])]
     lines += ["", "Points where the E pair comes out more segregated wet AND the M pair more mixed, "
               f"both beyond {pts[BASE].cfg.analysis.verdict_sigma:g} combined sems: "

@@ -249,6 +249,10 @@ def _protocols(args) -> int:
                 "revolutions_dry_wet": "/".join(",".join(f"{j['revolutions']:.1f}" for j in js)
                                                 for js in (dry_runs, wet_runs)),
                 "regime_dry_wet": "/".join(",".join(j["flow"]["regime"] for j in js) for js in (dry_runs, wet_runs)),
+                # frames resting with the drum (flow.rest_fraction): the velocities' view of the regime
+                "rest_dry_wet": "/".join(",".join("-" if j["flow"].get("rest_fraction") is None
+                                                  else f"{j['flow']['rest_fraction']:.2f}" for j in js)
+                                         for js in (dry_runs, wet_runs)),
                 "plateau_rev_dry_wet": "/".join(",".join(plateau(j) for j in js) for js in (dry_runs, wet_runs)),
                 "old_change_pct": old.get("change_pct"), "old_change_sem": old.get("change_sem"),
                 "old_verdict": old["verdict"]}
@@ -260,14 +264,14 @@ def _protocols(args) -> int:
                  else "      -")
         print(f"{case:>4} {row['predicted'] or '-':>2}  new {shown:>17} "
               f"{row['verdict']:<16} old {f(row['old_change_pct']):>7} +- {row['old_change_sem'] or 0:5.1f} % "
-              f"{row['old_verdict']:<13} regime {row['regime_dry_wet']}, plateau at {row['plateau_rev_dry_wet']} of "
+              f"{row['old_verdict']:<13} regime {row['regime_dry_wet']} (rest {row['rest_dry_wet']}), plateau at {row['plateau_rev_dry_wet']} of "
               f"{row['revolutions_dry_wet']} rev, "
               f"K={row['K']}, N={row['N']}, engine wall {row['wall_s'] / 60:.0f} min (dry and wet runs)")
     for label, key in (("now", "verdict"), ("stop 8's protocol", "old_verdict")):
         counts = Counter(r[key] for r in rows)
         print(f"{label}: " + ", ".join(f"{counts.get(v, 0)} {v}" for v in (*verdict.VERDICTS, "pending")))
     if args.csv and rows:
-        write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions_dry_wet", "wall_s", "regime_dry_wet",
+        write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions_dry_wet", "wall_s", "regime_dry_wet", "rest_dry_wet",
                                    "plateau_rev_dry_wet", "change_pct", "change_sem", "difference", "difference_sem", "verdict",
                                    "change_unjudged", "change_unjudged_sem",
                                    "old_change_pct", "old_change_sem", "old_verdict", "reason"])

@@ -49,6 +49,29 @@ def wall_following(x, y, vx, vy, drum_radius: float, omega: float, shell: float)
     return float(np.mean(vt) / (omega * np.mean(r[sel])))
 
 
+FLOWING_SPEED = 0.1          # x sqrt(g d_large): a particle moving faster than this relative to the drum flows
+REST_FLOWING = 0.02          # a frame in which fewer particles than this fraction flow: the bed rests
+
+
+def flowing_fraction(x, y, vx, vy, radius, omega: float, g: float = 9.81) -> float:
+    """Fraction of the particles that move relative to the drum (faster than FLOWING_SPEED x
+    sqrt(g d_large), the speed scale of a surface avalanche) rather than with it: the rigid
+    rotation counter-clockwise at omega is v = omega (-y, x). A slumping bed rests between
+    avalanches (about 0), a rolling one always has its flowing layer."""
+    if len(x) == 0:
+        return float("nan")
+    rel = np.hypot(np.asarray(vx) + omega * np.asarray(y), np.asarray(vy) - omega * np.asarray(x))
+    return float(np.mean(rel > FLOWING_SPEED * math.sqrt(g * 2.0 * float(np.max(radius)))))
+
+
+def rest_fraction(flowing) -> float | None:
+    """Fraction of frames in which the bed rests with the drum (fewer than REST_FLOWING of its
+    particles flowing): Henein's slumping regime directly, independent of the surface angle's
+    scatter; 0 for a rolling bed. A diagnostic beside `regime`, not part of it."""
+    a = np.asarray([v for v in flowing if v is not None and math.isfinite(v)], float)
+    return float(np.mean(a < REST_FLOWING)) if len(a) else None
+
+
 REGIME_Z = 2.0               # a regime is claimed when the threshold lies outside spread +- 2 errors
 REGIME_RESAMPLES = 400       # circular block bootstrap of the spread
 

@@ -517,7 +517,7 @@ def measurement(cfg: Config, sim_dir) -> dict:
     series = {k: [] for k in names}
     cells = {k: [] for k in names}
     cell_size = a.cell_size_in_large_d * 2.0 * max(scene["radius"])
-    revs, angles, follow, ovl = [], [], [], overlaps.OverlapStats()
+    revs, angles, follow, flowing, ovl = [], [], [], [], overlaps.OverlapStats()
     bound = cfg.guards.max_overlap_fraction
     for k, f in enumerate(_readable_frames(path, snapshots)):
         # the exact overlap guard: every pair of every frame (the deck's guard sees like pairs only)
@@ -538,6 +538,7 @@ def measurement(cfg: Config, sim_dir) -> dict:
             cells[name].append(n)
         angles.append(flow.surface_angle(f["x"], f["y"], f["radius"], R))
         follow.append(flow.wall_following(f["x"], f["y"], f["vx"], f["vy"], R, omega, shell))
+        flowing.append(flow.flowing_fraction(f["x"], f["y"], f["vx"], f["vy"], f["radius"], omega))
     out_d = {k: v | {"useful_cells": cells[k]} for k, v in window_statistics(series, a).items()}
     # the flow regime over the verdict measure's averaging window
     t0 = out_d[_raw_of(a.verdict_measure)].get("t0")
@@ -550,8 +551,11 @@ def measurement(cfg: Config, sim_dir) -> dict:
         "capillary": scene["capillary"], "final_thermo": run.get("final_thermo", {}),
         "unresolved": scene.get("unresolved", ""),
         "revolution_series": revs, "surface_angle_deg": angles, "wall_following": follow,
+        "flowing_fraction": flowing,
         "flow": flow.regime(angles[tail]) | {
-            "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None},
+            "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None,
+            # frames in which the bed rests with the drum: the slumping regime seen in the velocities
+            "rest_fraction": flow.rest_fraction(flowing[tail])},
         "contacts": ovl.summary(),
         "grid": {"radial_bins": a.radial_bins, "sector_bins": a.sector_bins,
                  "min_cell_particles": a.min_cell_particles, "cell_size": cell_size,
@@ -623,7 +627,8 @@ def replicate_summary(r: dict) -> dict:
     """What a verdict needs of one run's is.json: its window statistics per measure and its regime."""
     return ({"run": r.get("run", r["sim"]), "seed": r.get("seed"), "n_particles": r["n_particles"],
              "wall_s": r["wall_s"], "revolutions": r.get("revolutions"),
-             "plateau_revolution": r.get("plateau_revolution"), "flow": {"regime": r["flow"]["regime"]}}
+             "plateau_revolution": r.get("plateau_revolution"),
+             "flow": {"regime": r["flow"]["regime"], "rest_fraction": r["flow"].get("rest_fraction")}}
             | {m: {k: r[m].get(k) for k in ("mean", "sem", "stationary", "reason")}
                for m in IS_MEASURES if m in r})
 

@@ -92,3 +92,27 @@ def test_the_regime_is_graded_by_the_spread_of_its_own_estimate():
     assert not verdict.regimes_agree(["rolling"], ["rolling", "rolling"])
     assert not verdict.regimes_differ("indeterminate", "slumping") and not verdict.regimes_differ("rolling", "rolling")
     assert verdict.verdict(0.25, 0.01, 0.10, 0.01, "M", 2.0, ("indeterminate", "slumping"))["verdict"] == "agree"
+
+
+def test_flowing_fraction_sees_a_bed_turning_with_the_drum_as_resting():
+    """A bed in rigid rotation with the drum (v = omega (-y, x)) has no particle flowing,
+    whatever omega; particles given an extra speed of twice the flowing threshold
+    (FLOWING_SPEED sqrt(g d_large)) flow, those given half of it do not."""
+    import math
+    import numpy as np
+    from granmix import flow
+    rng = np.random.default_rng(3)
+    n, omega, r = 400, 1.8, np.full(400, 1e-3)
+    x, y = rng.uniform(-0.03, 0.03, n), rng.uniform(-0.03, 0.0, n)
+    vx, vy = -omega * y, omega * x
+    assert flow.flowing_fraction(x, y, vx, vy, r, omega) == 0.0
+    u = flow.FLOWING_SPEED * math.sqrt(9.81 * 2e-3)          # the threshold speed, d_large = 2 mm
+    angle = rng.uniform(0, 2 * math.pi, n)
+    boost = np.where(np.arange(n) < 100, 2.0, 0.5) * u          # a quarter of the bed flows
+    assert flow.flowing_fraction(x, y, vx + boost * np.cos(angle), vy + boost * np.sin(angle), r,
+                                 omega) == pytest.approx(0.25)
+    # the same bed judged against a drum turning the other way moves at 2 omega r: all flow
+    assert flow.flowing_fraction(x, y, vx, vy, r, -omega) == pytest.approx(np.mean(2 * omega * np.hypot(x, y) > u))
+    # rest fraction: frames below REST_FLOWING, unreadable frames ignored
+    assert flow.rest_fraction([0.3, 0.0, 0.01, 0.25, None, float("nan")]) == pytest.approx(0.5)
+    assert flow.rest_fraction([]) is None
