@@ -124,6 +124,7 @@ rule check:
         rule_log("check", "case"),
     params:
         settings=ANALYSIS,
+        judge_rule=pipeline.JUDGE_RULE,
         case=lambda w: repr(CFG.cases[w.case]),
     run:
         logged(log, pipeline.check, CFG, wildcards.case, input.wet, input.dry, input.phase, output[0])

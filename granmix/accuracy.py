@@ -168,8 +168,8 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     scns = scns or scenes(pts)
     base = pts[BASE]
     measure = base.cfg.analysis.verdict_measure
-    nan_numbers = dict.fromkeys(("IS_dry", "IS_dry_sem", "IS_wet", "IS_wet_sem", "change_pct", "change_sem"),
-                                math.nan)
+    nan_numbers = dict.fromkeys(("IS_dry", "IS_dry_sem", "IS_wet", "IS_wet_sem", "change_pct", "change_sem",
+                                 "difference", "difference_sem"), math.nan)
 
     def result(point, run):
         rp, rs = run_map[(point, run)]
@@ -193,7 +193,7 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "steps_dry": math.nan, "steps_wet": math.nan, "wall_s": math.nan,
                 "cohesion_factor": wet_scene.cohesion_scale,
                 "drum_diameter_mm": 2e3 * wet_scene.drum_radius, "failed": "", "reason": "",
-                "observed": "", "regime_dry": "", "regime_wet": "",
+                "observed": "", "regime_dry": "", "regime_wet": "", "rest_dry": "", "rest_wet": "",
             }
             unresolved = [f"{run}: {scns[(name, run)].unresolved}" for run in dry_runs + wet_runs
                           if (name, run) not in run_map]
@@ -212,6 +212,8 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
             # error budget below is made of them)
             v = pipeline.judge(p.cfg.analysis, dry_reps, wet_reps, ph.phase)
             change = v["all_measures"].get(measure, {"change_pct": math.nan, "change_sem": math.nan})
+            if v.get("difference") is not None:     # judged on IS_dry - IS_wet: the change % is a ratio over noise
+                change = {"change_pct": math.nan, "change_sem": math.nan}
             is_dry = pipeline.replicate_mean({"replicates": dry_reps}, measure)
             is_wet = pipeline.replicate_mean({"replicates": wet_reps}, measure)
             rows.append(row | {
@@ -324,6 +326,8 @@ def flow_primary(rows, pts) -> str | None:
                     and set(r["regime_wet"].split(",")) == {"rolling"} for r in mine)
         if not rolls:
             continue
+        if min(r["cohesion_factor"] for r in mine) <= 0:
+            continue                       # no cohesion at all is no candidate for a cohesion rule
         strength = math.exp(sum(math.log(r["cohesion_factor"]) for r in mine) / len(mine))
         if best is None or strength > best[0]:
             best = (strength, name)

@@ -259,7 +259,7 @@ def _protocols(args) -> int:
         rows.append(row)
         f = lambda v: "" if v is None else f"{v:+.1f}"  # noqa: E731
         shown = (f"{f(row['change_pct']):>7} +- {row['change_sem'] or 0:5.1f} %" if row["change_pct"] is not None else
-                 f"dIS {row['difference']:+.3f} +- {row['difference_sem'] or 0:.3f}" if row["difference"] is not None else
+                 f"IS dry-wet {row['difference']:+.3f} +- {row['difference_sem'] or 0:.3f}" if row["difference"] is not None else
                  f"({f(row['change_unjudged'])} +- {row['change_unjudged_sem'] or 0:.1f})" if row["change_unjudged"] is not None
                  else "      -")
         print(f"{case:>4} {row['predicted'] or '-':>2}  new {shown:>17} "

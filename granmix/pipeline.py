@@ -643,6 +643,10 @@ def phase_json(cfg: Config, case: str, out) -> None:
                 | cl.as_dict())
 
 
+# what check.json's verdict rule is; the check rule reruns when it changes (kept verdicts re-judged)
+JUDGE_RULE = "stop 19: a dry bed within verdict_sigma sems of 0 is judged on IS_dry - IS_wet"
+
+
 def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted: str | None) -> dict:
     """The verdict of one wet/dry pair from its replicate summaries (replicate_summary), paired
     by seed: no verdict off the plateau (not_stationary) or across flow regimes
@@ -701,11 +705,20 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     res["all_measures"] = {}
     for m in IS_MEASURES:
         try:
-            pc = stats.paired_change([a[m]["mean"] for a, _ in pairs], [b[m]["mean"] for _, b in pairs],
-                                     [a[m]["sem"] for a, _ in pairs], [b[m]["sem"] for _, b in pairs])
+            means = ([a[m]["mean"] for a, _ in pairs], [b[m]["mean"] for _, b in pairs],
+                     [a[m]["sem"] for a, _ in pairs], [b[m]["sem"] for _, b in pairs])
+            pd = stats.paired_difference(*means)
         except (KeyError, ValueError, TypeError):
             continue                               # undefined for this measure
-        res["all_measures"][m] = {"change_pct": pc["change_pct"], "change_sem": pc["change_sem"]}
+        entry = {"difference": pd["difference"], "difference_sem": pd["difference_sem"],
+                 # a dry seed within verdict_sigma sems of 0: its change % is a ratio over noise
+                 "dry_unmixed": any(abs(v) <= analysis.verdict_sigma * (s or 0.0) for v, s in zip(means[0], means[2]))}
+        try:
+            pc = stats.paired_change(*means)
+            entry |= {"change_pct": pc["change_pct"], "change_sem": pc["change_sem"]}
+        except ValueError:                         # a dry mean of exactly 0
+            entry |= {"change_pct": None, "change_sem": None}
+        res["all_measures"][m] = entry
     res["regime"] = {"dry": dr[0]["flow"]["regime"], "wet": wr[0]["flow"]["regime"],
                      "per_replicate": [[a["flow"]["regime"], b["flow"]["regime"]] for a, b in pairs]}
     return res
@@ -736,6 +749,8 @@ def unjudged_change(ck: dict, measure: str) -> tuple[float | None, float | None]
     if ck.get("change_pct") is not None or ck.get("difference") is not None:
         return None, None
     un = (ck.get("all_measures") or {}).get(measure, {})
+    if un.get("dry_unmixed"):                      # a ratio over noise is not a number (judge)
+        return None, None
     return un.get("change_pct"), un.get("change_sem")
 
 

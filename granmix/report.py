@@ -59,7 +59,8 @@ def case_points(cfg: Config, results: Path) -> list[dict]:
                     "Re1": ph["Re1"], "Re2": ph["Re2"], "phase": ph["phase"],
                     "critical": ph["critical_Re"], "verdict": verdict.get("verdict"),
                     "change": verdict.get("change_pct"), "change_sem": verdict.get("change_sem"),
-                    "unjudged": unjudged, "unjudged_sem": unjudged_sem})
+                    "unjudged": unjudged, "unjudged_sem": unjudged_sem,
+                    "difference": verdict.get("difference"), "difference_sem": verdict.get("difference_sem")})
     return pts
 
 
@@ -127,6 +128,11 @@ def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
         ax.legend(fontsize=7, loc="best", framealpha=0.8)
     else:
         ax.text(0.5, 0.5, "no wet case has a measured change", ha="center", va="center", transform=ax.transAxes)
+    by_difference = [p for p in case_points(cfg, results) if p["difference"] is not None]
+    if by_difference:             # judged on IS_dry - IS_wet (a mixed dry bed): no % to plot
+        ax.text(0.01, 0.01, "judged on IS dry - wet, not shown: " + "; ".join(
+            f"{p['case']} {p['difference']:+.3f} +- {p['difference_sem'] or 0:.3f} ({p['verdict']})"
+            for p in by_difference), transform=ax.transAxes, fontsize=6, va="bottom")
     ax.axvline(1.0, color="k", lw=0.8)
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xscale("log")

@@ -280,7 +280,7 @@ def cohesion_factor(cfg: Config, case: Case, drum_radius: float) -> float:
     if prof.cohesion_rule == "drum":
         factor *= drum_radius / cfg.experiment.drum_radius
     elif prof.cohesion_rule == "bond" and case.wet:
-        c = classify_case(case)
+        c = classify_case(case)               # wetting angles below 90 degrees: every Bo_g > 0
         factor = min(factor, prof.bond_number_cap / max(c.Bo11, c.Bo22, c.Bo12))
     return factor
 

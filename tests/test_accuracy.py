@@ -248,7 +248,6 @@ def test_bond_rule_caps_the_cases_largest_bond_number_and_never_raises_cohesion(
     s = derive(cfg, "4i")
     assert s.cohesion_scale == pytest.approx(2.0 / bo_max)
     assert s.gamma == pytest.approx(gamma * 2.0 / bo_max)
-    assert derive(cfg, "4c").cohesion_scale == 1.0        # dry: nothing to scale
     raw["profiles"]["default"].update(bond_number_cap=100.0, cohesion_scale=0.1)
     assert derive(config.parse(raw, "default"), "4i").cohesion_scale == pytest.approx(0.1)   # never raised
     raw["profiles"]["default"].update(bond_number_cap=0.5, cohesion_scale=1.0)

@@ -92,6 +92,13 @@ def test_no_verdict_off_the_plateau_or_across_regimes(cfg, tmp_path):
     assert ck["per_seed_difference"] == pytest.approx([-0.29, -0.32, -0.26])
     assert ck["difference_sem"] == pytest.approx(0.03 / math.sqrt(3))
     assert ck["verdict"] == "agree" and ck["observed"] == "E"
+    # a mixed dry bed against a slumping wet one is a regime mismatch, not a difference verdict
+    ck = _check(cfg, tmp_path, [_is(0.0, 0.01)], [_is(0.30, 0.01, regime="slumping")], "E")
+    assert ck["verdict"] == "regime_mismatch" and "difference" not in ck
+    # ... and its unjudged change is no ratio over noise: not given
+    assert pipeline.unjudged_change(ck, "IS_cells_corr") == (None, None)
+    assert ck["all_measures"]["IS_cells_corr"]["dry_unmixed"] is True
+    assert ck["all_measures"]["IS_cells_corr"]["difference"] == pytest.approx(-0.30)
     # a dry IS clear of 0 is judged on the change % as before
     ck = _check(cfg, tmp_path, [_is(0.030, 0.013), _is(0.062, 0.003)], [_is(0.40, 0.002), _is(0.34, 0.002)], "E")
     assert ck["change_pct"] is not None and "difference" not in ck and "judged_on" not in ck

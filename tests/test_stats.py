@@ -131,6 +131,27 @@ def test_corrected_is_over_frames():
     assert stats.asymptotic_corrected([0.9] * 5 + [0.5] * 5, [0.3] * 10, t0=5)["mean"] == pytest.approx(0.4)
 
 
+def test_paired_difference_over_seeds():
+    """IS_dry - IS_wet per seed, its mean, and the larger of the seeds' standard error and the
+    propagated in-run sems sqrt(sum(sd^2 + sw^2)) / K: defined at a dry IS of 0, where the
+    change % is not."""
+    dry, wet = [0.0, 0.01, 0.02], [0.30, 0.25, 0.32]
+    sd, sw = [0.01, 0.01, 0.02], [0.02, 0.01, 0.01]
+    res = stats.paired_difference(dry, wet, sd, sw)
+    c = [-0.30, -0.24, -0.30]
+    assert res["per_seed_difference"] == pytest.approx(c) and res["difference"] == pytest.approx(-0.28)
+    spread = np.std(c, ddof=1) / math.sqrt(3)
+    prop = math.sqrt(0.01 ** 2 + 0.02 ** 2 + 0.01 ** 2 + 0.01 ** 2 + 0.02 ** 2 + 0.01 ** 2) / 3
+    assert res["replicate_spread"] == pytest.approx(spread) and res["propagated_sem"] == pytest.approx(prop)
+    assert res["difference_sem"] == pytest.approx(max(spread, prop)) and res["sem_source"] == "replicates"
+    with pytest.raises(ValueError):
+        stats.paired_change(dry, wet, sd, sw)                 # a dry IS of exactly 0: no ratio
+    res = stats.paired_difference([0.1], [0.1], [None], [0.01])
+    assert res["difference"] == 0.0 and res["difference_sem"] is None      # K = 1 without an in-run sem
+    with pytest.raises(ValueError):
+        stats.paired_difference([0.1, None], [0.1, 0.2], [0.01] * 2, [0.01] * 2)
+
+
 def test_paired_change_over_seeds():
     dry, wet = [0.20, 0.25, 0.30], [0.10, 0.15, 0.15]
     sd, sw = [0.01] * 3, [0.01] * 3
