@@ -24,7 +24,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import config, pipeline
+from . import config, flow, pipeline
 from .config import Config
 from .engines import GuardTripped
 from .phase import classify_case
@@ -311,20 +311,37 @@ def answer_right(point_rows) -> bool:
 COHESION_KNOBS = {"cohesion_rule", "cohesion_scale", "bond_number_cap"}
 
 
-def flow_primary(rows, pts) -> str | None:
-    """The cohesion study's selection, fixed before its runs and blind to IS and verdicts: of
-    the points that vary cohesion (and the base, full cohesion), the one of strongest cohesion
-    at which every wet run of every pair rolls (indeterminate or slumping beds disqualify a
-    point, and so does a pair without numbers); None when no point qualifies. Cohesion is
-    compared by the geometric mean of the points' surface-tension factors over the pairs."""
+PRIMARY_CRITERIA = {
+    # fixed and committed (b7ab163) before the study's runs: every wet run `rolling` by the angle test
+    "angle": "every wet run rolling by the surface-angle test (flow.regime)",
+    # fixed at stop 19 after the angle test's answer (none: 5b is indeterminate at every point)
+    # and before any rest fraction of the study's runs was computed
+    "continuous": "every wet run flowing continuously (flow.flows_continuously: never at rest, not slumping)",
+}
+
+
+def _rolls(r: dict, criterion: str) -> bool:
+    if r["verdict"] in NO_NUMBERS or not r["regime_wet"]:
+        return False                       # a pair without numbers has no regime to read
+    regimes = r["regime_wet"].split(",")
+    if criterion == "angle":
+        return set(regimes) == {"rolling"}
+    rests = [None if v in ("-", "") else float(v) for v in r.get("rest_wet", "").split(",")]
+    return len(rests) == len(regimes) and all(flow.flows_continuously(g, f) for g, f in zip(regimes, rests))
+
+
+def flow_primary(rows, pts, criterion: str = "angle") -> str | None:
+    """The cohesion study's selection, blind to IS and verdicts: of the points that vary
+    cohesion (and the base, full cohesion), the one of strongest cohesion at which every wet
+    run of every pair rolls by `criterion` (PRIMARY_CRITERIA; a pair without numbers
+    disqualifies its point); None when no point qualifies. Cohesion is compared by the
+    geometric mean of the points' surface-tension factors over the pairs."""
     best = None
     for name, p in pts.items():
         mine = [r for r in rows if r["point"] == name]
         if not mine or not (p.knob is None or set(p.value_knobs()) & COHESION_KNOBS):
             continue
-        rolls = all(r["verdict"] not in NO_NUMBERS and r["regime_wet"]
-                    and set(r["regime_wet"].split(",")) == {"rolling"} for r in mine)
-        if not rolls:
+        if not all(_rolls(r, criterion) for r in mine):
             continue
         if min(r["cohesion_factor"] for r in mine) <= 0:
             continue                       # no cohesion at all is no candidate for a cohesion rule
@@ -357,11 +374,11 @@ def _write_md(rows, pts, path, budget):
               f"both beyond {pts[BASE].cfg.analysis.verdict_sigma:g} combined sems: "
               + (", ".join(right) if right else "none")]
     if any(set(p.value_knobs()) & COHESION_KNOBS for p in pts.values()):
-        primary = flow_primary(rows, pts)
-        lines += ["", "Primary cohesion by the flow criterion (fixed before the runs; reads only the wet "
-                  "runs' regimes): the strongest cohesion at which every wet run rolls: "
-                  + (f"**{primary}**" if primary else "**none** (no point's wet beds all roll: full "
-                     "cohesion stays the primary)")]
+        for criterion, what in PRIMARY_CRITERIA.items():
+            primary = flow_primary(rows, pts, criterion)
+            lines += ["", f"Primary cohesion by the flow criterion `{criterion}` (reads only the wet runs' "
+                      f"flow, never IS): the strongest cohesion with {what}: "
+                      + (f"**{primary}**" if primary else "**none** (full cohesion stays the primary)")]
     floor = [r for r in rows if r["knob"] == "seed"]
     if floor:
         lines += ["", "Noise floor (the base with another seed, nothing else changed): "

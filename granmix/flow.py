@@ -72,6 +72,17 @@ def rest_fraction(flowing) -> float | None:
     return float(np.mean(a < REST_FLOWING)) if len(a) else None
 
 
+REST_ROLLING = 0.05          # at most this fraction of frames at rest: the bed flows continuously
+
+
+def flows_continuously(regime_name: str, rest: float | None) -> bool:
+    """A bed that rolls in Henein's sense: never resting with the drum (rest fraction at most
+    REST_ROLLING: 1 frame in 20; the dry runs of stop 18 had 0.00-0.03, the slumping wet ones
+    0.13-0.35) and not called slumping by the angle test. An angle test on its threshold
+    (indeterminate) is decided by the velocities."""
+    return regime_name != "slumping" and rest is not None and rest <= REST_ROLLING
+
+
 REGIME_Z = 2.0               # a regime is claimed when the threshold lies outside spread +- 2 errors
 REGIME_RESAMPLES = 400       # circular block bootstrap of the spread
 

@@ -341,8 +341,9 @@ def test_tiny_ladder_end_to_end(tmp_path, raw):
     assert "| 4c/4i | all (quadrature) |  |" in md and by["base"]["err_change_sem"] == 0.0
 
 
-def _flow_row(point, pair, factor, regimes, verdict="not_stationary"):
-    return {"point": point, "pair": pair, "cohesion_factor": factor, "regime_wet": regimes, "verdict": verdict}
+def _flow_row(point, pair, factor, regimes, verdict="not_stationary", rests="0.00,0.00"):
+    return {"point": point, "pair": pair, "cohesion_factor": factor, "regime_wet": regimes, "verdict": verdict,
+            "rest_wet": rests}
 
 
 def test_flow_primary_is_the_strongest_cohesion_whose_wet_beds_all_roll(raw):
@@ -366,3 +367,25 @@ def test_flow_primary_is_the_strongest_cohesion_whose_wet_beds_all_roll(raw):
     assert accuracy.flow_primary(rows, pts) is None
     rows[2]["regime_wet"] = "rolling,rolling"
     assert accuracy.flow_primary(rows, pts) == "cohesion_rule-drum"
+
+
+def test_continuous_flow_criterion_reads_the_rest_fraction_where_the_angle_test_cannot_decide(raw):
+    raw = _raw(raw, {"cohesion_rule": ["drum"]}, pairs=(("4c", "4i"), ("5a", "5b")))
+    raw["accuracy"]["combos"] = [{"cohesion_rule": "bond", "bond_number_cap": 2.0}]
+    pts = accuracy.points(raw, config.parse(raw))
+    bond2 = "cohesion_rule-bond+bond_number_cap-2"
+    rows = [_flow_row("base", "4c/4i", 1.0, "slumping,slumping", rests="0.30,0.24"),
+            _flow_row("base", "5a/5b", 1.0, "indeterminate,slumping", rests="0.01,0.04"),
+            # the angle test sits on its threshold, the velocities say the bed never rests
+            _flow_row("cohesion_rule-drum", "4c/4i", 0.43, "indeterminate,indeterminate", rests="0.12,0.00"),
+            _flow_row("cohesion_rule-drum", "5a/5b", 0.43, "rolling,rolling"),
+            _flow_row(bond2, "4c/4i", 0.24, "rolling,rolling"), _flow_row(bond2, "5a/5b", 0.32, "indeterminate,rolling")]
+    assert accuracy.flow_primary(rows, pts, "angle") is None                # 5b is indeterminate at bond 2
+    assert accuracy.flow_primary(rows, pts, "continuous") == bond2          # drum: one 4i seed rests 12 %
+    rows[2]["rest_wet"] = "0.05,0.00"                                       # at REST_ROLLING: still continuous
+    assert accuracy.flow_primary(rows, pts, "continuous") == "cohesion_rule-drum"
+    rows[2]["rest_wet"] = "-,0.00"                                          # no velocities: not known to roll
+    assert accuracy.flow_primary(rows, pts, "continuous") == bond2
+    # the base's 5b+r2 is called slumping by the angle test: no rest fraction overrules that
+    rows[0] |= {"regime_wet": "rolling,rolling", "rest_wet": "0,0"}
+    assert accuracy.flow_primary(rows, pts, "continuous") == bond2
