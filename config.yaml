@@ -126,6 +126,27 @@ profiles:
     capillary: bridge
     replicates: 2
     seed: 1
+  long_bond:                    # long with the cohesion the cohesion study's `continuous` criterion picked
+    drum_diameter_in_large_d: 30  # (stop 19, docs/results/cohesion_bond: the strongest cohesion at which
+    min_particles: 0              # every wet bed flows continuously): surface tension lowered until the
+    affordable_particles: 6000    # case's largest Bo_g is 2; runs lengthened toward their plateau up to 20
+    slab_depth_in_large_d: 2.2
+    youngs_modulus_Pa: 1.0e6
+    timestep_fraction: 0.25
+    revolutions: 12.0
+    revolutions_cap: 20.0
+    revolutions_step: 4.0
+    froude: 0.01
+    dumps_per_revolution: 20
+    settle_s: 0.25
+    packing_fraction: 0.55
+    size_spread: 0.05
+    cohesion_scale: 1.0
+    cohesion_rule: bond
+    bond_number_cap: 2.0
+    capillary: bridge
+    replicates: 2
+    seed: 1
   overnight:                    # resolves every case of Table I on 2 cores overnight: default with nothing
     drum_diameter_in_large_d: 30  # left unresolved (4a-4j at the floor: ~26,000 particles each), two
     min_particles: 0              # packing seeds as in default (the fused kernel buys the second since
