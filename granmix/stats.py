@@ -195,12 +195,8 @@ def paired_change(dry_means, wet_means, dry_sems, wet_sems) -> dict:
     either estimate admits. For K = 1 only (b) exists ("replicate_spread": None). When any
     in-run sem is None, (b) is None and K >= 2 falls back on (a) alone; K = 1 then has no sem.
     "sem_source" names the term used ("replicates", "in_run" or None)."""
-    d, w = list(dry_means), list(wet_means)
-    sd, sw = list(dry_sems), list(wet_sems)
+    d, w, sd, sw = _paired_lists("paired_change", dry_means, wet_means, dry_sems, wet_sems)
     k = len(d)
-    if not (len(w) == len(sd) == len(sw) == k) or k == 0:
-        raise ValueError(f"paired_change: need K >= 1 equally long lists, got {len(d)}, {len(w)}, "
-                         f"{len(sd)}, {len(sw)}")
     for i in range(k):
         if d[i] is None or w[i] is None or not math.isfinite(d[i]) or not math.isfinite(w[i]) or d[i] == 0:
             raise ValueError(f"paired_change: replicate {i}: dry {d[i]}, wet {w[i]}: need finite means, "
@@ -218,12 +214,8 @@ def paired_difference(dry_means, wet_means, dry_sems, wet_sems) -> dict:
     (the larger of the seeds' spread and the propagated in-run sems, per seed hypot(sd, sw)).
     Defined where the change % is not: a dry bed that does not segregate (IS_dry about 0),
     whose relative change is a ratio over noise; positive means more mixed when wet."""
-    d, w = list(dry_means), list(wet_means)
-    sd, sw = list(dry_sems), list(wet_sems)
+    d, w, sd, sw = _paired_lists("paired_difference", dry_means, wet_means, dry_sems, wet_sems)
     k = len(d)
-    if not (len(w) == len(sd) == len(sw) == k) or k == 0:
-        raise ValueError(f"paired_difference: need K >= 1 equally long lists, got {len(d)}, {len(w)}, "
-                         f"{len(sd)}, {len(sw)}")
     if any(v is None or not math.isfinite(v) for v in d + w):
         raise ValueError(f"paired_difference: dry {d}, wet {w}: need finite means")
     c = [d[i] - w[i] for i in range(k)]
@@ -231,6 +223,14 @@ def paired_difference(dry_means, wet_means, dry_sems, wet_sems) -> dict:
     est = _paired_estimate(c, e)
     return {"difference": est["mean"], "difference_sem": est["sem"]} | est["terms"] | {
         "per_seed_difference": est["per_seed"], "per_seed_sem": e}
+
+
+def _paired_lists(name: str, *lists) -> tuple[list, ...]:
+    """The four per-seed lists (dry, wet means; dry, wet sems), checked equally long, K >= 1."""
+    out = tuple(list(v) for v in lists)
+    if len({len(v) for v in out}) != 1 or not out[0]:
+        raise ValueError(f"{name}: need K >= 1 equally long lists, got " + ", ".join(str(len(v)) for v in out))
+    return out
 
 
 def _paired_estimate(c: list[float], e: list[float] | None) -> dict:
