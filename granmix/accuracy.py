@@ -212,7 +212,9 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
             # error budget below is made of them)
             v = pipeline.judge(p.cfg.analysis, dry_reps, wet_reps, ph.phase)
             change = v["all_measures"].get(measure, {"change_pct": math.nan, "change_sem": math.nan})
-            if v.get("difference") is not None:     # judged on IS_dry - IS_wet: the change % is a ratio over noise
+            if v.get("difference") is None and change.get("dry_unmixed"):     # unjudged, dry bed mixed
+                v = v | {"difference": change["difference"], "difference_sem": change["difference_sem"]}
+            if v.get("difference") is not None:     # IS_dry - IS_wet: the change % is a ratio over noise
                 change = {"change_pct": math.nan, "change_sem": math.nan}
             is_dry = pipeline.replicate_mean({"replicates": dry_reps}, measure)
             is_wet = pipeline.replicate_mean({"replicates": wet_reps}, measure)
@@ -363,9 +365,9 @@ def _write_md(rows, pts, path, budget):
         lines.append(f"| {r['point']} | {r['pair']} | {r['predicted_phase']} | {r['replicates']} | {r['n_wet']} | "
                      f"{r['wall_s']:.0f} | "
                      f"{r['IS_dry']:.3f} +- {r['IS_dry_sem']:.3f} | {r['IS_wet']:.3f} +- {r['IS_wet_sem']:.3f} | "
-                     f"{r['change_pct']:+.1f} +- {r['change_sem']:.1f}"
-                     + ("" if math.isnan(r.get("difference", math.nan)) else
-                        f" (judged on IS dry - wet: {r['difference']:+.3f} +- {r['difference_sem']:.3f})")
+                     + (f"{r['change_pct']:+.1f} +- {r['change_sem']:.1f}"
+                        if math.isnan(r.get("difference", math.nan)) else
+                        f"IS dry - wet: {r['difference']:+.3f} +- {r['difference_sem']:.3f} (the dry bed is mixed)")
                      + f" | {r['verdict']} | "
                      f"{r['regime_dry']}/{r['regime_wet']} | {r.get('rest_dry', '')}/{r.get('rest_wet', '')} | "
                      f"{r['err_change_pct']:.1f} +- {r['err_change_sem']:.1f} |")
