@@ -6,3 +6,4 @@ cd .runs/s24 && PYTHONPATH=$PWD .venv/bin/snakemake -j2 results/4i/check.json re
 # first launched with the cap at 20 (09:30), stopped at 10:03 when 4c seed 3 had reached 20 without a
 # plateau, relaunched with 28 (runs in progress resumed from their checkpoints); the copy here:
 # results/{4c,4i,5a,5b}/*.json and every finished run's is/run/scene.json
+# 3a/3b (10:24-10:39), the same invocation with the target results/3b/check.json
