@@ -663,11 +663,10 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     mismatch = [k + 1 for k, (a, b) in enumerate(pairs) if verdict.regimes_differ(a["flow"]["regime"], b["flow"]["regime"])]
     missing = [k + 1 for k, (a, b) in enumerate(pairs) if a[key]["mean"] is None or b[key]["mean"] is None]
     # the change is relative to the dry IS: a ratio over noise where the dry bed cannot be told
-    # from a mixed one (its IS within verdict_sigma in-run sems of 0, e.g. a 1:1 pair); there the
-    # verdict is taken on the paired difference IS_dry - IS_wet, which has the change's sign
-    # wherever both exist (fixed by this statistical rule, before any such pair was judged)
-    unmixed = [k + 1 for k, (a, _) in enumerate(pairs) if k + 1 not in missing
-               and abs(a[key]["mean"]) <= analysis.verdict_sigma * (a[key].get("sem") or 0.0)]
+    # from a mixed one (_unmixed_seeds); there the verdict is taken on the paired difference
+    # IS_dry - IS_wet, which has the change's sign wherever both exist (fixed by this
+    # statistical rule, before any such pair was judged)
+    unmixed = [] if missing else _unmixed_seeds(*_paired_means(pairs, key)[::2], analysis.verdict_sigma)
     if moving:
         res |= {"change_pct": None, "change_sem": None, "verdict": "not_stationary", "reason": "; ".join(moving)}
     elif missing:
@@ -679,8 +678,7 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
                 "reason": f"replicates {mismatch}: the dry bed is {a['flow']['regime']}, the wet one "
                           f"{b['flow']['regime']}"}
     else:
-        means = ([a[key]["mean"] for a, _ in pairs], [b[key]["mean"] for _, b in pairs],
-                 [a[key]["sem"] for a, _ in pairs], [b[key]["sem"] for _, b in pairs])
+        means = _paired_means(pairs, key)
         if unmixed:
             pc = stats.paired_difference(*means)
             value, value_sem, what = pc["difference"], pc["difference_sem"], f"|{key} dry - wet|"
@@ -705,14 +703,13 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     res["all_measures"] = {}
     for m in IS_MEASURES:
         try:
-            means = ([a[m]["mean"] for a, _ in pairs], [b[m]["mean"] for _, b in pairs],
-                     [a[m]["sem"] for a, _ in pairs], [b[m]["sem"] for _, b in pairs])
+            means = _paired_means(pairs, m)
             pd = stats.paired_difference(*means)
         except (KeyError, ValueError, TypeError):
             continue                               # undefined for this measure
         entry = {"difference": pd["difference"], "difference_sem": pd["difference_sem"],
                  # a dry seed within verdict_sigma sems of 0: its change % is a ratio over noise
-                 "dry_unmixed": any(abs(v) <= analysis.verdict_sigma * (s or 0.0) for v, s in zip(means[0], means[2]))}
+                 "dry_unmixed": bool(_unmixed_seeds(means[0], means[2], analysis.verdict_sigma))}
         try:
             pc = stats.paired_change(*means)
             entry |= {"change_pct": pc["change_pct"], "change_sem": pc["change_sem"]}
@@ -722,6 +719,18 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     res["regime"] = {"dry": dr[0]["flow"]["regime"], "wet": wr[0]["flow"]["regime"],
                      "per_replicate": [[a["flow"]["regime"], b["flow"]["regime"]] for a, b in pairs]}
     return res
+
+
+def _paired_means(pairs, m: str) -> tuple[list, list, list, list]:
+    """Measure m's (dry means, wet means, dry sems, wet sems) over the seed-paired replicates."""
+    return ([a[m]["mean"] for a, _ in pairs], [b[m]["mean"] for _, b in pairs],
+            [a[m]["sem"] for a, _ in pairs], [b[m]["sem"] for _, b in pairs])
+
+
+def _unmixed_seeds(dry_means, dry_sems, n_sigma: float) -> list[int]:
+    """Replicates (from 1) whose dry IS is within n_sigma of its in-run sems of 0: a dry bed that
+    cannot be told from a mixed one, over which a relative change is a ratio over noise."""
+    return [k + 1 for k, (v, s) in enumerate(zip(dry_means, dry_sems)) if abs(v) <= n_sigma * (s or 0.0)]
 
 
 def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
