@@ -194,6 +194,7 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "cohesion_factor": wet_scene.cohesion_scale,
                 "drum_diameter_mm": 2e3 * wet_scene.drum_radius, "failed": "", "reason": "",
                 "observed": "", "regime_dry": "", "regime_wet": "", "rest_dry": "", "rest_wet": "",
+                "continuous_wet": "",
             }
             unresolved = [f"{run}: {scns[(name, run)].unresolved}" for run in dry_runs + wet_runs
                           if (name, run) not in run_map]
@@ -231,8 +232,12 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "regime_dry": ",".join(r["flow"]["regime"] for r in dry_reps),
                 "regime_wet": ",".join(r["flow"]["regime"] for r in wet_reps),
                 # the velocities' view of the regime (flow.rest_fraction; a diagnostic, not the criterion)
-                "rest_dry": ",".join(_fraction(r["flow"].get("rest_fraction")) for r in dry_reps),
-                "rest_wet": ",".join(_fraction(r["flow"].get("rest_fraction")) for r in wet_reps),
+                "rest_dry": ",".join(flow.rest_label(r["flow"].get("rest_fraction")) for r in dry_reps),
+                "rest_wet": ",".join(flow.rest_label(r["flow"].get("rest_fraction")) for r in wet_reps),
+                # each wet run by flow.flows_continuously, from the unrounded rest fraction
+                "continuous_wet": ",".join("yes" if flow.flows_continuously(r["flow"]["regime"],
+                                                                            r["flow"].get("rest_fraction")) else "no"
+                                           for r in wet_reps),
             })
     # error against the finest point of each knob that ran, pair by pair
     by = {(r["point"], r["pair"]): r for r in rows}
@@ -255,10 +260,6 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
     _write_md(rows, pts, out_md, base_error_budget(rows, pts))
     _plot(rows, out_png)
     return rows
-
-
-def _fraction(v) -> str:
-    return "-" if v is None else f"{v:.2f}"
 
 
 def _num(v) -> float:
@@ -325,11 +326,9 @@ PRIMARY_CRITERIA = {
 def _rolls(r: dict, criterion: str) -> bool:
     if r["verdict"] in NO_NUMBERS or not r["regime_wet"]:
         return False                       # a pair without numbers has no regime to read
-    regimes = r["regime_wet"].split(",")
     if criterion == "angle":
-        return set(regimes) == {"rolling"}
-    rests = [None if v in ("-", "") else float(v) for v in r.get("rest_wet", "").split(",")]
-    return len(rests) == len(regimes) and all(flow.flows_continuously(g, f) for g, f in zip(regimes, rests))
+        return set(r["regime_wet"].split(",")) == {"rolling"}
+    return set(r["continuous_wet"].split(",")) == {"yes"}
 
 
 def flow_primary(rows, pts, criterion: str = "angle") -> str | None:

@@ -199,7 +199,7 @@ def _protocols(args) -> int:
     replicate's regime and plateau, and the counts of each verdict under both."""
     from collections import Counter
     from pathlib import Path
-    from . import verdict
+    from . import flow, verdict
     from .pipeline import sim_dir, unjudged_change
     from .records import ResultError, read_json, write_csv
     cfg = load(args.config, args.fidelity)
@@ -250,8 +250,7 @@ def _protocols(args) -> int:
                                                 for js in (dry_runs, wet_runs)),
                 "regime_dry_wet": "/".join(",".join(j["flow"]["regime"] for j in js) for js in (dry_runs, wet_runs)),
                 # frames resting with the drum (flow.rest_fraction): the velocities' view of the regime
-                "rest_dry_wet": "/".join(",".join("-" if j["flow"].get("rest_fraction") is None
-                                                  else f"{j['flow']['rest_fraction']:.2f}" for j in js)
+                "rest_dry_wet": "/".join(",".join(flow.rest_label(j["flow"].get("rest_fraction")) for j in js)
                                          for js in (dry_runs, wet_runs)),
                 "plateau_rev_dry_wet": "/".join(",".join(plateau(j) for j in js) for js in (dry_runs, wet_runs)),
                 "old_change_pct": old.get("change_pct"), "old_change_sem": old.get("change_sem"),

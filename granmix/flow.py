@@ -72,6 +72,11 @@ def rest_fraction(flowing) -> float | None:
     return float(np.mean(a < REST_FLOWING)) if len(a) else None
 
 
+def rest_label(rest: float | None) -> str:
+    """A rest fraction as the tables show it ("-": the run has no velocities to read)."""
+    return "-" if rest is None else f"{rest:.2f}"
+
+
 REST_ROLLING = 0.05          # at most this fraction of frames at rest: the bed flows continuously
 
 

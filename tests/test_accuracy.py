@@ -342,8 +342,12 @@ def test_tiny_ladder_end_to_end(tmp_path, raw):
 
 
 def _flow_row(point, pair, factor, regimes, verdict="not_stationary", rests="0.00,0.00"):
+    """A study row as accuracy.build writes it, from each wet run's regime and rest fraction."""
+    from granmix import flow
+    values = [None if v == "-" else float(v) for v in rests.split(",")]
     return {"point": point, "pair": pair, "cohesion_factor": factor, "regime_wet": regimes, "verdict": verdict,
-            "rest_wet": rests}
+            "rest_wet": rests, "continuous_wet": ",".join("yes" if flow.flows_continuously(g, v) else "no"
+                                                          for g, v in zip(regimes.split(","), values))}
 
 
 def test_flow_primary_is_the_strongest_cohesion_whose_wet_beds_all_roll(raw):
@@ -382,10 +386,11 @@ def test_continuous_flow_criterion_reads_the_rest_fraction_where_the_angle_test_
             _flow_row(bond2, "4c/4i", 0.24, "rolling,rolling"), _flow_row(bond2, "5a/5b", 0.32, "indeterminate,rolling")]
     assert accuracy.flow_primary(rows, pts, "angle") is None                # 5b is indeterminate at bond 2
     assert accuracy.flow_primary(rows, pts, "continuous") == bond2          # drum: one 4i seed rests 12 %
-    rows[2]["rest_wet"] = "0.05,0.00"                                       # at REST_ROLLING: still continuous
+    drum_4i = ("cohesion_rule-drum", "4c/4i", 0.43, "indeterminate,indeterminate")
+    rows[2] = _flow_row(*drum_4i, rests="0.05,0.00")                        # at REST_ROLLING: still continuous
     assert accuracy.flow_primary(rows, pts, "continuous") == "cohesion_rule-drum"
-    rows[2]["rest_wet"] = "-,0.00"                                          # no velocities: not known to roll
+    rows[2] = _flow_row(*drum_4i, rests="-,0.00")                           # no velocities: not known to roll
     assert accuracy.flow_primary(rows, pts, "continuous") == bond2
     # the base's 5b+r2 is called slumping by the angle test: no rest fraction overrules that
-    rows[0] |= {"regime_wet": "rolling,rolling", "rest_wet": "0,0"}
+    rows[0] = _flow_row("base", "4c/4i", 1.0, "rolling,rolling", rests="0,0")
     assert accuracy.flow_primary(rows, pts, "continuous") == bond2
