@@ -105,7 +105,8 @@ def fig_phase_diagrams(cfg: Config, results: Path, out: Path) -> None:
 
 
 def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
-    pts = [p for p in case_points(cfg, results) if p["change"] is not None or p["unjudged"] is not None]
+    every = case_points(cfg, results)
+    pts = [p for p in every if p["change"] is not None or p["unjudged"] is not None]
     fig, ax = figure(figsize=(6.4, 4.6))
     shown = {}
     for p in pts:
@@ -128,7 +129,7 @@ def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
         ax.legend(fontsize=7, loc="best", framealpha=0.8)
     else:
         ax.text(0.5, 0.5, "no wet case has a measured change", ha="center", va="center", transform=ax.transAxes)
-    by_difference = [p for p in case_points(cfg, results) if p["difference"] is not None]
+    by_difference = [p for p in every if p["difference"] is not None]
     if by_difference:             # judged on IS_dry - IS_wet (a mixed dry bed): no % to plot
         ax.text(0.01, 0.01, "judged on IS dry - wet, not shown: " + "; ".join(
             f"{p['case']} {p['difference']:+.3f} +- {p['difference_sem'] or 0:.3f} ({p['verdict']})"
