@@ -78,6 +78,7 @@ rule measure:
         rule_log("measure", "engine", "sim"),
     params:
         settings=ANALYSIS,
+        measure_rule=pipeline.MEASURE_RULE,
     run:
         sim_step("measure", wildcards, log[0], out=output[0])
 

@@ -193,8 +193,8 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "steps_dry": math.nan, "steps_wet": math.nan, "wall_s": math.nan,
                 "cohesion_factor": wet_scene.cohesion_scale,
                 "drum_diameter_mm": 2e3 * wet_scene.drum_radius, "failed": "", "reason": "",
-                "observed": "", "regime_dry": "", "regime_wet": "", "rest_dry": "", "rest_wet": "",
-                "continuous_wet": "",
+                "observed": "", "regime_dry": "", "regime_wet": "", "angle_regime_dry": "",
+                "angle_regime_wet": "", "rest_dry": "", "rest_wet": "", "continuous_wet": "",
             }
             unresolved = [f"{run}: {scns[(name, run)].unresolved}" for run in dry_runs + wet_runs
                           if (name, run) not in run_map]
@@ -229,13 +229,14 @@ def build(pts: dict[str, Point], run_map: dict, root: Path, out_csv: Path, out_m
                 "observed": v.get("observed") or "", "verdict": v["verdict"], "reason": v.get("reason", ""),
                 # the verdict's measure where the dry bed does not segregate (pipeline.judge)
                 "difference": _num(v.get("difference")), "difference_sem": _num(v.get("difference_sem")),
-                "regime_dry": ",".join(r["flow"]["regime"] for r in dry_reps),
-                "regime_wet": ",".join(r["flow"]["regime"] for r in wet_reps),
-                # the velocities' view of the regime (flow.rest_fraction; a diagnostic, not the criterion)
+                # the bed regime a verdict compares (flow.bed_regime), and its two pieces of evidence
+                "regime_dry": _joined(dry_reps, "regime"), "regime_wet": _joined(wet_reps, "regime"),
+                "angle_regime_dry": _joined(dry_reps, "angle_regime"),
+                "angle_regime_wet": _joined(wet_reps, "angle_regime"),
                 "rest_dry": ",".join(flow.rest_label(r["flow"].get("rest_fraction")) for r in dry_reps),
                 "rest_wet": ",".join(flow.rest_label(r["flow"].get("rest_fraction")) for r in wet_reps),
                 # each wet run by flow.flows_continuously, from the unrounded rest fraction
-                "continuous_wet": ",".join("yes" if flow.flows_continuously(r["flow"]["regime"],
+                "continuous_wet": ",".join("yes" if flow.flows_continuously(flow.regime_of(r["flow"])["angle_regime"],
                                                                             r["flow"].get("rest_fraction")) else "no"
                                            for r in wet_reps),
             })
@@ -304,6 +305,11 @@ def base_error_budget(rows, pts) -> list[dict]:
     return out
 
 
+def _joined(reps: list[dict], key: str) -> str:
+    """One flow field (flow.regime_of: regime or angle_regime) of every replicate, comma-joined."""
+    return ",".join(flow.regime_of(r["flow"])[key] for r in reps)
+
+
 def answer_right(point_rows) -> bool:
     """The paper's claim at this point: the E pair more segregated, the M pair more mixed, both
     beyond uncertainty."""
@@ -316,7 +322,7 @@ COHESION_KNOBS = {"cohesion_rule", "cohesion_scale", "bond_number_cap"}
 
 PRIMARY_CRITERIA = {
     # fixed and committed (b7ab163) before the study's runs: every wet run `rolling` by the angle test
-    "angle": "every wet run rolling by the surface-angle test (flow.regime)",
+    "angle": "every wet run rolling by the surface-angle test (flow.angle_regime)",
     # fixed at stop 19 after the angle test's answer (none: 5b is indeterminate at every point)
     # and before any rest fraction of the study's runs was computed
     "continuous": "every wet run flowing continuously (flow.flows_continuously: never at rest, not slumping)",
@@ -327,7 +333,7 @@ def _rolls(r: dict, criterion: str) -> bool:
     if r["verdict"] in NO_NUMBERS or not r["regime_wet"]:
         return False                       # a pair without numbers has no regime to read
     if criterion == "angle":
-        return set(r["regime_wet"].split(",")) == {"rolling"}
+        return set(r["angle_regime_wet"].split(",")) == {"rolling"}
     return set(r["continuous_wet"].split(",")) == {"yes"}
 
 

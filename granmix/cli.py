@@ -248,7 +248,8 @@ def _protocols(args) -> int:
                 # each run's own length (a run is lengthened toward its plateau on its own)
                 "revolutions_dry_wet": "/".join(",".join(f"{j['revolutions']:.1f}" for j in js)
                                                 for js in (dry_runs, wet_runs)),
-                "regime_dry_wet": "/".join(",".join(j["flow"]["regime"] for j in js) for js in (dry_runs, wet_runs)),
+                "regime_dry_wet": "/".join(",".join(flow.regime_of(j["flow"])["regime"] for j in js)
+                                           for js in (dry_runs, wet_runs)),
                 # frames resting with the drum (flow.rest_fraction): the velocities' view of the regime
                 "rest_dry_wet": "/".join(",".join(flow.rest_label(j["flow"].get("rest_fraction")) for j in js)
                                          for js in (dry_runs, wet_runs)),

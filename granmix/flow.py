@@ -67,7 +67,7 @@ def flowing_fraction(x, y, vx, vy, radius, omega: float, g: float = 9.81) -> flo
 def rest_fraction(flowing) -> float | None:
     """Fraction of frames in which the bed rests with the drum (fewer than REST_FLOWING of its
     particles flowing): Henein's slumping regime directly, independent of the surface angle's
-    scatter; 0 for a rolling bed. A diagnostic beside `regime`, not part of it."""
+    scatter; 0 for a rolling bed. With the angle test, it decides bed_regime."""
     a = np.asarray([v for v in flowing if v is not None and math.isfinite(v)], float)
     return float(np.mean(a < REST_FLOWING)) if len(a) else None
 
@@ -80,12 +80,43 @@ def rest_label(rest: float | None) -> str:
 REST_ROLLING = 0.05          # at most this fraction of frames at rest: the bed flows continuously
 
 
-def flows_continuously(regime_name: str, rest: float | None) -> bool:
+def flows_continuously(angle_regime_name: str, rest: float | None) -> bool:
     """A bed that rolls in Henein's sense: never resting with the drum (rest fraction at most
     REST_ROLLING: 1 frame in 20; the dry runs of stop 18 had 0.00-0.03, the slumping wet ones
     0.13-0.35) and not called slumping by the angle test. An angle test on its threshold
     (indeterminate) is decided by the velocities."""
-    return regime_name != "slumping" and rest is not None and rest <= REST_ROLLING
+    return angle_regime_name != "slumping" and rest is not None and rest <= REST_ROLLING
+
+
+def bed_regime(angle_regime_name: str, rest: float | None) -> str:
+    """The regime a verdict compares (fixed at stop 20, before the runs it judges): `rolling`
+    when the bed flows continuously (flows_continuously: the velocities' rest fraction, with the
+    angle test as a second opinion that can only veto), else `slumping`. The angle test alone
+    could not decide beds whose 10-90 % angle range sits near its 8-degree threshold (wet 5b at
+    every cohesion, dry 3a), while the rest fraction separates resting from flowing beds by a
+    wide gap. A run without velocities keeps the angle test's answer (it may be indeterminate)."""
+    if rest is None:
+        return angle_regime_name
+    return "rolling" if flows_continuously(angle_regime_name, rest) else "slumping"
+
+
+def regime(angles, flowing) -> dict:
+    """The bed's regime over a window of frames (bed_regime) with the evidence it rests on: the
+    angle test (angle_regime) and the rest fraction of the frames' flowing fractions."""
+    by_angle = angle_regime(angles)
+    rest = rest_fraction(flowing)
+    return by_angle | {"regime": bed_regime(by_angle["angle_regime"], rest), "rest_fraction": rest}
+
+
+def regime_of(record: dict) -> dict:
+    """regime, angle_regime and rest_fraction of a stored flow record. A record written before
+    stop 20 held the angle test's answer under `regime` (and no angle_regime): it is read as
+    the angle test and the bed regime derived from it and its rest fraction, so that a kept
+    result is judged by today's definition."""
+    rest = record.get("rest_fraction")
+    angle = record.get("angle_regime", record["regime"])
+    return {"regime": record["regime"] if "angle_regime" in record else bed_regime(angle, rest),
+            "angle_regime": angle, "rest_fraction": rest}
 
 
 REGIME_Z = 2.0               # a regime is claimed when the threshold lies outside spread +- 2 errors
@@ -119,15 +150,15 @@ def block_length(a: np.ndarray) -> int:
 MIN_BLOCKS = 5               # fewer independent blocks in the window: the spread's error is not known
 
 
-def regime(angles) -> dict:
+def angle_regime(angles) -> dict:
     """Rolling (steady angle) or slumping (saw-tooth avalanches) from the angle series, graded
     by the spread's own uncertainty: `rolling` when the 10-90 % range plus REGIME_Z of its
     errors stays at or below SLUMPING_SPREAD_DEG, `slumping` when the range minus them is
     above it, `indeterminate` when the threshold lies inside (a bed on the threshold, as 3a:
-    no regime claimed, so no regime_mismatch hinges on it)."""
+    no regime claimed by the angles alone: bed_regime decides by the velocities)."""
     a = np.asarray([v for v in angles if math.isfinite(v)], float)
     if len(a) < 4:
-        return {"regime": "unknown", "angle_mean_deg": None, "angle_spread_deg": None}
+        return {"angle_regime": "unknown", "angle_mean_deg": None, "angle_spread_deg": None}
     block = block_length(a)
     spread, err = _spread(a), spread_error(a, block)
     if len(a) < MIN_BLOCKS * block:
@@ -138,5 +169,5 @@ def regime(angles) -> dict:
         name = "rolling"
     else:
         name = "indeterminate"
-    return {"regime": name, "angle_mean_deg": float(np.mean(a)), "angle_spread_deg": spread,
+    return {"angle_regime": name, "angle_mean_deg": float(np.mean(a)), "angle_spread_deg": spread,
             "angle_spread_err_deg": err, "threshold_deg": SLUMPING_SPREAD_DEG, "z": REGIME_Z}

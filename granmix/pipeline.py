@@ -552,10 +552,9 @@ def measurement(cfg: Config, sim_dir) -> dict:
         "unresolved": scene.get("unresolved", ""),
         "revolution_series": revs, "surface_angle_deg": angles, "wall_following": follow,
         "flowing_fraction": flowing,
-        "flow": flow.regime(angles[tail]) | {
-            "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None,
-            # frames in which the bed rests with the drum: the slumping regime seen in the velocities
-            "rest_fraction": flow.rest_fraction(flowing[tail])},
+        # the bed's regime: frames resting with the drum, and the surface angle's spread
+        "flow": flow.regime(angles[tail], flowing[tail]) | {
+            "wall_following_mean": float(np.nanmean(follow[tail])) if len(follow) else None},
         "contacts": ovl.summary(),
         "grid": {"radial_bins": a.radial_bins, "sector_bins": a.sector_bins,
                  "min_cell_particles": a.min_cell_particles, "cell_size": cell_size,
@@ -628,7 +627,7 @@ def replicate_summary(r: dict) -> dict:
     return ({"run": r.get("run", r["sim"]), "seed": r.get("seed"), "n_particles": r["n_particles"],
              "wall_s": r["wall_s"], "revolutions": r.get("revolutions"),
              "plateau_revolution": r.get("plateau_revolution"),
-             "flow": {"regime": r["flow"]["regime"], "rest_fraction": r["flow"].get("rest_fraction")}}
+             "flow": flow.regime_of(r["flow"])}
             | {m: {k: r[m].get(k) for k in ("mean", "sem", "stationary", "reason")}
                for m in IS_MEASURES if m in r})
 
@@ -644,7 +643,10 @@ def phase_json(cfg: Config, case: str, out) -> None:
 
 
 # what check.json's verdict rule is; the check rule reruns when it changes (kept verdicts re-judged)
-JUDGE_RULE = "stop 19: a dry bed within verdict_sigma sems of 0 is judged on IS_dry - IS_wet"
+JUDGE_RULE = ("stop 19: a dry bed within verdict_sigma sems of 0 is judged on IS_dry - IS_wet; "
+              "stop 20: regimes compared by flow.bed_regime (rest fraction, angle test as a veto)")
+# what is.json's measurement is; the measure rules rerun when it changes (kept runs re-measured)
+MEASURE_RULE = "stop 20: flow.regime = bed_regime of the rest fraction and the angle test"
 
 
 def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted: str | None) -> dict:
@@ -660,7 +662,8 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
     moving = [f"{side} replicate {k + 1}: {j[key].get('reason')}"
               for k, pr in enumerate(pairs) for side, j in zip(("dry", "wet"), pr)
               if not j[key].get("stationary", True)]
-    mismatch = [k + 1 for k, (a, b) in enumerate(pairs) if verdict.regimes_differ(a["flow"]["regime"], b["flow"]["regime"])]
+    regimes = [(_regime(a), _regime(b)) for a, b in pairs]
+    mismatch = [k + 1 for k, rg in enumerate(regimes) if verdict.regimes_differ(*rg)]
     missing = [k + 1 for k, (a, b) in enumerate(pairs) if a[key]["mean"] is None or b[key]["mean"] is None]
     # the change is relative to the dry IS: a ratio over noise where the dry bed cannot be told
     # from a mixed one (_unmixed_seeds); there the verdict is taken on the paired difference
@@ -673,10 +676,9 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
         res |= {"change_pct": None, "change_sem": None, "verdict": "inconclusive",
                 "reason": f"{key} undefined (too few useful cells) in replicates {missing}"}
     elif mismatch:
-        a, b = pairs[mismatch[0] - 1]
+        a, b = regimes[mismatch[0] - 1]
         res |= {"change_pct": None, "change_sem": None, "verdict": "regime_mismatch",
-                "reason": f"replicates {mismatch}: the dry bed is {a['flow']['regime']}, the wet one "
-                          f"{b['flow']['regime']}"}
+                "reason": f"replicates {mismatch}: the dry bed is {a}, the wet one {b}"}
     else:
         means = _paired_means(pairs, key)
         if unmixed:
@@ -716,9 +718,13 @@ def judge(analysis, dry_reps: list[dict], wet_reps: list[dict], phase_predicted:
         except ValueError:                         # a dry mean of exactly 0
             entry |= {"change_pct": None, "change_sem": None}
         res["all_measures"][m] = entry
-    res["regime"] = {"dry": dr[0]["flow"]["regime"], "wet": wr[0]["flow"]["regime"],
-                     "per_replicate": [[a["flow"]["regime"], b["flow"]["regime"]] for a, b in pairs]}
+    res["regime"] = {"dry": _regime(dr[0]), "wet": _regime(wr[0]), "per_replicate": [list(rg) for rg in regimes]}
     return res
+
+
+def _regime(run: dict) -> str:
+    """A replicate summary's bed regime (flow.regime_of: a kept record of before stop 20 too)."""
+    return flow.regime_of(run["flow"])["regime"]
 
 
 def _paired_means(pairs, m: str) -> tuple[list, list, list, list]:
@@ -768,7 +774,7 @@ SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda
                    "change_sem", "difference", "difference_sem", "verdict", "unjudged_change_pct", "unjudged_change_sem", "regime", "surface_angle_deg", "n_particles",
                    "revolutions", "cohesion_scale", "wall_s", "profile", "unresolved",
                    # per replicate in seed order (';'): each run ends at its own length (lengthen)
-                   "revolutions_each", "plateau_revolution_each", "regime_each", "wall_s_all_replicates"]
+                   "revolutions_each", "plateau_revolution_each", "regime_each", "rest_fraction_each", "wall_s_all_replicates"]
 
 
 def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
@@ -794,7 +800,8 @@ def summary(cfg: Config, results: Path, out) -> None:
         flow_d = isj.get("flow") or {}
         row = {"case": case, "sim": cfg.sim_of[case], "wet": c.wet, "dry_partner": c.dry_partner or "",
                "IS_mean": is_mean, "IS_sem": is_sem, "replicates": len(isj.get("replicates") or []),
-               "regime": flow_d.get("regime"), "surface_angle_deg": flow_d.get("angle_mean_deg"),
+               "regime": flow.regime_of(flow_d)["regime"] if flow_d else None,
+               "surface_angle_deg": flow_d.get("angle_mean_deg"),
                "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
                "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", ""),
                # surface tension x this (1: the paper's material; a scaling rule makes it smaller)
@@ -803,7 +810,8 @@ def summary(cfg: Config, results: Path, out) -> None:
         reps = isj.get("replicates") or []
         row |= {"revolutions_each": ";".join(_fmt_or_dash(r.get("revolutions"), "{:.2f}") for r in reps),
                 "plateau_revolution_each": ";".join(_fmt_or_dash(r.get("plateau_revolution"), "{:.2f}") for r in reps),
-                "regime_each": ";".join(str(r["flow"]["regime"]) for r in reps)}
+                "regime_each": ";".join(_regime(r) for r in reps),
+                "rest_fraction_each": ";".join(flow.rest_label(r["flow"].get("rest_fraction")) for r in reps)}
         if c.wet:
             ck = read_json(results / case / "check.json")
             dry = read_json(results / c.dry_partner / "is.json")

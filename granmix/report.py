@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import dump, mixing
+from . import dump, flow, mixing
 from .config import Config
 from .pipeline import DUMP, sim_dir as sim_folder, unjudged_change
 
@@ -228,7 +228,7 @@ def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
             f = _last_frame(sim_dir)
             m = isj[cfg.analysis.verdict_measure]
             title = (f"{case} ({'wet' if cfg.cases[case].wet else 'dry'}), {isj['revolutions']:.1f} rev, "
-                     f"{isj['flow']['regime']}\nIS {m['mean']:.3f} +- {m['sem'] or 0:.3f}")
+                     f"{flow.regime_of(isj['flow'])['regime']}\nIS {m['mean']:.3f} +- {m['sem'] or 0:.3f}")
             _draw_bed(row[2 * k], f, scene["drum_radius"], title)
             _draw_polar_map(row[2 * k + 1], f, scene["drum_radius"], cfg)
     fig.tight_layout()
@@ -253,7 +253,7 @@ def fig_is_series(cfg: Config, results: Path, out: Path) -> None:
         t0 = isj[cfg.analysis.verdict_measure].get("t0") or 0
         start = rev[min(t0, len(rev) - 1)] if rev else 0
         ax.axvspan(start, rev[-1] if rev else 1, color="0.92")
-        ax.set_title(f"{case} ({'wet' if cfg.cases[case].wet else 'dry'}, {isj['flow']['regime']})", fontsize=8)
+        ax.set_title(f"{case} ({'wet' if cfg.cases[case].wet else 'dry'}, {flow.regime_of(isj['flow'])['regime']})", fontsize=8)
         ax.set_xlabel("revolutions", fontsize=7)
     for ax in axes.flat[len(cases):]:
         ax.set_axis_off()
@@ -285,7 +285,7 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
     cols = ["case", "alpha", "beta", "lambda", "Re1", "Re2", "predicted_phase", "IS_dry", "IS_dry_sem",
             "IS_mean", "IS_sem", "change_pct", "change_sem", "difference", "difference_sem", "verdict",
             "unjudged_change_pct",
-            "unjudged_change_sem", "regime", "regime_each", "replicates", "revolutions_each",
+            "unjudged_change_sem", "regime", "regime_each", "rest_fraction_each", "replicates", "revolutions_each",
             "plateau_revolution_each", "cohesion_scale", "n_particles", "wall_s_all_replicates"]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(c, '')))}</td>" for c in cols) + "</tr>"

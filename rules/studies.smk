@@ -87,6 +87,7 @@ rule study_measure:
         rule_log("study_measure", "study", "point", "sim"),
     params:
         settings=ANALYSIS,
+        measure_rule=pipeline.MEASURE_RULE,
     run:
         study_step("measure", wildcards, log[0], out=output[0])
 

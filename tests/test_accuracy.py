@@ -342,12 +342,14 @@ def test_tiny_ladder_end_to_end(tmp_path, raw):
 
 
 def _flow_row(point, pair, factor, regimes, verdict="not_stationary", rests="0.00,0.00"):
-    """A study row as accuracy.build writes it, from each wet run's regime and rest fraction."""
+    """A study row as accuracy.build writes it, from each wet run's angle regime and rest fraction."""
     from granmix import flow
     values = [None if v == "-" else float(v) for v in rests.split(",")]
-    return {"point": point, "pair": pair, "cohesion_factor": factor, "regime_wet": regimes, "verdict": verdict,
+    angles = regimes.split(",")
+    return {"point": point, "pair": pair, "cohesion_factor": factor, "angle_regime_wet": regimes,
+            "regime_wet": ",".join(flow.bed_regime(g, v) for g, v in zip(angles, values)), "verdict": verdict,
             "rest_wet": rests, "continuous_wet": ",".join("yes" if flow.flows_continuously(g, v) else "no"
-                                                          for g, v in zip(regimes.split(","), values))}
+                                                          for g, v in zip(angles, values))}
 
 
 def test_flow_primary_is_the_strongest_cohesion_whose_wet_beds_all_roll(raw):
@@ -365,11 +367,11 @@ def test_flow_primary_is_the_strongest_cohesion_whose_wet_beds_all_roll(raw):
             _flow_row(bond1, "4c/4i", 0.12, "rolling,rolling"), _flow_row(bond1, "5a/5b", 0.16, "rolling,rolling")]
     # drum fails on one indeterminate seed; of the two bond caps that roll, 2 is the stronger
     assert accuracy.flow_primary(rows, pts) == bond2
-    rows[6]["regime_wet"] = "rolling,slumping"
+    rows[6]["angle_regime_wet"] = "rolling,slumping"
     assert accuracy.flow_primary(rows, pts) == bond1
     rows[8] |= {"verdict": "failed", "regime_wet": ""}          # a failed pair has no regime to read
     assert accuracy.flow_primary(rows, pts) is None
-    rows[2]["regime_wet"] = "rolling,rolling"
+    rows[2]["angle_regime_wet"] = "rolling,rolling"
     assert accuracy.flow_primary(rows, pts) == "cohesion_rule-drum"
 
 

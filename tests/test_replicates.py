@@ -28,9 +28,9 @@ def test_replicates_are_validated(raw):
         config.parse(raw, "smoke")
 
 
-def _is(mean, sem, regime="rolling", stationary=True):
+def _is(mean, sem, regime="rolling", stationary=True, flow=None):
     m = {"mean": mean, "sem": sem, "stationary": stationary, "reason": "plateau" if stationary else "trend"}
-    return {"IS_cells_corr": m, "flow": {"regime": regime}}
+    return {"IS_cells_corr": m, "flow": flow or {"regime": regime}}
 
 
 def _case_file(tmp_path, name, reps):
@@ -72,6 +72,18 @@ def test_no_verdict_off_the_plateau_or_across_regimes(cfg, tmp_path):
     wet = [_is(0.10, 0.01), _is(0.10, 0.01, regime="slumping")]
     ck = _check(cfg, tmp_path, dry, wet)
     assert ck["verdict"] == "regime_mismatch" and "replicates [2]" in ck["reason"]
+    # the regime compared is the bed's (flow.bed_regime): a wet bed on the angle test's threshold
+    # that rests with the drum in 30 % of its frames slumps; one that never rests rolls
+    resting = {"regime": "slumping", "angle_regime": "indeterminate", "rest_fraction": 0.30}
+    ck = _check(cfg, tmp_path, dry, [_is(0.10, 0.01), _is(0.10, 0.01, flow=resting)])
+    assert ck["verdict"] == "regime_mismatch" and "the wet one slumping" in ck["reason"]
+    # ... also from records kept before stop 20, whose `regime` is the angle test's
+    ck = _check(cfg, tmp_path, dry, [_is(0.10, 0.01), _is(0.10, 0.01, flow={"regime": "indeterminate",
+                                                                              "rest_fraction": 0.30})])
+    assert ck["verdict"] == "regime_mismatch" and ck["regime"]["per_replicate"][1] == ["rolling", "slumping"]
+    ck = _check(cfg, tmp_path, dry, [_is(0.10, 0.01), _is(0.10, 0.01, flow={"regime": "indeterminate",
+                                                                              "rest_fraction": 0.0})])
+    assert ck["verdict"] == "agree" and ck["regime"]["per_replicate"][1] == ["rolling", "rolling"]
     # a dry bed indistinguishable from mixed leaves the change % undefined (a ratio over noise):
     # the verdict is taken on the paired difference IS_dry - IS_wet instead, which has its sign
     ck = _check(cfg, tmp_path, [_is(0.0, 0.01)], [_is(0.05, 0.01)])

@@ -64,7 +64,7 @@ def test_more_uncertainty_never_makes_a_verdict():
 
 
 def test_the_regime_is_graded_by_the_spread_of_its_own_estimate():
-    """flow.regime claims rolling or slumping only when the threshold lies outside the 10-90 %
+    """flow.angle_regime claims rolling or slumping only when the threshold lies outside the 10-90 %
     angle range +- 2 of its bootstrap errors. For iid normal angles of sd s the range is
     2 z_0.9 s = 2.563 s, and its standard error 0.4 / (sqrt(n) phi(z_0.9)) s = 2.279 s / sqrt(n)
     (the asymptotic variance of two sample quantiles, derived in the comment below)."""
@@ -79,12 +79,12 @@ def test_the_regime_is_graded_by_the_spread_of_its_own_estimate():
     a = 30.0 + rng.normal(size=n)
     assert flow.spread_error(a) == pytest.approx(0.4 / (math.sqrt(n) * phi), rel=0.2)
     t = flow.SLUMPING_SPREAD_DEG
-    assert flow.regime(30 + 0.5 * t / (2 * z90) * rng.normal(size=80))["regime"] == "rolling"
-    assert flow.regime(30 + 2.0 * t / (2 * z90) * rng.normal(size=80))["regime"] == "slumping"
-    on = flow.regime(30 + t / (2 * z90) * rng.normal(size=80))            # spread about the threshold
-    assert on["regime"] == "indeterminate"
+    assert flow.angle_regime(30 + 0.5 * t / (2 * z90) * rng.normal(size=80))["angle_regime"] == "rolling"
+    assert flow.angle_regime(30 + 2.0 * t / (2 * z90) * rng.normal(size=80))["angle_regime"] == "slumping"
+    on = flow.angle_regime(30 + t / (2 * z90) * rng.normal(size=80))      # spread about the threshold
+    assert on["angle_regime"] == "indeterminate"
     assert on["angle_spread_deg"] - 2 * on["angle_spread_err_deg"] <= t < on["angle_spread_deg"] + 2 * on["angle_spread_err_deg"]
-    assert flow.regime([30.0, 31.0, float("nan")])["regime"] == "unknown"
+    assert flow.angle_regime([30.0, 31.0, float("nan")])["angle_regime"] == "unknown"
     # a bed on the threshold is compatible with both regimes: no regime_mismatch hinges on it
     assert verdict.regimes_differ("rolling", "slumping") and not verdict.regimes_differ("unknown", "rolling")
     assert verdict.regimes_agree(["rolling", "indeterminate"], ["rolling", "slumping"])
@@ -116,3 +116,28 @@ def test_flowing_fraction_sees_a_bed_turning_with_the_drum_as_resting():
     # rest fraction: frames below REST_FLOWING, unreadable frames ignored
     assert flow.rest_fraction([0.3, 0.0, 0.01, 0.25, None, float("nan")]) == pytest.approx(0.5)
     assert flow.rest_fraction([]) is None
+
+
+def test_the_bed_regime_is_the_rest_fraction_with_the_angle_test_as_a_veto():
+    """flow.bed_regime: a bed resting with the drum in more than REST_ROLLING of its frames
+    slumps whatever the angle test says; one that never rests rolls unless the angle test is
+    sure it slumps; without velocities the angle test's answer stands. flow.regime builds it
+    from the series: 100 frames of which 6 (0.06 > 0.05) or 5 (0.05) have no flowing layer."""
+    import numpy as np
+    from granmix import flow
+    assert flow.bed_regime("indeterminate", 0.30) == "slumping"     # wet 4i at full cohesion (stop 18)
+    assert flow.bed_regime("indeterminate", 0.0) == "rolling"       # wet 5b under long_bond
+    assert flow.bed_regime("rolling", 0.13) == "slumping"
+    assert flow.bed_regime("slumping", 0.01) == "slumping"          # large avalanches without rest
+    assert flow.bed_regime("indeterminate", None) == "indeterminate"
+    t = flow.SLUMPING_SPREAD_DEG
+    steady = list(30 + 0.1 * t * np.random.default_rng(1).normal(size=100))
+    for resting, name in ((6, "slumping"), (5, "rolling")):
+        flowing = [0.0] * resting + [0.3] * (100 - resting)
+        r = flow.regime(steady, flowing)
+        assert (r["regime"], r["angle_regime"], r["rest_fraction"]) == (name, "rolling", resting / 100)
+    # a record kept from before stop 20 held the angle test under `regime`: read as such
+    old = {"regime": "indeterminate", "rest_fraction": 0.30}
+    assert flow.regime_of(old) == {"regime": "slumping", "angle_regime": "indeterminate", "rest_fraction": 0.30}
+    new = {"regime": "rolling", "angle_regime": "indeterminate", "rest_fraction": 0.0}
+    assert flow.regime_of(new) == new
