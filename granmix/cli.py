@@ -287,8 +287,9 @@ def _unlock(args) -> int:
 
 def _report(args) -> int:
     """summary.csv and report.html again from a results tree of kept JSON (a run's own results/,
-    or one committed under docs/results/ without its dumps): a final-state picture whose frames
-    were not kept says so instead of being drawn."""
+    or one committed under docs/results/ without its dumps), its verdicts judged again by this
+    code (pipeline.rejudge), and those of every --beside tree beside them: a final-state
+    picture whose frames were not kept says so instead of being drawn."""
     from pathlib import Path
     from . import pipeline, report
     cfg = load(args.config, args.fidelity)
@@ -300,7 +301,53 @@ def _report(args) -> int:
         print(f"{res}: not every case is finished ({len(missing)} files missing, first {missing[0]}); "
               "run snakemake all first", file=sys.stderr)
         return 2
+    try:
+        beside = [_beside_tree(args.config, spec) for spec in args.beside or []]
+    except ValueError as err:
+        print(err, file=sys.stderr)
+        return 2
+    # every tree shown is judged by this code's rule (the DAG's check rule would rerun)
+    for _, tree_cfg, tree in [(None, cfg, res), *beside]:
+        pipeline.rejudge(tree_cfg, tree)
     pipeline.summary(cfg, res, res / "summary.csv")
+    report.build(cfg, res, res / "summary.csv", res / "report.html", beside)
+    print(f"{res / 'summary.csv'}\n{res / 'report.html'}" + (f"\n{res / 'beside.csv'}" if beside else ""))
+    return 0
+
+
+def _beside_tree(config_path: str, spec: str):
+    """--beside DIR[=LABEL]: a results tree (its profile read from its cases' is.json) to show
+    beside the report's own; the label defaults to the profile and the folder's name."""
+    from pathlib import Path
+    from .records import ResultError, read_json
+    folder, _, label = spec.partition("=")
+    tree = Path(folder)
+    profiles = set()
+    for f in sorted(tree.glob("*/is.json")):
+        try:
+            profiles.add(read_json(f)["profile"])
+        except (ResultError, KeyError):
+            continue
+    if len(profiles) != 1:
+        raise ValueError(f"--beside {folder}: {'no case is.json' if not profiles else 'cases of profiles ' + ', '.join(sorted(profiles))}"
+                         " (one results tree of one profile expected)")
+    profile = profiles.pop()
+    return (label or f"{profile} ({tree.name})", load(config_path, profile), tree)
+
+
+def _remeasure(args) -> int:
+    """Every finished run of a results tree measured again by this code, its verdicts, summary
+    and report rebuilt, no simulation (pipeline.remeasure)."""
+    from pathlib import Path
+    from . import pipeline, report
+    from .records import ResultError
+    cfg = load(args.config, args.fidelity)
+    res = Path(args.results)
+    try:
+        pipeline.remeasure(cfg, res)
+    except ResultError as err:
+        print(err, file=sys.stderr)
+        return 2
     report.build(cfg, res, res / "summary.csv", res / "report.html")
     print(f"{res / 'summary.csv'}\n{res / 'report.html'}")
     return 0
@@ -367,6 +414,14 @@ def main(argv=None) -> int:
     rp.add_argument("--config", default="config.yaml")
     rp.add_argument("--fidelity", default=None)
     rp.add_argument("--results", default="results")
+    rp.add_argument("--beside", action="append", metavar="DIR[=LABEL]",
+                    help="another results tree (e.g. a profile with a cohesion rule) whose wet cases the page "
+                         "shows beside its own; repeatable")
+    rm = sub.add_parser("remeasure", help="measure a results tree's finished runs again with this code, "
+                        "then its verdicts, summary and report (no simulation)")
+    rm.add_argument("--config", default="config.yaml")
+    rm.add_argument("--fidelity", default=None)
+    rm.add_argument("--results", default="results")
     eq = sub.add_parser("equivalence", help="two contact kernels on the same scenes: same IS, surface angle, "
                                             "wall following within n sigma?")
     eq.add_argument("--config", default="config.yaml")
@@ -382,7 +437,7 @@ def main(argv=None) -> int:
     try:
         return {"classify": _classify, "estimate": _estimate, "status": _status,
                 "unlock": _unlock, "floor": _floor, "protocols": _protocols,
-                "report": _report, "equivalence": _equivalence}[args.cmd](args)
+                "report": _report, "remeasure": _remeasure, "equivalence": _equivalence}[args.cmd](args)
     except ConfigError as err:
         print(err, file=sys.stderr)
         return 2

@@ -19,7 +19,7 @@ from . import dump, engines, flow, mixing, overlaps, phase, provenance, stats, v
 from .config import IS_MEASURES, Config
 from .records import ResultError, read_json, write_csv, write_json, write_text, write_with
 from .engines import EngineError, GuardTripped
-from .scene import derive
+from .scene import derive, not_simulated
 
 
 class _ThreadStreams:
@@ -769,9 +769,19 @@ def unjudged_change(ck: dict, measure: str) -> tuple[float | None, float | None]
     return un.get("change_pct"), un.get("change_sem")
 
 
+def unjudged_difference(ck: dict, measure: str) -> tuple[float | None, float | None]:
+    """IS dry - wet of a check.json without a verdict whose dry bed does not segregate (where
+    unjudged_change gives no %): shown beside it, never as one; (None, None) otherwise."""
+    if ck.get("change_pct") is not None or ck.get("difference") is not None:
+        return None, None
+    un = (ck.get("all_measures") or {}).get(measure, {})
+    return (un.get("difference"), un.get("difference_sem")) if un.get("dry_unmixed") else (None, None)
+
+
 SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
                    "predicted_phase", "replicates", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
-                   "change_sem", "difference", "difference_sem", "verdict", "unjudged_change_pct", "unjudged_change_sem", "regime", "surface_angle_deg", "n_particles",
+                   "change_sem", "difference", "difference_sem", "verdict", "unjudged_change_pct", "unjudged_change_sem",
+                   "unjudged_difference", "unjudged_difference_sem", "regime", "surface_angle_deg", "n_particles",
                    "revolutions", "cohesion_scale", "wall_s", "profile", "unresolved",
                    # per replicate in seed order (';'): each run ends at its own length (lengthen)
                    "revolutions_each", "plateau_revolution_each", "regime_each", "rest_fraction_each", "wall_s_all_replicates"]
@@ -790,38 +800,90 @@ def _fmt_or_dash(value, fmt: str) -> str:
     return "-" if value is None else fmt.format(value)
 
 
+def remeasure(cfg: Config, results, say=print) -> None:
+    """A results tree's finished runs analysed again by this code without simulating, then each
+    case's is.json, phase and check and the summary, as the DAG would write them. For runs the
+    DAG would simulate again because their deck came from other code (an earlier contact kernel
+    shown equivalent at drum level): each is.json's provenance keeps the commit that simulated
+    the run beside the one that measured it. A run that is not finished stops it, in one line."""
+    results = Path(results)
+    skipped = {sim: derive(cfg, sim).unresolved for sim in cfg.sims() if not_simulated(cfg, derive(cfg, sim))}
+    runs = [run for sim in cfg.sims() if sim not in skipped for run in cfg.replicates(sim)]
+    for run in runs:
+        d = sim_dir(results, cfg, run)
+        if not ((d / DUMP).is_file() and (d / "run.json").is_file()):
+            raise ResultError(f"{d}: not a finished run (no {DUMP} or run.json): simulate it first")
+    for run in runs:
+        measure(cfg, sim_dir(results, cfg, run), sim_dir(results, cfg, run) / "is.json")
+        say(f"measured {run}")
+    for case in cfg.cases:
+        sim = cfg.sim_of[case]
+        run_is = [] if sim in skipped else [sim_dir(results, cfg, run) / "is.json" for run in cfg.replicates(sim)]
+        case_is(cfg, case, run_is, results / case / "is.json", derive(cfg, sim).unresolved)
+        phase_json(cfg, case, results / case / "phase.json")
+    rejudge(cfg, results)
+    summary(cfg, results, results / "summary.csv")
+
+
+def rejudge(cfg: Config, results) -> list[str]:
+    """check.json (and phase.json) again, by this code, of every wet case of a results tree
+    whose own and dry partner's is.json are there: a kept tree is judged by the rule of the
+    code that reports it, as the DAG's check rule does (JUDGE_RULE). The cases judged."""
+    results = Path(results)
+    done = []
+    for case in cfg.wet_cases():
+        wet, dry = results / case / "is.json", results / cfg.cases[case].dry_partner / "is.json"
+        if wet.is_file() and dry.is_file():
+            phase_json(cfg, case, results / case / "phase.json")
+            check(cfg, case, wet, dry, results / case / "phase.json", results / case / "check.json")
+            done.append(case)
+    return done
+
+
 def summary(cfg: Config, results: Path, out) -> None:
+    """summary.csv: one row per case (summary_rows)."""
+    write_csv(summary_rows(cfg, results), out, SUMMARY_COLUMNS)
+
+
+def summary_rows(cfg: Config, results: Path) -> list[dict]:
+    """One row per case of a results tree (summary_row)."""
+    return [summary_row(cfg, results, case) for case in cfg.cases]
+
+
+def summary_row(cfg: Config, results: Path, case: str) -> dict:
+    """A case's row: classifier numbers, IS dry and wet, change, verdict, regime, cost (cfg: the
+    profile the tree was made with); ResultError when the tree lacks one of its files."""
     key = cfg.analysis.verdict_measure
-    rows = []
-    for case, c in cfg.cases.items():
-        isj = read_json(results / case / "is.json")
+    c = cfg.cases[case]
+    isj = read_json(results / case / "is.json")
+    is_mean, is_sem = replicate_mean(isj, key)
+    flow_d = isj.get("flow") or {}
+    row = {"case": case, "sim": cfg.sim_of[case], "wet": c.wet, "dry_partner": c.dry_partner or "",
+           "IS_mean": is_mean, "IS_sem": is_sem, "replicates": len(isj.get("replicates") or []),
+           "regime": flow.regime_of(flow_d)["regime"] if flow_d else None,
+           "surface_angle_deg": flow_d.get("angle_mean_deg"),
+           "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
+           "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", ""),
+           # surface tension x this (1: the paper's material; a scaling rule makes it smaller)
+           "cohesion_scale": derive(cfg, cfg.sim_of[case]).cohesion_scale if c.wet else None,
+           "wall_s_all_replicates": isj.get("wall_s_all_replicates")}
+    reps = isj.get("replicates") or []
+    row |= {"revolutions_each": ";".join(_fmt_or_dash(r.get("revolutions"), "{:.2f}") for r in reps),
+            "plateau_revolution_each": ";".join(_fmt_or_dash(r.get("plateau_revolution"), "{:.2f}") for r in reps),
+            "regime_each": ";".join(_regime(r) for r in reps),
+            "rest_fraction_each": ";".join(flow.rest_label(r["flow"].get("rest_fraction")) for r in reps)}
+    if c.wet:
         ph = read_json(results / case / "phase.json")
-        is_mean, is_sem = replicate_mean(isj, key)
-        flow_d = isj.get("flow") or {}
-        row = {"case": case, "sim": cfg.sim_of[case], "wet": c.wet, "dry_partner": c.dry_partner or "",
-               "IS_mean": is_mean, "IS_sem": is_sem, "replicates": len(isj.get("replicates") or []),
-               "regime": flow.regime_of(flow_d)["regime"] if flow_d else None,
-               "surface_angle_deg": flow_d.get("angle_mean_deg"),
-               "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
-               "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", ""),
-               # surface tension x this (1: the paper's material; a scaling rule makes it smaller)
-               "cohesion_scale": derive(cfg, cfg.sim_of[case]).cohesion_scale if c.wet else None,
-               "wall_s_all_replicates": isj.get("wall_s_all_replicates")}
-        reps = isj.get("replicates") or []
-        row |= {"revolutions_each": ";".join(_fmt_or_dash(r.get("revolutions"), "{:.2f}") for r in reps),
-                "plateau_revolution_each": ";".join(_fmt_or_dash(r.get("plateau_revolution"), "{:.2f}") for r in reps),
-                "regime_each": ";".join(_regime(r) for r in reps),
-                "rest_fraction_each": ";".join(flow.rest_label(r["flow"].get("rest_fraction")) for r in reps)}
-        if c.wet:
-            ck = read_json(results / case / "check.json")
-            dry = read_json(results / c.dry_partner / "is.json")
-            row |= {k: ph[k] for k in ("alpha", "beta", "lambda", "Re1", "Re2")}
-            is_dry, is_dry_sem = replicate_mean(dry, key)
-            row |= {"predicted_phase": ph["phase"], "IS_dry": is_dry, "IS_dry_sem": is_dry_sem,
-                    "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"],
-                    # judged on IS_dry - IS_wet where the dry bed does not segregate (judge)
-                    "difference": ck.get("difference"), "difference_sem": ck.get("difference_sem")}
-            un_pct, un_sem = unjudged_change(ck, key)
-            row |= {"unjudged_change_pct": un_pct, "unjudged_change_sem": un_sem}
-        rows.append(row)
-    write_csv(rows, out, SUMMARY_COLUMNS)
+        ck = read_json(results / case / "check.json")
+        dry = read_json(results / c.dry_partner / "is.json")
+        row |= {k: ph[k] for k in ("alpha", "beta", "lambda", "Re1", "Re2")}
+        is_dry, is_dry_sem = replicate_mean(dry, key)
+        row |= {"predicted_phase": ph["phase"], "IS_dry": is_dry, "IS_dry_sem": is_dry_sem,
+                "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"],
+                # judged on IS_dry - IS_wet where the dry bed does not segregate (judge)
+                "difference": ck.get("difference"), "difference_sem": ck.get("difference_sem")}
+        un_pct, un_sem = unjudged_change(ck, key)
+        un_d, un_d_sem = unjudged_difference(ck, key)
+        row |= {"unjudged_change_pct": un_pct, "unjudged_change_sem": un_sem,
+                "unjudged_difference": un_d, "unjudged_difference_sem": un_d_sem}
+    return row

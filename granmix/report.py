@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import dump, flow, mixing
+from . import dump, flow, mixing, pipeline
+from .records import write_csv
 from .config import Config
 from .pipeline import DUMP, sim_dir as sim_folder, unjudged_change
 
@@ -274,7 +275,11 @@ FIGURES = {
 }
 
 
-def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list[Path]:
+def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
+          beside: list[tuple[str, Config, Path]] | None = None) -> list[Path]:
+    """report.html of a results tree: summary table, provenance, figures; with `beside`
+    (label, config, tree) the wet cases of this tree and those side by side (beside_rows),
+    also as beside.csv."""
     figdir = results / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     made = []
@@ -284,8 +289,7 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
     rows = list(csv.DictReader(summary_csv.open()))
     cols = ["case", "alpha", "beta", "lambda", "Re1", "Re2", "predicted_phase", "IS_dry", "IS_dry_sem",
             "IS_mean", "IS_sem", "change_pct", "change_sem", "difference", "difference_sem", "verdict",
-            "unjudged_change_pct",
-            "unjudged_change_sem", "regime", "regime_each", "rest_fraction_each", "replicates", "revolutions_each",
+            "unjudged_change_pct", "unjudged_change_sem", "unjudged_difference", "unjudged_difference_sem", "regime", "regime_each", "rest_fraction_each", "replicates", "revolutions_each",
             "plateau_revolution_each", "cohesion_scale", "n_particles", "wall_s_all_replicates"]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(c, '')))}</td>" for c in cols) + "</tr>"
@@ -299,10 +303,22 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
              f"(wet: IS_wet). unjudged_change: the paired change of a case without a verdict (not_stationary, "
              f"regime_mismatch), shown for what it is and never judged. difference: IS_dry - IS_wet, paired as the "
              f"change, on which a case is judged instead when its dry bed does not segregate (its IS within "
-             f"{cfg.analysis.verdict_sigma:g} sems of 0, where a change % would be a ratio over noise). cohesion_scale: the surface tension's "
+             f"{cfg.analysis.verdict_sigma:g} sems of 0, where a change % would be a ratio over noise); unjudged_difference: "
+             f"the same for such a case without a verdict. regime: rolling or slumping (resting with the drum in more "
+             f"than 5 % of the frames, or the surface-angle test sure it slumps). cohesion_scale: the surface tension's "
              f"factor (1 = the paper's material).</p>",
              "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>",
              "<h2>Provenance</h2>", _provenance_html(cfg, results)]
+    if beside:
+        trees = [(f"{profile} (this page)", cfg, results), *beside]
+        side = beside_rows(trees)
+        write_csv(side, results / "beside.csv", list(side[0]))
+        parts[-2:-2] = ["<h2>Side by side: the same wet cases under other protocols</h2>",
+                        "<p>Each tree's verdicts as its own check.json gives them (judged by the code that "
+                        "wrote it); judged on: the change % or IS dry - wet +- sem the verdict read, or in "
+                        "brackets the unjudged change of a case without a verdict; regimes and rest fractions "
+                        "per seed; cohesion: the surface tension's factor (1 = the paper's material).</p>",
+                        beside_html(trees, side)]
     if profile in cfg.profiles and cfg.profiles[profile].plumbing_only:
         parts.insert(0, f'<p style="background:#fdd;border:2px solid #c00;padding:.6em;font-weight:bold">'
                         f"Profile {html.escape(profile)} checks the plumbing only (config.yaml: plumbing_only): "
@@ -318,6 +334,80 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path) -> list
     out_html.write_text(f"<!doctype html><html><head><meta charset='utf-8'><title>granmix report</title>"
                         f"<style>{style}</style></head><body>{''.join(parts)}</body></html>\n")
     return made
+
+
+BESIDE_FIELDS = ("verdict", "judged on", "regime dry/wet", "rest fraction dry/wet", "K", "plateau rev dry/wet",
+                 "cohesion")
+
+
+def beside_rows(trees: list[tuple[str, Config, Path]]) -> list[dict]:
+    """The wet cases of several results trees side by side (the same cases under other
+    protocols, e.g. full cohesion beside the cohesion rule the flow picked): per tree, its
+    verdict; the number it was judged on (change % or IS dry - wet, +- sem) or, in brackets, the
+    unjudged change; the bed regime and rest fraction of each seed, dry/wet; K; the revolution of
+    each seed's plateau; the surface tension's factor. A case a tree has not run reads "not run"."""
+    from .records import ResultError
+    rows = []
+    cases = trees[0][1].wet_cases()
+    for case in cases:
+        row = {"case": case}
+        for label, cfg, res in trees:
+            try:
+                wet = pipeline.summary_row(cfg, res, case)
+                dry = pipeline.summary_row(cfg, res, cfg.cases[case].dry_partner)
+            except ResultError:
+                row |= {f"{label}: {k}": "" for k in BESIDE_FIELDS} | {f"{label}: verdict": "not run"}
+                continue
+            row.setdefault("predicted_phase", wet.get("predicted_phase"))
+            row |= {f"{label}: verdict": wet["verdict"], f"{label}: judged on": _judged_on(wet),
+                    f"{label}: regime dry/wet": _dry_wet(dry, wet, "regime_each"),
+                    f"{label}: rest fraction dry/wet": _dry_wet(dry, wet, "rest_fraction_each"),
+                    f"{label}: K": wet["replicates"],
+                    f"{label}: plateau rev dry/wet": _dry_wet(dry, wet, "plateau_revolution_each"),
+                    f"{label}: cohesion": "" if wet["cohesion_scale"] is None else f"{wet['cohesion_scale']:.3g}"}
+        rows.append(row)
+    return rows
+
+
+def _dry_wet(dry: dict, wet: dict, key: str) -> str:
+    """dry/wet of one per-seed column ("" for a case that was not simulated)."""
+    return f"{dry[key]}/{wet[key]}" if dry[key] or wet[key] else ""
+
+
+def _judged_on(r: dict) -> str:
+    """A summary row's number: the change % or IS dry - wet it was judged on, or the unjudged
+    change in brackets (never a verdict's)."""
+    if r.get("change_pct") is not None:
+        return f"{r['change_pct']:+.1f} +- {r['change_sem'] or 0:.1f} %"
+    if r.get("difference") is not None:
+        return f"IS dry-wet {r['difference']:+.3f} +- {r['difference_sem'] or 0:.3f}"
+    if r.get("unjudged_change_pct") is not None:
+        return f"({r['unjudged_change_pct']:+.1f} +- {r['unjudged_change_sem'] or 0:.1f} %)"
+    if r.get("unjudged_difference") is not None:
+        return f"(IS dry-wet {r['unjudged_difference']:+.3f} +- {r['unjudged_difference_sem'] or 0:.3f})"
+    return "-"
+
+
+def beside_html(trees: list[tuple[str, Config, Path]], rows: list[dict]) -> str:
+    """beside_rows as a table whose column groups are the trees, with each tree's verdict counts."""
+    from collections import Counter
+    from .verdict import VERDICTS
+    labels = [t[0] for t in trees]
+    top = "<th rowspan=2>case</th><th rowspan=2>predicted</th>" + "".join(
+        f"<th colspan={len(BESIDE_FIELDS)}>{html.escape(lb)}</th>" for lb in labels)
+    sub_head = "".join(f"<th>{html.escape(k)}</th>" for _ in labels for k in BESIDE_FIELDS)
+    body = "".join("<tr>" + f"<td>{html.escape(r['case'])}</td><td>{html.escape(str(r.get('predicted_phase') or ''))}</td>"
+                   + "".join(f"<td>{html.escape(str(r[f'{lb}: {k}']))}</td>" for lb in labels for k in BESIDE_FIELDS)
+                   + "</tr>" for r in rows)
+    counts = []
+    for lb in labels:
+        c = Counter(r[f"{lb}: verdict"] for r in rows)
+        counts.append(f"<li>{html.escape(lb)}: " + ", ".join(f"{c.get(v, 0)} {v}" for v in (*VERDICTS, "not run")
+                                                           if c.get(v, 0) or v in VERDICTS) + "</li>")
+    src = "".join(f"<li>{html.escape(lb)}: {html.escape(str(res))} (profile {html.escape(cfg.fidelity)})</li>"
+                  for lb, cfg, res in trees)
+    return (f"<table><tr>{top}</tr><tr>{sub_head}</tr>{body}</table><ul>{''.join(counts)}</ul>"
+            f"<p>Trees:</p><ul>{src}</ul>")
 
 
 def _provenance_html(cfg: Config, results: Path) -> str:

@@ -198,6 +198,34 @@ def test_smoke_all_target(smoke_all, tmp_path):
     assert counts["now"].startswith("0 agree") and f"{len(table)} unresolved" in counts["now"]
 
 
+def test_remeasure_rebuilds_a_trees_verdicts_from_its_runs_alone(smoke_all, tmp_path):
+    """`granmix remeasure` on a copy of the smoke `all`'s results with every analysis output
+    gone (kept runs of other code): the same is.json numbers, checks and summary rows as the
+    DAG's, from the runs alone; a tree with an unfinished run is refused in one line."""
+    tree = tmp_path / "results"
+    shutil.copytree(smoke_all / "results", tree, ignore=shutil.ignore_patterns("figures", "report.html"))
+    for f in [*tree.glob("*/is.json"), *tree.glob("*/check.json"), *tree.glob("sims/*/*/*/is.json"),
+              tree / "summary.csv"]:
+        f.unlink()
+    cmd = [sys.executable, "-m", "granmix", "remeasure", "--config", str(smoke_all / "config.yaml"),
+           "--fidelity", "smoke", "--results", str(tree)]
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-2000:]
+    cfg = config.load(smoke_all / "config.yaml", "smoke")
+    for case in cfg.cases:
+        a, b = (json.loads((r / case / "is.json").read_text()) for r in (smoke_all / "results", tree))
+        assert b["IS_cells_corr"]["mean"] == a["IS_cells_corr"]["mean"] and b["flow"] == a["flow"], case
+        assert [r["flow"] for r in b["replicates"]] == [r["flow"] for r in a["replicates"]]
+    for case in cfg.wet_cases():
+        a, b = (json.loads((r / case / "check.json").read_text()) for r in (smoke_all / "results", tree))
+        assert (b["verdict"], b["change_pct"], b["regime"]) == (a["verdict"], a["change_pct"], a["regime"]), case
+    assert (tree / "summary.csv").read_text() == (smoke_all / "results" / "summary.csv").read_text()
+    assert (tree / "report.html").stat().st_size > 10_000
+    (tree / "sims" / "smoke" / "lammps" / "4i" / "run.json").unlink()
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    assert out.returncode == 2 and "4i: not a finished run" in out.stderr and len(out.stderr.splitlines()) == 1
+
+
 def test_plugin_loads_from_a_path_with_spaces(tmp_path):
     """The deck quotes the plugin path: a checkout under a folder with a space still loads it."""
     from granmix.engines.lammps import deck

@@ -173,3 +173,52 @@ def test_the_resolution_floor_is_no_engine_input(raw):
     assert before.unresolved and not after.unresolved
     assert before.digest() == after.digest()
 
+
+
+def _run_summary(mean, sem, regime="rolling", rest=0.0, plateau=4.0):
+    return _is(mean, sem, flow={"regime": regime, "angle_regime": "indeterminate", "rest_fraction": rest}) | {
+        "revolutions": 12.0, "plateau_revolution": plateau, "n_particles": 900, "wall_s": 60.0}
+
+
+def _tree(root, cases: dict):
+    """A results tree of kept case is.json only (no check.json yet), profile smoke."""
+    for case, reps in cases.items():
+        (root / case).mkdir(parents=True)
+        (root / case / "is.json").write_text(json.dumps(reps[0] | {"profile": "smoke", "replicates": reps,
+                                                                    "wall_s_all_replicates": 60.0 * len(reps)}))
+    return root
+
+
+def test_trees_are_rejudged_by_this_code_and_shown_side_by_side(cfg, tmp_path):
+    """pipeline.rejudge writes each wet case's check.json from the kept is.json alone (the
+    regime from the rest fraction); report.beside_rows puts two trees' wet cases side by side,
+    each with the number its verdict read, the unjudged difference of a mixed dry bed in
+    brackets, and "not run" where a tree lacks the case."""
+    from granmix import report
+    full = _tree(tmp_path / "full", {
+        "4c": [_run_summary(0.20, 0.01), _run_summary(0.30, 0.01)],
+        "4i": [_run_summary(0.10, 0.01, "slumping", 0.30), _run_summary(0.15, 0.01, "slumping", 0.20)],
+        "5a": [_run_summary(0.01, 0.01), _run_summary(0.0, 0.01)],
+        "5b": [_run_summary(0.30, 0.01), _run_summary(0.32, 0.01) | {"IS_cells_corr": {
+            "mean": 0.32, "sem": 0.01, "stationary": False, "reason": "trend"}}]})
+    weak = _tree(tmp_path / "weak", {"4c": [_run_summary(0.20, 0.01), _run_summary(0.30, 0.01)],
+                                     "4i": [_run_summary(0.12, 0.01), _run_summary(0.15, 0.01)]})
+    assert pipeline.rejudge(cfg, full) == ["4i", "5b"] and pipeline.rejudge(cfg, weak) == ["4i"]
+    assert json.loads((full / "4i" / "check.json").read_text())["verdict"] == "regime_mismatch"
+    rows = {r["case"]: r for r in report.beside_rows([("full", cfg, full), ("weak", cfg, weak)])}
+    # both seeds change by 50 %: no spread, so the propagated in-run sems, per seed 100 x
+    # hypot(s / d, w s / d^2) = 5.59 and 3.73 %, over 2 seeds: hypot(5.59, 3.73) / 2 = 3.36 %
+    prop = math.hypot(100 * math.hypot(0.01 / 0.2, 0.1 * 0.01 / 0.2 ** 2),
+                      100 * math.hypot(0.01 / 0.3, 0.15 * 0.01 / 0.3 ** 2)) / 2
+    assert rows["4i"]["full: verdict"] == "regime_mismatch"
+    assert rows["4i"]["full: judged on"] == f"(+50.0 +- {prop:.1f} %)" == "(+50.0 +- 3.4 %)"
+    assert rows["4i"]["full: regime dry/wet"] == "rolling;rolling/slumping;slumping"
+    assert rows["4i"]["full: rest fraction dry/wet"] == "0.00;0.00/0.30;0.20"
+    # weak: paired changes 40 % and 50 %: +45 +- 5 %, 2 seeds (Student's t, 1 dof: 14 x 5 > 45)
+    assert rows["4i"]["weak: verdict"] == "inconclusive" and rows["4i"]["weak: judged on"] == "+45.0 +- 5.0 %"
+    assert rows["4i"]["weak: K"] == 2 and rows["4i"]["weak: plateau rev dry/wet"] == "4.00;4.00/4.00;4.00"
+    # 5b: off its plateau, over a dry bed within 2 sems of 0: the difference, unjudged, in brackets
+    assert rows["5b"]["full: verdict"] == "not_stationary"
+    # per seed -0.29 and -0.32: their spread std / sqrt(2) = 0.015 beats the in-run 0.01
+    assert rows["5b"]["full: judged on"] == "(IS dry-wet -0.305 +- 0.015)"
+    assert rows["5b"]["weak: verdict"] == "not run" and rows["5b"]["weak: judged on"] == ""
