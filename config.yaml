@@ -212,7 +212,7 @@ switches:
 # M pair, an E pair and the most cohesive cheap pair (3b: Bo_g 26) at 12 revolutions. The rule is
 # chosen by the flow alone, never by IS or a verdict (README: Studies, fixed before the runs):
 # the primary is the point of strongest cohesion at which every wet run of the study rolls
-# (`flow.regime`, each seed; indeterminate is not rolling), as the experiment's beds did;
+# (`flow.angle_regime`, each seed; indeterminate is not rolling), as the experiment's beds did;
 # ladder.md names it (`accuracy.flow_primary`), and full cohesion stays in every report.
 cohesion:
   base: long

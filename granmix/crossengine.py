@@ -18,10 +18,11 @@ from .phase import classify_case
 from .records import read_json, write_csv, write_text
 
 COLUMNS = ["pair", "engine", "predicted_phase", "replicates", "n_dry", "n_wet", "IS_dry", "IS_dry_sem",
-           "IS_wet", "IS_wet_sem", "change_pct", "change_sem", "verdict", "regime_dry", "regime_wet",
+           "IS_wet", "IS_wet_sem", "change_pct", "change_sem", "difference", "difference_sem", "verdict",
+           "regime_dry", "regime_wet",
            "angle_dry_deg", "angle_dry_sem", "angle_wet_deg", "angle_wet_sem", "follow_dry", "follow_wet",
            "us_per_atom_step_dry", "us_per_atom_step_wet", "wall_s", "failed", "reason"]
-AGREEMENT_COLUMNS = ["pair", "engines", "IS_dry_z", "IS_wet_z", "change_z", "angle_dry_z", "angle_wet_z",
+AGREEMENT_COLUMNS = ["pair", "engines", "IS_dry_z", "IS_wet_z", "change_z", "difference_z", "angle_dry_z", "angle_wet_z",
                      "same_regimes", "same_verdict"]
 
 
@@ -71,10 +72,14 @@ def rows(pts: dict, run_map: dict, root: Path) -> list[dict]:
             a, b = _side(got[dry], measure), _side(got[wet], measure)
             v = pipeline.judge(p.cfg.analysis, a["summaries"], b["summaries"], ph.phase)
             ch = v["all_measures"].get(measure, {})
+            # a dry bed within verdict_sigma sems of 0: its change % is a ratio over noise, not
+            # shown; IS dry - wet is (pipeline.judge's measure there)
+            pct = (None, None) if ch.get("dry_unmixed") else (ch.get("change_pct"), ch.get("change_sem"))
             out.append(row | {
                 "replicates": v["replicates"], "n_dry": a["n"], "n_wet": b["n"],
                 "IS_dry": a["IS"], "IS_dry_sem": a["IS_sem"], "IS_wet": b["IS"], "IS_wet_sem": b["IS_sem"],
-                "change_pct": ch.get("change_pct"), "change_sem": ch.get("change_sem"),
+                "change_pct": pct[0], "change_sem": pct[1],
+                "difference": ch.get("difference"), "difference_sem": ch.get("difference_sem"),
                 "verdict": v["verdict"], "reason": v.get("reason", ""),
                 "regime_dry": a["regimes"], "regime_wet": b["regimes"],
                 "angle_dry_deg": a["angle"][0], "angle_dry_sem": a["angle"][1],
@@ -105,6 +110,8 @@ def agreement(table: list[dict]) -> list[dict]:
                 "IS_dry_z": _z(other["IS_dry"], other["IS_dry_sem"], ref["IS_dry"], ref["IS_dry_sem"]),
                 "IS_wet_z": _z(other["IS_wet"], other["IS_wet_sem"], ref["IS_wet"], ref["IS_wet_sem"]),
                 "change_z": _z(other["change_pct"], other["change_sem"], ref["change_pct"], ref["change_sem"]),
+                "difference_z": _z(other["difference"], other["difference_sem"], ref["difference"],
+                                   ref["difference_sem"]),
                 "angle_dry_z": _z(other["angle_dry_deg"], other["angle_dry_sem"], ref["angle_dry_deg"],
                                   ref["angle_dry_sem"]),
                 "angle_wet_z": _z(other["angle_wet_deg"], other["angle_wet_sem"], ref["angle_wet_deg"],
@@ -123,12 +130,20 @@ def _pm(m, s, fmt="{:.3f}") -> str:
     return "-" if m is None or not math.isfinite(m) else f"{fmt.format(m)} +- {_f(s, fmt)}"
 
 
+def _change(r: dict) -> str:
+    """The change % +- sem, or IS dry - wet where the dry bed does not segregate."""
+    if r["change_pct"] is None and r.get("difference") is not None:
+        return f"IS {_pm(r['difference'], r['difference_sem'])}"
+    return _pm(r["change_pct"], r["change_sem"], "{:.0f}")
+
+
 def markdown(table: list[dict], agree: list[dict], measure: str) -> str:
     lines = ["# The same scenes on every engine", "",
              f"IS = {measure}, mean over replicates +- the verdict's uncertainty (stats.replicate_mean); "
              "angle = surface angle over the verdict window, mean over replicates +- between-seed s.e.; "
              "follow = bed speed at the wall / wall speed; cost in us per atom-step (1 core).", "",
-             "| pair | engine | phase | IS dry | IS wet | change % | verdict | regime dry / wet | angle dry / wet (deg) "
+             "| pair | engine | phase | IS dry | IS wet | change % (IS dry - wet where the dry bed is mixed) | verdict "
+             "| regime dry / wet | angle dry / wet (deg) "
              "| follow dry / wet | us/atom-step dry / wet |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in table:
@@ -138,17 +153,17 @@ def markdown(table: list[dict], agree: list[dict], measure: str) -> str:
             continue
         lines.append(
             f"| {r['pair']} | {r['engine']} | {r['predicted_phase']} | {_pm(r['IS_dry'], r['IS_dry_sem'])} | "
-            f"{_pm(r['IS_wet'], r['IS_wet_sem'])} | {_pm(r['change_pct'], r['change_sem'], '{:.0f}')} | "
+            f"{_pm(r['IS_wet'], r['IS_wet_sem'])} | {_change(r)} | "
             f"{r['verdict']} | {r['regime_dry']} / {r['regime_wet']} | "
             f"{_pm(r['angle_dry_deg'], r['angle_dry_sem'], '{:.1f}')} / {_pm(r['angle_wet_deg'], r['angle_wet_sem'], '{:.1f}')} | "
             f"{_f(r['follow_dry'], '{:.2f}')} / {_f(r['follow_wet'], '{:.2f}')} | "
             f"{_f(r['us_per_atom_step_dry'], '{:.3f}')} / {_f(r['us_per_atom_step_wet'], '{:.3f}')} |")
     lines += ["", "## Agreement (differences in standard errors of the difference)", "",
-              "| pair | engines | IS dry z | IS wet z | change z | angle dry z | angle wet z | same regimes | same verdict |",
-              "|---|---|---|---|---|---|---|---|---|"]
+              "| pair | engines | IS dry z | IS wet z | change z | difference z | angle dry z | angle wet z | same regimes "
+              "| same verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
     for a in agree:
         lines.append(f"| {a['pair']} | {a['engines']} | {_f(a['IS_dry_z'], '{:+.1f}')} | {_f(a['IS_wet_z'], '{:+.1f}')} | "
-                     f"{_f(a['change_z'], '{:+.1f}')} | {_f(a['angle_dry_z'], '{:+.1f}')} | {_f(a['angle_wet_z'], '{:+.1f}')} | "
+                     f"{_f(a['change_z'], '{:+.1f}')} | {_f(a['difference_z'], '{:+.1f}')} | {_f(a['angle_dry_z'], '{:+.1f}')} | {_f(a['angle_wet_z'], '{:+.1f}')} | "
                      f"{'yes' if a['same_regimes'] else 'no'} | {'yes' if a['same_verdict'] else 'no'} |")
     return "\n".join(lines) + "\n"
 

@@ -67,3 +67,26 @@ def test_a_failed_run_is_a_row_without_numbers(raw, tmp_path):
     lig = next(r for r in table if r["engine"] == "liggghts")
     assert lig["verdict"] == "failed" and "lost_atoms" in lig["failed"]
     assert crossengine.agreement(table) == []
+
+
+def test_a_mixed_dry_bed_is_compared_on_its_difference_not_a_ratio_over_noise(raw, tmp_path):
+    """Dry IS 0.005 +- 0.005 (within 2 sems of 0) on both engines: the table gives no change %
+    (it would be a ratio over noise) but IS dry - wet, and the agreement compares that."""
+    raw["engines"]["pairs"] = [["4c", "4i"]]
+    cfg = config.parse(raw, "default")
+    pts = accuracy.points(raw, cfg, "engines")
+    run_map = accuracy.runs(pts)
+    wet = {"base": (0.20, 0.22), "engine-liggghts": (0.26, 0.28)}
+    for (point, run), (rp, rs) in run_map.items():
+        k = 1 if "+r" in run else 0
+        mean = 0.005 if run.startswith("4c") else wet[point][k]
+        _write(tmp_path / rp / "sims" / rs, _isj(mean, 0.005, "rolling", 30.0, 0.9), 0.3)
+    table = crossengine.build(pts, run_map, tmp_path, tmp_path / "e.csv", tmp_path / "e.md")
+    lam, lig = (next(r for r in table if r["engine"] == e) for e in ("lammps", "liggghts"))
+    assert lam["change_pct"] is None and lam["difference"] == pytest.approx(-0.205)
+    # per seed -0.195 and -0.215: their spread std / sqrt(2) = 0.01 beats the in-run 0.005
+    assert lam["difference_sem"] == pytest.approx(0.01) and lig["difference"] == pytest.approx(-0.265)
+    (agree,) = crossengine.agreement(table)
+    assert agree["difference_z"] == pytest.approx(-0.06 / math.hypot(0.01, 0.01))
+    assert math.isnan(agree["change_z"])
+    assert "| IS -0.205 +- 0.010 |" in (tmp_path / "e.md").read_text()
