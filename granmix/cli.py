@@ -200,7 +200,7 @@ def _protocols(args) -> int:
     from collections import Counter
     from pathlib import Path
     from . import flow, verdict
-    from .pipeline import sim_dir, unjudged_change
+    from .pipeline import sim_dir, unjudged_change, unjudged_difference
     from .records import ResultError, read_json, write_csv
     cfg = load(args.config, args.fidelity)
     res = Path(args.results)
@@ -208,8 +208,10 @@ def _protocols(args) -> int:
     rows = []
 
     def runs(case):
-        """Per-replicate is.json of the case's simulation, in seed order."""
-        return [read_json(sim_dir(res, cfg, run) / "is.json") for run in cfg.replicates(cfg.sim_of[case])]
+        """Per-replicate is.json of the case's simulation, in seed order: the runs its case
+        is.json was made of (a tree run with more replicates than config.yaml's profile)."""
+        made_of = [r["run"] for r in read_json(res / case / "is.json").get("replicates") or []]
+        return [read_json(sim_dir(res, cfg, run) / "is.json") for run in made_of or cfg.replicates(cfg.sim_of[case])]
 
     def plateau(j):
         t0 = j[k].get("t0")
@@ -244,6 +246,8 @@ def _protocols(args) -> int:
         # shown beside, never used as a verdict
         row |= dict(zip(("change_unjudged", "change_unjudged_sem"),
                         unjudged_change(ck, cfg.analysis.verdict_measure)))
+        row |= dict(zip(("difference_unjudged", "difference_unjudged_sem"),
+                        unjudged_difference(ck, cfg.analysis.verdict_measure)))
         row |= {"N": wet.get("n_particles"), "wall_s": sum(j["wall_s"] for j in dry_runs + wet_runs),
                 # each run's own length (a run is lengthened toward its plateau on its own)
                 "revolutions_dry_wet": "/".join(",".join(f"{j['revolutions']:.1f}" for j in js)
@@ -261,7 +265,8 @@ def _protocols(args) -> int:
         shown = (f"{f(row['change_pct']):>7} +- {row['change_sem'] or 0:5.1f} %" if row["change_pct"] is not None else
                  f"IS dry-wet {row['difference']:+.3f} +- {row['difference_sem'] or 0:.3f}" if row["difference"] is not None else
                  f"({f(row['change_unjudged'])} +- {row['change_unjudged_sem'] or 0:.1f})" if row["change_unjudged"] is not None
-                 else "      -")
+                 else f"(IS dry-wet {row['difference_unjudged']:+.3f} +- {row['difference_unjudged_sem'] or 0:.3f})"
+                 if row["difference_unjudged"] is not None else "      -")
         print(f"{case:>4} {row['predicted'] or '-':>2}  new {shown:>17} "
               f"{row['verdict']:<16} old {f(row['old_change_pct']):>7} +- {row['old_change_sem'] or 0:5.1f} % "
               f"{row['old_verdict']:<13} regime {row['regime_dry_wet']} (rest {row['rest_dry_wet']}), plateau at {row['plateau_rev_dry_wet']} of "
@@ -273,7 +278,7 @@ def _protocols(args) -> int:
     if args.csv and rows:
         write_csv(rows, args.csv, ["case", "predicted", "K", "N", "revolutions_dry_wet", "wall_s", "regime_dry_wet", "rest_dry_wet",
                                    "plateau_rev_dry_wet", "change_pct", "change_sem", "difference", "difference_sem", "verdict",
-                                   "change_unjudged", "change_unjudged_sem",
+                                   "change_unjudged", "change_unjudged_sem", "difference_unjudged", "difference_unjudged_sem",
                                    "old_change_pct", "old_change_sem", "old_verdict", "reason"])
     return 0
 
