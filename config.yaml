@@ -129,13 +129,15 @@ profiles:
   long_bond:                    # long with the cohesion the cohesion study's `continuous` criterion picked
     drum_diameter_in_large_d: 30  # (stop 19, docs/results/cohesion_bond: the strongest cohesion at which
     min_particles: 0              # every wet bed flows continuously): surface tension lowered until the
-    affordable_particles: 6000    # case's largest Bo_g is 2; runs lengthened toward their plateau up to 28
+    affordable_particles: 6000    # case's largest Bo_g is 2; runs lengthened toward their plateau up to 36
     slab_depth_in_large_d: 2.2
     youngs_modulus_Pa: 1.0e6
     timestep_fraction: 0.25
     revolutions: 12.0
-    revolutions_cap: 28.0         # 20 at first (stop 19); raised for every run of the profile when the
-    revolutions_step: 4.0         #   K = 4 runs of 4c/4i left 4c seed 3 without a plateau at 20
+    revolutions_cap: 36.0         # 20 at first (stop 19); raised for every run of the profile when a run
+    revolutions_step: 4.0         #   had no plateau at the cap: 4c seed 3 at 20, the dry 3a and 5a seed 1
+                                  #   at 28 (plateaus found at 25.2 and 24.6, windows under the 25 % of the
+                                  #   run the plateau test asks); the stationarity test alone decides
     froude: 0.01
     dumps_per_revolution: 20
     settle_s: 0.25
