@@ -292,9 +292,10 @@ def _unlock(args) -> int:
 
 def _report(args) -> int:
     """summary.csv and report.html again from a results tree of kept JSON (a run's own results/,
-    or one committed under docs/results/ without its dumps), its verdicts judged again by this
-    code (pipeline.rejudge), and those of every --beside tree beside them: a final-state
-    picture whose frames were not kept says so instead of being drawn."""
+    or one committed under docs/results/ without its dumps), with every --beside tree's wet
+    cases beside its own; --rejudge: every verdict shown judged again by this code, in memory
+    (no tree's check.json is rewritten). A final-state picture whose frames were not kept says
+    so instead of being drawn."""
     from pathlib import Path
     from . import pipeline, report
     cfg = load(args.config, args.fidelity)
@@ -308,14 +309,14 @@ def _report(args) -> int:
         return 2
     try:
         beside = [_beside_tree(args.config, spec) for spec in args.beside or []]
+        labels = [b[0] for b in beside]
+        if len(set(labels)) < len(labels):
+            raise ValueError(f"--beside: two trees labelled alike ({', '.join(labels)}): name them DIR=LABEL")
     except ValueError as err:
         print(err, file=sys.stderr)
         return 2
-    # every tree shown is judged by this code's rule (the DAG's check rule would rerun)
-    for _, tree_cfg, tree in [(None, cfg, res), *beside]:
-        pipeline.rejudge(tree_cfg, tree)
-    pipeline.summary(cfg, res, res / "summary.csv")
-    report.build(cfg, res, res / "summary.csv", res / "report.html", beside)
+    pipeline.summary(cfg, res, res / "summary.csv", args.rejudge)
+    report.build(cfg, res, res / "summary.csv", res / "report.html", beside, args.rejudge)
     print(f"{res / 'summary.csv'}\n{res / 'report.html'}" + (f"\n{res / 'beside.csv'}" if beside else ""))
     return 0
 
@@ -422,6 +423,8 @@ def main(argv=None) -> int:
     rp.add_argument("--beside", action="append", metavar="DIR[=LABEL]",
                     help="another results tree (e.g. a profile with a cohesion rule) whose wet cases the page "
                          "shows beside its own; repeatable")
+    rp.add_argument("--rejudge", action="store_true",
+                    help="judge every verdict shown again by this code (in memory: check.json files untouched)")
     rm = sub.add_parser("remeasure", help="measure a results tree's finished runs again with this code, "
                         "then its verdicts, summary and report (no simulation)")
     rm.add_argument("--config", default="config.yaml")

@@ -65,7 +65,9 @@ def run_values(isj: dict, from_fraction: float = 0.5) -> dict:
         out[name] = (r["mean"], r["sem"])
         if r["mean"] is None:
             raise ValueError(f"run {isj.get('run', '?')}: {name} has no finite value in the window")
-    out["regime"] = flow.regime(isj["surface_angle_deg"][t0:], (isj.get("flowing_fraction") or [])[t0:])["regime"]
+    # the angle test, as this protocol was registered (stop 12): kept trees of earlier kernels have
+    # no velocities' rest fraction, so the bed regime would compare two definitions
+    out["regime"] = flow.angle_regime(isj["surface_angle_deg"][t0:])["angle_regime"]
     return out
 
 

@@ -73,8 +73,9 @@ def rest_fraction(flowing) -> float | None:
 
 
 def rest_label(rest: float | None) -> str:
-    """A rest fraction as the tables show it ("-": the run has no velocities to read)."""
-    return "-" if rest is None else f"{rest:.2f}"
+    """A rest fraction as the tables show it ("-": the run has no velocities to read), to 3
+    decimals: 0.051 is beyond REST_ROLLING and must not read as 0.05."""
+    return "-" if rest is None else f"{rest:.3f}"
 
 
 REST_ROLLING = 0.05          # at most this fraction of frames at rest: the bed flows continuously
@@ -94,8 +95,9 @@ def bed_regime(angle_regime_name: str, rest: float | None) -> str:
     angle test as a second opinion that can only veto), else `slumping`. The angle test alone
     could not decide beds whose 10-90 % angle range sits near its 8-degree threshold (wet 5b at
     every cohesion, dry 3a), while the rest fraction separates resting from flowing beds by a
-    wide gap. A run without velocities keeps the angle test's answer (it may be indeterminate)."""
-    if rest is None:
+    wide gap. A run without velocities keeps the angle test's answer (it may be indeterminate);
+    so does one with too few frames for the angle test (unknown): no regime from a handful."""
+    if rest is None or angle_regime_name == "unknown":
         return angle_regime_name
     return "rolling" if flows_continuously(angle_regime_name, rest) else "slumping"
 

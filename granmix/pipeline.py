@@ -740,22 +740,24 @@ def _unmixed_seeds(dry_means, dry_sems, n_sigma: float) -> list[int]:
 
 
 def check(cfg: Config, case: str, wet_is, dry_is, phase_file, out) -> None:
-    """check.json of a wet case against its dry partner (judge), or why it has no verdict
-    (unresolved: below the resolution floor)."""
+    """check.json of a wet case against its dry partner (check_result)."""
+    write_json(out, check_result(cfg, case, read_json(wet_is), read_json(dry_is), read_json(phase_file)["phase"]))
+
+
+def check_result(cfg: Config, case: str, w: dict, d: dict, predicted: str | None) -> dict:
+    """The verdict of a wet case (its case is.json w) against its dry partner's (d) and the
+    predicted phase (judge), or why it has none (unresolved: below the resolution floor)."""
     key = cfg.analysis.verdict_measure
-    w, d, ph = read_json(wet_is), read_json(dry_is), read_json(phase_file)
-    res = {"case": case, "dry_partner": cfg.cases[case].dry_partner, "measure": key,
-           "predicted_phase": ph["phase"]}
+    res = {"case": case, "dry_partner": cfg.cases[case].dry_partner, "measure": key, "predicted_phase": predicted}
     small = [f"{side}: {j['unresolved']}" for side, j in (("dry", d), ("wet", w)) if j.get("unresolved")]
     if small and not (w.get("replicates") and d.get("replicates")):      # not simulated at all
-        write_json(out, res | {"replicates": 0, "change_pct": None, "change_sem": None,
-                               "verdict": "unresolved", "reason": "; ".join(small)})
-        return
+        return res | {"replicates": 0, "change_pct": None, "change_sem": None,
+                      "verdict": "unresolved", "reason": "; ".join(small)}
     wr, dr = w.get("replicates") or [w], d.get("replicates") or [d]
-    res |= judge(cfg.analysis, dr, wr, ph["phase"])
+    res |= judge(cfg.analysis, dr, wr, predicted)
     if small:                     # simulated as plumbing below the floor: numbers, no verdict
         res |= {"verdict_if_resolved": res["verdict"], "verdict": "unresolved", "reason": "; ".join(small)}
-    write_json(out, res)
+    return res
 
 
 def unjudged_change(ck: dict, measure: str) -> tuple[float | None, float | None]:
@@ -796,6 +798,16 @@ def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
     return stats.replicate_mean([r["mean"] for r in reps], [r["sem"] for r in reps])
 
 
+def _cohesion_scale(cfg: Config, results: Path, case: str, isj: dict) -> float:
+    """The surface tension's factor the case's runs were made with (their scene.json), or, for a
+    case not simulated, the one its profile would give."""
+    reps = isj.get("replicates") or []
+    scene_json = sim_dir(results, cfg, reps[0]["run"]) / "scene.json" if reps and reps[0].get("run") else None
+    if scene_json is not None and scene_json.is_file():
+        return read_json(scene_json)["cohesion_scale"]
+    return derive(cfg, cfg.sim_of[case]).cohesion_scale
+
+
 def _fmt_or_dash(value, fmt: str) -> str:
     return "-" if value is None else fmt.format(value)
 
@@ -805,54 +817,69 @@ def remeasure(cfg: Config, results, say=print) -> None:
     case's is.json, phase and check and the summary, as the DAG would write them. For runs the
     DAG would simulate again because their deck came from other code (an earlier contact kernel
     shown equivalent at drum level): each is.json's provenance keeps the commit that simulated
-    the run beside the one that measured it. A run that is not finished stops it, in one line."""
+    the run beside the one that measured it. A case's runs are those its case is.json was made
+    of (a tree run with more replicates than the profile's), else the profile's. Every run is
+    measured before anything is written, so a run that is not finished or trips a guard stops
+    it in one line with the tree untouched; a run the DAG would lengthen (no plateau, shorter
+    than today's cap) is measured as it is and named."""
     results = Path(results)
     skipped = {sim: derive(cfg, sim).unresolved for sim in cfg.sims() if not_simulated(cfg, derive(cfg, sim))}
-    runs = [run for sim in cfg.sims() if sim not in skipped for run in cfg.replicates(sim)]
-    for run in runs:
-        d = sim_dir(results, cfg, run)
-        if not ((d / DUMP).is_file() and (d / "run.json").is_file()):
-            raise ResultError(f"{d}: not a finished run (no {DUMP} or run.json): simulate it first")
-    for run in runs:
-        measure(cfg, sim_dir(results, cfg, run), sim_dir(results, cfg, run) / "is.json")
+    runs_of = {sim: _runs_in_tree(cfg, results, sim) for sim in cfg.sims() if sim not in skipped}
+    measured = {}
+    for sim, runs in runs_of.items():
+        for run in runs:
+            d = sim_dir(results, cfg, run)
+            if not ((d / DUMP).is_file() and (d / "run.json").is_file()):
+                raise ResultError(f"{d}: not a finished run (no {DUMP} or run.json): simulate it first")
+            try:
+                measured[run] = measurement(cfg, d)
+            except EngineError as err:
+                raise ResultError(f"{d}: {err}") from None
+            m = measured[run][_raw_of(cfg.analysis.verdict_measure)]
+            cap = derive(cfg, run).cap_rotate_steps
+            if not m.get("stationary") and read_json(d / "run.json").get("rotate_steps", cap) < cap:
+                say(f"{run}: no plateau at {measured[run]['revolutions']:.1f} revolutions, below the profile's cap: "
+                    "the DAG would lengthen it; measured as it is")
+    for run, out_d in measured.items():
+        write_json(sim_dir(results, cfg, run) / "is.json", out_d)
         say(f"measured {run}")
     for case in cfg.cases:
         sim = cfg.sim_of[case]
-        run_is = [] if sim in skipped else [sim_dir(results, cfg, run) / "is.json" for run in cfg.replicates(sim)]
+        run_is = [] if sim in skipped else [sim_dir(results, cfg, run) / "is.json" for run in runs_of[sim]]
         case_is(cfg, case, run_is, results / case / "is.json", derive(cfg, sim).unresolved)
         phase_json(cfg, case, results / case / "phase.json")
-    rejudge(cfg, results)
+    for case in cfg.wet_cases():
+        check(cfg, case, results / case / "is.json", results / cfg.cases[case].dry_partner / "is.json",
+              results / case / "phase.json", results / case / "check.json")
     summary(cfg, results, results / "summary.csv")
 
 
-def rejudge(cfg: Config, results) -> list[str]:
-    """check.json (and phase.json) again, by this code, of every wet case of a results tree
-    whose own and dry partner's is.json are there: a kept tree is judged by the rule of the
-    code that reports it, as the DAG's check rule does (JUDGE_RULE). The cases judged."""
-    results = Path(results)
-    done = []
-    for case in cfg.wet_cases():
-        wet, dry = results / case / "is.json", results / cfg.cases[case].dry_partner / "is.json"
-        if wet.is_file() and dry.is_file():
-            phase_json(cfg, case, results / case / "phase.json")
-            check(cfg, case, wet, dry, results / case / "phase.json", results / case / "check.json")
-            done.append(case)
-    return done
+def _runs_in_tree(cfg: Config, results: Path, sim: str) -> list[str]:
+    """The runs of a simulation a tree's case is.json was made of, else the profile's replicates."""
+    for case in cfg.cases:
+        f = results / case / "is.json"
+        if cfg.sim_of[case] == sim and f.is_file():
+            made_of = [r.get("run") for r in read_json(f).get("replicates") or []]
+            if made_of and all(made_of):
+                return made_of
+    return cfg.replicates(sim)
 
 
-def summary(cfg: Config, results: Path, out) -> None:
-    """summary.csv: one row per case (summary_rows)."""
-    write_csv(summary_rows(cfg, results), out, SUMMARY_COLUMNS)
+def summary(cfg: Config, results: Path, out, rejudge: bool = False) -> None:
+    """summary.csv: one row per case (summary_row)."""
+    write_csv(summary_rows(cfg, results, rejudge), out, SUMMARY_COLUMNS)
 
 
-def summary_rows(cfg: Config, results: Path) -> list[dict]:
+def summary_rows(cfg: Config, results: Path, rejudge: bool = False) -> list[dict]:
     """One row per case of a results tree (summary_row)."""
-    return [summary_row(cfg, results, case) for case in cfg.cases]
+    return [summary_row(cfg, results, case, rejudge) for case in cfg.cases]
 
 
-def summary_row(cfg: Config, results: Path, case: str) -> dict:
+def summary_row(cfg: Config, results: Path, case: str, rejudge: bool = False) -> dict:
     """A case's row: classifier numbers, IS dry and wet, change, verdict, regime, cost (cfg: the
-    profile the tree was made with); ResultError when the tree lacks one of its files."""
+    profile the tree was made with); ResultError when the tree lacks one of its files. rejudge:
+    the verdict judged again by this code from the kept case is.json (check_result, in memory:
+    the tree's check.json stays the record of the code that wrote it)."""
     key = cfg.analysis.verdict_measure
     c = cfg.cases[case]
     isj = read_json(results / case / "is.json")
@@ -865,7 +892,7 @@ def summary_row(cfg: Config, results: Path, case: str) -> dict:
            "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
            "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", ""),
            # surface tension x this (1: the paper's material; a scaling rule makes it smaller)
-           "cohesion_scale": derive(cfg, cfg.sim_of[case]).cohesion_scale if c.wet else None,
+           "cohesion_scale": _cohesion_scale(cfg, results, case, isj) if c.wet else None,
            "wall_s_all_replicates": isj.get("wall_s_all_replicates")}
     reps = isj.get("replicates") or []
     row |= {"revolutions_each": ";".join(_fmt_or_dash(r.get("revolutions"), "{:.2f}") for r in reps),
@@ -873,9 +900,11 @@ def summary_row(cfg: Config, results: Path, case: str) -> dict:
             "regime_each": ";".join(_regime(r) for r in reps),
             "rest_fraction_each": ";".join(flow.rest_label(r["flow"].get("rest_fraction")) for r in reps)}
     if c.wet:
-        ph = read_json(results / case / "phase.json")
-        ck = read_json(results / case / "check.json")
+        ph = (read_json(results / case / "phase.json") if (results / case / "phase.json").is_file() or not rejudge
+              else phase.classify_case(c).as_dict())
         dry = read_json(results / c.dry_partner / "is.json")
+        ck = (check_result(cfg, case, isj, dry, ph["phase"]) if rejudge
+              else read_json(results / case / "check.json"))
         row |= {k: ph[k] for k in ("alpha", "beta", "lambda", "Re1", "Re2")}
         is_dry, is_dry_sem = replicate_mean(dry, key)
         row |= {"predicted_phase": ph["phase"], "IS_dry": is_dry, "IS_dry_sem": is_dry_sem,

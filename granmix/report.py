@@ -276,10 +276,10 @@ FIGURES = {
 
 
 def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
-          beside: list[tuple[str, Config, Path]] | None = None) -> list[Path]:
+          beside: list[tuple[str, Config, Path]] | None = None, rejudge: bool = False) -> list[Path]:
     """report.html of a results tree: summary table, provenance, figures; with `beside`
     (label, config, tree) the wet cases of this tree and those side by side (beside_rows),
-    also as beside.csv."""
+    also as beside.csv (rejudge: their verdicts judged again by this code)."""
     figdir = results / "figures"
     figdir.mkdir(parents=True, exist_ok=True)
     made = []
@@ -309,16 +309,21 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
              f"factor (1 = the paper's material).</p>",
              "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>",
              "<h2>Provenance</h2>", _provenance_html(cfg, results)]
-    if beside:
+    (results / "beside.csv").unlink(missing_ok=True)      # of an earlier call with --beside
+    if beside and cfg.wet_cases():
         trees = [(f"{profile} (this page)", cfg, results), *beside]
-        side = beside_rows(trees)
+        side = beside_rows(trees, rejudge)
         write_csv(side, results / "beside.csv", list(side[0]))
+        whose = ("judged again by this code from each tree's kept case is.json (the trees' check.json untouched)"
+                 if rejudge else "as each tree's own check.json gives them (judged by the code that wrote it)")
         parts[-2:-2] = ["<h2>Side by side: the same wet cases under other protocols</h2>",
-                        "<p>Each tree's verdicts as its own check.json gives them (judged by the code that "
-                        "wrote it); judged on: the change % or IS dry - wet +- sem the verdict read, or in "
-                        "brackets the unjudged change of a case without a verdict; regimes and rest fractions "
-                        "per seed; cohesion: the surface tension's factor (1 = the paper's material).</p>",
-                        beside_html(trees, side)]
+                        f"<p>Verdicts {whose}; judged on: the change % or IS dry - wet +- sem the verdict read, "
+                        "or in brackets the unjudged number of a case without a verdict; regime (rolling or "
+                        "slumping) and rest fraction per seed; K: seeds paired; cohesion: the surface tension's "
+                        "factor (1 = the paper's material).</p>", beside_html(trees, side)]
+    if rejudge:
+        parts.insert(1, "<p><b>Every verdict on this page was judged again by this code</b> from the kept "
+                        "case is.json (the tree's check.json files are the record of the code that wrote them).</p>")
     if profile in cfg.profiles and cfg.profiles[profile].plumbing_only:
         parts.insert(0, f'<p style="background:#fdd;border:2px solid #c00;padding:.6em;font-weight:bold">'
                         f"Profile {html.escape(profile)} checks the plumbing only (config.yaml: plumbing_only): "
@@ -340,12 +345,13 @@ BESIDE_FIELDS = ("verdict", "judged on", "regime dry/wet", "rest fraction dry/we
                  "cohesion")
 
 
-def beside_rows(trees: list[tuple[str, Config, Path]]) -> list[dict]:
+def beside_rows(trees: list[tuple[str, Config, Path]], rejudge: bool = False) -> list[dict]:
     """The wet cases of several results trees side by side (the same cases under other
     protocols, e.g. full cohesion beside the cohesion rule the flow picked): per tree, its
     verdict; the number it was judged on (change % or IS dry - wet, +- sem) or, in brackets, the
     unjudged change; the bed regime and rest fraction of each seed, dry/wet; K; the revolution of
-    each seed's plateau; the surface tension's factor. A case a tree has not run reads "not run"."""
+    each seed's plateau; the surface tension's factor. A case a tree has not run reads "not run".
+    rejudge: every verdict judged again by this code (pipeline.summary_row), in memory."""
     from .records import ResultError
     rows = []
     cases = trees[0][1].wet_cases()
@@ -353,7 +359,7 @@ def beside_rows(trees: list[tuple[str, Config, Path]]) -> list[dict]:
         row = {"case": case}
         for label, cfg, res in trees:
             try:
-                wet = pipeline.summary_row(cfg, res, case)
+                wet = pipeline.summary_row(cfg, res, case, rejudge)
                 dry = pipeline.summary_row(cfg, res, cfg.cases[case].dry_partner)
             except ResultError:
                 row |= {f"{label}: {k}": "" for k in BESIDE_FIELDS} | {f"{label}: verdict": "not run"}
@@ -362,7 +368,7 @@ def beside_rows(trees: list[tuple[str, Config, Path]]) -> list[dict]:
             row |= {f"{label}: verdict": wet["verdict"], f"{label}: judged on": _judged_on(wet),
                     f"{label}: regime dry/wet": _dry_wet(dry, wet, "regime_each"),
                     f"{label}: rest fraction dry/wet": _dry_wet(dry, wet, "rest_fraction_each"),
-                    f"{label}: K": wet["replicates"],
+                    f"{label}: K": min(wet["replicates"], dry["replicates"]),
                     f"{label}: plateau rev dry/wet": _dry_wet(dry, wet, "plateau_revolution_each"),
                     f"{label}: cohesion": "" if wet["cohesion_scale"] is None else f"{wet['cohesion_scale']:.3g}"}
         rows.append(row)

@@ -71,10 +71,10 @@ def test_another_seed_is_measured_against_the_base_and_shown_as_the_noise_floor(
     assert accuracy.base_error_budget(rows, pts)[0]["knob"] == "all (quadrature)"   # seed is no error
 
 
-def _fake_result(d, IS, sem, n=100, steps=1000, wall=10.0, stationary=True, regime="rolling"):
+def _fake_result(d, IS, sem, n=100, steps=1000, wall=10.0, stationary=True, regime="rolling", flow=None):
     d.mkdir(parents=True, exist_ok=True)
     (d / "is.json").write_text(json.dumps({
-        "sim": d.name, "n_particles": n, "wall_s": wall, "flow": {"regime": regime},
+        "sim": d.name, "n_particles": n, "wall_s": wall, "flow": flow or {"regime": regime},
         "IS_radial": {"mean": IS, "sem": sem, "stationary": stationary,
                       "reason": "plateau" if stationary else "not levelled off"}}))
     (d / "run.json").write_text(json.dumps({"n_particles": n, "steps": steps, "wall_s": wall}))
@@ -189,6 +189,27 @@ def test_study_keeps_the_numbers_but_not_the_verdict_off_the_plateau(raw, tmp_pa
     assert by["bridge_volume-pair"]["verdict"] == "not_stationary"
     assert by["bridge_volume-pair"]["change_pct"] == pytest.approx(50.0)
     assert "not levelled off" in by["bridge_volume-pair"]["reason"]
+
+
+def test_study_rows_keep_the_bed_regime_and_the_angle_tests_answer_apart(raw, tmp_path):
+    """A wet run measured since stop 20 holds the bed regime under `regime` and the angle test
+    under `angle_regime`: the row's regime columns carry the first, the angle criterion's
+    column the second, and the continuous criterion reads the angle test and the rest fraction."""
+    raw["switches"] = {"base": "smoke", "pairs": [["4c", "4i"]], "ladder": {"bridge_volume": ["pair"]}}
+    raw["analysis"]["verdict_measure"] = "IS_radial"
+    pts = accuracy.points(raw, config.parse(raw), "switches")
+    runs = accuracy.runs(pts)
+    resting = {"regime": "slumping", "angle_regime": "indeterminate", "rest_fraction": 0.3}
+    steady = {"regime": "rolling", "angle_regime": "indeterminate", "rest_fraction": 0.0}
+    for point, run in set(runs.values()):
+        _fake_result(accuracy.sim_dir(tmp_path, point, run), 0.2 if run == "4c" else 0.1, 0.001,
+                     flow=resting if run == "4i" and point == "base" else steady)
+    by = {r["point"]: r for r in accuracy.build(pts, runs, tmp_path, tmp_path / "l.csv", tmp_path / "l.md",
+                                                 tmp_path / "l.png")}
+    base, other = by["base"], by["bridge_volume-pair"]
+    assert (base["regime_wet"], base["angle_regime_wet"], base["continuous_wet"]) == ("slumping", "indeterminate", "no")
+    assert base["verdict"] == "regime_mismatch" and base["rest_wet"] == "0.300"
+    assert (other["regime_wet"], other["angle_regime_wet"], other["continuous_wet"]) == ("rolling", "indeterminate", "yes")
 
 
 def test_a_pair_the_base_cannot_afford_is_unresolved_and_never_built(raw, tmp_path):

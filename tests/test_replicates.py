@@ -175,13 +175,15 @@ def test_the_resolution_floor_is_no_engine_input(raw):
 
 
 
-def _run_summary(mean, sem, regime="rolling", rest=0.0, plateau=4.0):
-    return _is(mean, sem, flow={"regime": regime, "angle_regime": "indeterminate", "rest_fraction": rest}) | {
+def _run_summary(mean, sem, angle="indeterminate", rest=0.0, plateau=4.0):
+    """A replicate summary as a case is.json of before stop 20 kept it: the angle test under
+    `regime`, no angle_regime, the rest fraction beside it (flow.regime_of re-reads it)."""
+    return _is(mean, sem, flow={"regime": angle, "rest_fraction": rest}) | {
         "revolutions": 12.0, "plateau_revolution": plateau, "n_particles": 900, "wall_s": 60.0}
 
 
 def _tree(root, cases: dict):
-    """A results tree of kept case is.json only (no check.json yet), profile smoke."""
+    """A results tree of kept case is.json only (no phase.json or check.json), profile smoke."""
     for case, reps in cases.items():
         (root / case).mkdir(parents=True)
         (root / case / "is.json").write_text(json.dumps(reps[0] | {"profile": "smoke", "replicates": reps,
@@ -189,31 +191,32 @@ def _tree(root, cases: dict):
     return root
 
 
-def test_trees_are_rejudged_by_this_code_and_shown_side_by_side(cfg, tmp_path):
-    """pipeline.rejudge writes each wet case's check.json from the kept is.json alone (the
-    regime from the rest fraction); report.beside_rows puts two trees' wet cases side by side,
-    each with the number its verdict read, the unjudged difference of a mixed dry bed in
-    brackets, and "not run" where a tree lacks the case."""
+def test_trees_are_rejudged_in_memory_and_shown_side_by_side(cfg, tmp_path):
+    """report.beside_rows with rejudge puts two trees' wet cases side by side, each verdict
+    judged by this code from the kept case is.json alone (the bed regime from the rest fraction
+    of records whose angle test could not decide) and nothing written into either tree; each
+    shows the number its verdict read, the unjudged difference of a mixed dry bed in brackets,
+    and "not run" where a tree lacks the case."""
     from granmix import report
     full = _tree(tmp_path / "full", {
         "4c": [_run_summary(0.20, 0.01), _run_summary(0.30, 0.01)],
-        "4i": [_run_summary(0.10, 0.01, "slumping", 0.30), _run_summary(0.15, 0.01, "slumping", 0.20)],
+        "4i": [_run_summary(0.10, 0.01, rest=0.30), _run_summary(0.15, 0.01, rest=0.20)],
         "5a": [_run_summary(0.01, 0.01), _run_summary(0.0, 0.01)],
         "5b": [_run_summary(0.30, 0.01), _run_summary(0.32, 0.01) | {"IS_cells_corr": {
             "mean": 0.32, "sem": 0.01, "stationary": False, "reason": "trend"}}]})
     weak = _tree(tmp_path / "weak", {"4c": [_run_summary(0.20, 0.01), _run_summary(0.30, 0.01)],
                                      "4i": [_run_summary(0.12, 0.01), _run_summary(0.15, 0.01)]})
-    assert pipeline.rejudge(cfg, full) == ["4i", "5b"] and pipeline.rejudge(cfg, weak) == ["4i"]
-    assert json.loads((full / "4i" / "check.json").read_text())["verdict"] == "regime_mismatch"
-    rows = {r["case"]: r for r in report.beside_rows([("full", cfg, full), ("weak", cfg, weak)])}
+    before = sorted(p.name for p in tmp_path.rglob("*"))
+    rows = {r["case"]: r for r in report.beside_rows([("full", cfg, full), ("weak", cfg, weak)], rejudge=True)}
+    assert sorted(p.name for p in tmp_path.rglob("*")) == before           # no file written
     # both seeds change by 50 %: no spread, so the propagated in-run sems, per seed 100 x
     # hypot(s / d, w s / d^2) = 5.59 and 3.73 %, over 2 seeds: hypot(5.59, 3.73) / 2 = 3.36 %
     prop = math.hypot(100 * math.hypot(0.01 / 0.2, 0.1 * 0.01 / 0.2 ** 2),
                       100 * math.hypot(0.01 / 0.3, 0.15 * 0.01 / 0.3 ** 2)) / 2
-    assert rows["4i"]["full: verdict"] == "regime_mismatch"
+    assert rows["4i"]["full: verdict"] == "regime_mismatch"               # rests 30 % and 20 % of frames
     assert rows["4i"]["full: judged on"] == f"(+50.0 +- {prop:.1f} %)" == "(+50.0 +- 3.4 %)"
     assert rows["4i"]["full: regime dry/wet"] == "rolling;rolling/slumping;slumping"
-    assert rows["4i"]["full: rest fraction dry/wet"] == "0.00;0.00/0.30;0.20"
+    assert rows["4i"]["full: rest fraction dry/wet"] == "0.000;0.000/0.300;0.200"
     # weak: paired changes 40 % and 50 %: +45 +- 5 %, 2 seeds (Student's t, 1 dof: 14 x 5 > 45)
     assert rows["4i"]["weak: verdict"] == "inconclusive" and rows["4i"]["weak: judged on"] == "+45.0 +- 5.0 %"
     assert rows["4i"]["weak: K"] == 2 and rows["4i"]["weak: plateau rev dry/wet"] == "4.00;4.00/4.00;4.00"
@@ -222,3 +225,5 @@ def test_trees_are_rejudged_by_this_code_and_shown_side_by_side(cfg, tmp_path):
     # per seed -0.29 and -0.32: their spread std / sqrt(2) = 0.015 beats the in-run 0.01
     assert rows["5b"]["full: judged on"] == "(IS dry-wet -0.305 +- 0.015)"
     assert rows["5b"]["weak: verdict"] == "not run" and rows["5b"]["weak: judged on"] == ""
+    # without rejudge a tree is shown as its own check.json says: these trees have none
+    assert {r["full: verdict"] for r in report.beside_rows([("full", cfg, full)])} == {"not run"}

@@ -21,7 +21,8 @@ for point in ("base", "revolutions-30"):
                      "plateau_revolution": None if j["plateau_revolution"] is None else round(j["plateau_revolution"], 2),
                      "stationary": raw.get("stationary"), "reason": raw.get("reason", ""),
                      "IS_cells_corr": m["mean"], "IS_cells_corr_sem": m["sem"],
-                     "regime": fl["regime"], "angle_spread_deg": round(fl["angle_spread_deg"], 2),
+                     # the angle test (a record of stop 20 on keeps it under angle_regime)
+                     "regime": fl.get("angle_regime", fl["regime"]), "angle_spread_deg": round(fl["angle_spread_deg"], 2),
                      "angle_spread_err_deg": round(fl.get("angle_spread_err_deg") or 0, 2),
                      "angle_mean_deg": round(fl["angle_mean_deg"], 2)})
 with open(out / "runs.csv", "w", newline="") as fh:
