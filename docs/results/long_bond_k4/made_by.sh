@@ -7,3 +7,12 @@ cd .runs/s24 && PYTHONPATH=$PWD .venv/bin/snakemake -j2 results/4i/check.json re
 # plateau, relaunched with 28 (runs in progress resumed from their checkpoints); the copy here:
 # results/{4c,4i,5a,5b}/*.json and every finished run's is/run/scene.json
 # 3a/3b (10:24-10:39), the same invocation with the target results/3b/check.json
+# stop 20: the worktree moved to fe4bb48, then 4f, 4l and 7d with the same invocation (11:06-11:47,
+# .runs/s25-run.sh: targets results/{4f,4l,7d}/check.json, cap 28 on the command line); then at
+# 8e5a108 (the bed regime of flow.bed_regime, long_bond's cap 36 from config.yaml) every run
+# measured again, the runs without a plateau lengthened toward 36, and every wet case judged
+# (11:47-11:53, .runs/s27-run.sh):
+#   git checkout 8e5a108 && PYTHONPATH=$PWD .venv/bin/snakemake -j2 results/{3b,4f,4i,4l,5b,7b,7d,4d,4g,4j}/check.json \
+#     --config fidelity=long_bond 'profiles={"long_bond": {"replicates": 4}}'
+# protocols.{txt,csv}: python -m granmix protocols --fidelity long_bond --results results (code of 8e5a108)
+# copied here by .runs/keep-s27.sh (case JSON, protocols, every finished run's is/run/scene.json)
