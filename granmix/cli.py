@@ -202,8 +202,14 @@ def _protocols(args) -> int:
     from . import flow, verdict
     from .pipeline import sim_dir, unjudged_change, unjudged_difference
     from .records import ResultError, read_json, write_csv
-    cfg = load(args.config, args.fidelity)
     res = Path(args.results)
+    profile = args.fidelity
+    if profile is None:
+        try:
+            profile = _tree_profile(res, "--results")     # the tree's own
+        except ValueError:
+            profile = None                                # nothing judged yet: config.yaml's
+    cfg = load(args.config, profile)
     k = cfg.analysis.verdict_measure.removesuffix("_corr")
     rows = []
 
@@ -294,51 +300,73 @@ def _report(args) -> int:
     """summary.csv and report.html again from a results tree of kept JSON (a run's own results/,
     or one committed under docs/results/ without its dumps), with every --beside tree's wet
     cases beside its own; --rejudge: every verdict shown judged again by this code, in memory
-    (no tree's check.json is rewritten). A final-state picture whose frames were not kept says
-    so instead of being drawn."""
+    (no tree's check.json is rewritten), onto a page of its own (--out). The profile is the
+    tree's (its case is.json); a --fidelity that differs is refused. A final-state picture
+    whose frames were not kept says so instead of being drawn."""
     from pathlib import Path
     from . import pipeline, report
-    cfg = load(args.config, args.fidelity)
     res = Path(args.results)
+    out = Path(args.out) if args.out else res
+    try:
+        profile = _tree_profile(res, "--results")
+        if args.fidelity and args.fidelity != profile:
+            raise ValueError(f"--results {res}: its cases are of profile {profile}, not --fidelity {args.fidelity}")
+        if args.rejudge and out.resolve() == res.resolve():
+            raise ValueError("--rejudge: the page's verdicts would differ from the tree's own check.json: "
+                             "write it elsewhere with --out DIR")
+        beside = [_beside_tree(args.config, spec) for spec in args.beside or []]
+        labels = [b[0] for b in beside]
+        if len(set(labels)) < len(labels):
+            raise ValueError(f"--beside: two trees labelled alike ({', '.join(labels)}): name them DIR=LABEL")
+        if any(b[2].resolve() == res.resolve() for b in beside):
+            raise ValueError(f"--beside: {res} is the page's own tree")
+    except ValueError as err:
+        print(err, file=sys.stderr)
+        return 2
+    cfg = load(args.config, profile)
     missing = [str(res / c / f) for c in cfg.cases for f in ("is.json", "phase.json")
                if not (res / c / f).is_file()] + [str(res / c / "check.json") for c in cfg.wet_cases()
                                                    if not (res / c / "check.json").is_file()]
     if missing:
         print(f"{res}: not every case is finished ({len(missing)} files missing, first {missing[0]}); "
-              "run snakemake all first", file=sys.stderr)
+              "run snakemake all first, or show this tree with --beside beside a complete one", file=sys.stderr)
         return 2
-    try:
-        beside = [_beside_tree(args.config, spec) for spec in args.beside or []]
-        labels = [b[0] for b in beside]
-        if len(set(labels)) < len(labels):
-            raise ValueError(f"--beside: two trees labelled alike ({', '.join(labels)}): name them DIR=LABEL")
-    except ValueError as err:
-        print(err, file=sys.stderr)
-        return 2
-    pipeline.summary(cfg, res, res / "summary.csv", args.rejudge)
-    report.build(cfg, res, res / "summary.csv", res / "report.html", beside, args.rejudge)
-    print(f"{res / 'summary.csv'}\n{res / 'report.html'}" + (f"\n{res / 'beside.csv'}" if beside else ""))
+    out.mkdir(parents=True, exist_ok=True)
+    pipeline.summary(cfg, res, out / "summary.csv", args.rejudge)
+    report.build(cfg, res, out / "summary.csv", out / "report.html", beside, args.rejudge)
+    print(f"{out / 'summary.csv'}\n{out / 'report.html'}" + (f"\n{out / 'beside.csv'}" if beside else ""))
     return 0
+
+
+def _tree_profile(tree, flag: str) -> str:
+    """The profile of a results tree: the one its case is.json files (a `case` key: not a run's
+    own is.json) name; ValueError (one line) for a folder that is none, or holds several."""
+    from pathlib import Path
+    from .records import ResultError, read_json
+    tree = Path(tree)
+    if not tree.is_dir():
+        raise ValueError(f"{flag} {tree}: no such folder")
+    profiles = set()
+    for f in sorted(tree.glob("*/is.json")):
+        try:
+            j = read_json(f)
+        except ResultError:
+            continue
+        if "case" in j and "profile" in j:
+            profiles.add(j["profile"])
+    if len(profiles) != 1:
+        raise ValueError(f"{flag} {tree}: {'no case is.json (a results tree holds <case>/is.json)' if not profiles else 'cases of profiles ' + ', '.join(sorted(profiles))}"
+                         " (one results tree of one profile expected)")
+    return profiles.pop()
 
 
 def _beside_tree(config_path: str, spec: str):
     """--beside DIR[=LABEL]: a results tree (its profile read from its cases' is.json) to show
     beside the report's own; the label defaults to the profile and the folder's name."""
     from pathlib import Path
-    from .records import ResultError, read_json
     folder, _, label = spec.partition("=")
-    tree = Path(folder)
-    profiles = set()
-    for f in sorted(tree.glob("*/is.json")):
-        try:
-            profiles.add(read_json(f)["profile"])
-        except (ResultError, KeyError):
-            continue
-    if len(profiles) != 1:
-        raise ValueError(f"--beside {folder}: {'no case is.json' if not profiles else 'cases of profiles ' + ', '.join(sorted(profiles))}"
-                         " (one results tree of one profile expected)")
-    profile = profiles.pop()
-    return (label or f"{profile} ({tree.name})", load(config_path, profile), tree)
+    profile = _tree_profile(folder, "--beside")
+    return (label or f"{profile} ({Path(folder).name})", load(config_path, profile), Path(folder))
 
 
 def _remeasure(args) -> int:
@@ -424,7 +452,10 @@ def main(argv=None) -> int:
                     help="another results tree (e.g. a profile with a cohesion rule) whose wet cases the page "
                          "shows beside its own; repeatable")
     rp.add_argument("--rejudge", action="store_true",
-                    help="judge every verdict shown again by this code (in memory: check.json files untouched)")
+                    help="judge every verdict shown again by this code (in memory: check.json files untouched); "
+                         "needs --out")
+    rp.add_argument("--out", default=None, metavar="DIR",
+                    help="write summary.csv, report.html, beside.csv and figures/ here (default: the tree)")
     rm = sub.add_parser("remeasure", help="measure a results tree's finished runs again with this code, "
                         "then its verdicts, summary and report (no simulation)")
     rm.add_argument("--config", default="config.yaml")

@@ -782,7 +782,7 @@ def unjudged_difference(ck: dict, measure: str) -> tuple[float | None, float | N
 
 SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda", "Re1", "Re2",
                    "predicted_phase", "replicates", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
-                   "change_sem", "difference", "difference_sem", "verdict", "unjudged_change_pct", "unjudged_change_sem",
+                   "change_sem", "difference", "difference_sem", "threshold", "verdict", "unjudged_change_pct", "unjudged_change_sem",
                    "unjudged_difference", "unjudged_difference_sem", "regime", "surface_angle_deg", "n_particles",
                    "revolutions", "cohesion_scale", "wall_s", "profile", "unresolved",
                    # per replicate in seed order (';'): each run ends at its own length (lengthen)
@@ -910,7 +910,9 @@ def summary_row(cfg: Config, results: Path, case: str, rejudge: bool = False) ->
         row |= {"predicted_phase": ph["phase"], "IS_dry": is_dry, "IS_dry_sem": is_dry_sem,
                 "change_pct": ck["change_pct"], "change_sem": ck["change_sem"], "verdict": ck["verdict"],
                 # judged on IS_dry - IS_wet where the dry bed does not segregate (judge)
-                "difference": ck.get("difference"), "difference_sem": ck.get("difference_sem")}
+                "difference": ck.get("difference"), "difference_sem": ck.get("difference_sem"),
+                # what |change %| or |IS dry - wet| had to exceed (verdict.verdict_from_change)
+                "threshold": ck.get("threshold_pct", ck.get("threshold_difference"))}
         un_pct, un_sem = unjudged_change(ck, key)
         un_d, un_d_sem = unjudged_difference(ck, key)
         row |= {"unjudged_change_pct": un_pct, "unjudged_change_sem": un_sem,

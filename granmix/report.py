@@ -49,12 +49,18 @@ def phase_grid(alpha: float, n: int = 300, lam_range=(0.1, 10.0)):
     return B, L, np.maximum(re1, re2), (re1 < 1) & (re2 < 1)
 
 
-def case_points(cfg: Config, results: Path) -> list[dict]:
+def case_points(cfg: Config, results: Path, rejudge: bool = False) -> list[dict]:
+    """Each wet case's classifier numbers and its verdict: its check.json's, or with rejudge
+    this code's from the kept case is.json (pipeline.check_result, in memory)."""
     pts = []
     for case in cfg.wet_cases():
         ph = _read(results / case / "phase.json")
         ck = results / case / "check.json"
-        verdict = _read(ck) if ck.exists() else {}
+        if rejudge:
+            verdict = pipeline.check_result(cfg, case, _read(results / case / "is.json"),
+                                            _read(results / cfg.cases[case].dry_partner / "is.json"), ph["phase"])
+        else:
+            verdict = _read(ck) if ck.exists() else {}
         unjudged, unjudged_sem = unjudged_change(verdict, cfg.analysis.verdict_measure)
         pts.append({"case": case, "alpha": ph["alpha"], "beta": ph["beta"], "lambda": ph["lambda"],
                     "Re1": ph["Re1"], "Re2": ph["Re2"], "phase": ph["phase"],
@@ -72,8 +78,8 @@ def series_shown(cfg: Config) -> list[str]:
     return list(dict.fromkeys(raw + [cfg.analysis.verdict_measure]))
 
 
-def fig_phase_diagrams(cfg: Config, results: Path, out: Path) -> None:
-    pts = case_points(cfg, results)
+def fig_phase_diagrams(cfg: Config, results: Path, out: Path, rejudge: bool = False) -> None:
+    pts = case_points(cfg, results, rejudge)
     alphas = sorted({1.0} | {round(p["alpha"], 3) for p in pts})
     fig, axes = figure(1, len(alphas), figsize=(5.2 * len(alphas), 4.6), squeeze=False)
     for ax, alpha in zip(axes[0], alphas):
@@ -105,8 +111,8 @@ def fig_phase_diagrams(cfg: Config, results: Path, out: Path) -> None:
     fig.savefig(out, dpi=110)
 
 
-def fig_change_vs_re(cfg: Config, results: Path, out: Path) -> None:
-    every = case_points(cfg, results)
+def fig_change_vs_re(cfg: Config, results: Path, out: Path, rejudge: bool = False) -> None:
+    every = case_points(cfg, results, rejudge)
     pts = [p for p in every if p["change"] is not None or p["unjudged"] is not None]
     fig, ax = figure(figsize=(6.4, 4.6))
     shown = {}
@@ -205,7 +211,7 @@ def _draw_polar_map(ax, frame, drum_radius: float, cfg: Config) -> None:
     bar.ax.tick_params(labelsize=6)
 
 
-def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
+def fig_snapshots(cfg: Config, results: Path, out: Path, rejudge: bool = False) -> None:
     """Final state, dry and wet side by side, each with its polar-grid concentration map."""
     pairs = [(c.dry_partner, n) for n, c in cfg.cases.items() if c.wet]
     fig, axes = figure(len(pairs), 4, figsize=(11, 2.9 * len(pairs)), squeeze=False)
@@ -236,7 +242,7 @@ def fig_snapshots(cfg: Config, results: Path, out: Path) -> None:
     fig.savefig(out, dpi=90)
 
 
-def fig_is_series(cfg: Config, results: Path, out: Path) -> None:
+def fig_is_series(cfg: Config, results: Path, out: Path, rejudge: bool = False) -> None:
     cases = list(cfg.cases)
     ncol = 4
     nrow = math.ceil(len(cases) / ncol)
@@ -280,15 +286,15 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
     """report.html of a results tree: summary table, provenance, figures; with `beside`
     (label, config, tree) the wet cases of this tree and those side by side (beside_rows),
     also as beside.csv (rejudge: their verdicts judged again by this code)."""
-    figdir = results / "figures"
+    figdir = Path(out_html).parent / "figures"         # beside the page (the tree's own for the DAG)
     figdir.mkdir(parents=True, exist_ok=True)
     made = []
     for name, (fn, _) in FIGURES.items():
-        fn(cfg, results, figdir / name)
+        fn(cfg, results, figdir / name, rejudge=rejudge)
         made.append(figdir / name)
     rows = list(csv.DictReader(summary_csv.open()))
     cols = ["case", "alpha", "beta", "lambda", "Re1", "Re2", "predicted_phase", "IS_dry", "IS_dry_sem",
-            "IS_mean", "IS_sem", "change_pct", "change_sem", "difference", "difference_sem", "verdict",
+            "IS_mean", "IS_sem", "change_pct", "change_sem", "difference", "difference_sem", "threshold", "verdict",
             "unjudged_change_pct", "unjudged_change_sem", "unjudged_difference", "unjudged_difference_sem", "regime", "regime_each", "rest_fraction_each", "replicates", "revolutions_each",
             "plateau_revolution_each", "cohesion_scale", "n_particles", "wall_s_all_replicates"]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
@@ -298,8 +304,10 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
     parts = [f"<h1>granmix: cohesive mixing in a rotating drum</h1>",
              f"<p>Li &amp; McCarthy, Phys. Rev. E 71, 021305 (2005), reproduced with DEM (LAMMPS, or LIGGGHTS where a profile says so: each run.json names its engine). "
              f"Profile <b>{html.escape(profile)}</b>; verdicts on <b>{cfg.analysis.verdict_measure}</b>, "
-             f"inconclusive unless dry and wet differ by more than {cfg.analysis.verdict_sigma:g} combined "
-             f"standard errors of the change paired by packing seed. IS column: the case's own asymptotic IS "
+             f"agree / disagree only when the change paired by packing seed (or IS dry - wet) exceeds its threshold: "
+             f"the coverage of {cfg.analysis.verdict_sigma:g} normal sigmas, a sem from K seeds scaled by Student's t "
+             f"with K - 1 degrees of freedom (K = 4: 3.31 x, K = 2: 14.0 x), and {cfg.analysis.verdict_sigma:g} in-run "
+             f"sems (threshold column). IS column: the case's own asymptotic IS "
              f"(wet: IS_wet). unjudged_change: the paired change of a case without a verdict (not_stationary, "
              f"regime_mismatch), shown for what it is and never judged. difference: IS_dry - IS_wet, paired as the "
              f"change, on which a case is judged instead when its dry bed does not segregate (its IS within "
@@ -309,21 +317,28 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
              f"factor (1 = the paper's material).</p>",
              "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>",
              "<h2>Provenance</h2>", _provenance_html(cfg, results)]
-    (results / "beside.csv").unlink(missing_ok=True)      # of an earlier call with --beside
+    page_dir = Path(out_html).parent
+    (page_dir / "beside.csv").unlink(missing_ok=True)     # of an earlier call with --beside
     if beside and cfg.wet_cases():
         trees = [(f"{profile} (this page)", cfg, results), *beside]
         side = beside_rows(trees, rejudge)
-        write_csv(side, results / "beside.csv", list(side[0]))
+        write_csv(side, page_dir / "beside.csv", list(side[0]))
         whose = ("judged again by this code from each tree's kept case is.json (the trees' check.json untouched)"
                  if rejudge else "as each tree's own check.json gives them (judged by the code that wrote it)")
         parts[-2:-2] = ["<h2>Side by side: the same wet cases under other protocols</h2>",
                         f"<p>Verdicts {whose}; judged on: the change % or IS dry - wet +- sem the verdict read, "
-                        "or in brackets the unjudged number of a case without a verdict; regime (rolling or "
-                        "slumping) and rest fraction per seed; K: seeds paired; cohesion: the surface tension's "
-                        "factor (1 = the paper's material).</p>", beside_html(trees, side)]
+                        "or in brackets the unjudged number of a case without a verdict; threshold: what it had "
+                        "to exceed; regime (rolling or slumping) and rest fraction per seed, a rest fraction of "
+                        "- meaning no velocities were kept: the regime is then the surface-angle test's alone "
+                        "(indeterminate possible); K: seeds paired; window: where each seed's averaging window "
+                        "starts (the detected plateau) of its run length, in revolutions; cohesion: the surface "
+                        "tension's factor (1 = the paper's material); runs of: the simulation a case shares "
+                        "(7a-7c reuse 4c, 4i, 5a), so its verdict is that case's again.</p>", beside_html(trees, side)]
     if rejudge:
-        parts.insert(1, "<p><b>Every verdict on this page was judged again by this code</b> from the kept "
-                        "case is.json (the tree's check.json files are the record of the code that wrote them).</p>")
+        from . import provenance
+        parts.insert(1, "<p><b>Every verdict on this page was judged again by this code</b> (granmix "
+                        f"{html.escape(provenance.code_state()['commit'][:12])}) from the kept case is.json; the "
+                        "trees' check.json files are the record of the code that wrote them.</p>")
     if profile in cfg.profiles and cfg.profiles[profile].plumbing_only:
         parts.insert(0, f'<p style="background:#fdd;border:2px solid #c00;padding:.6em;font-weight:bold">'
                         f"Profile {html.escape(profile)} checks the plumbing only (config.yaml: plumbing_only): "
@@ -341,8 +356,8 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
     return made
 
 
-BESIDE_FIELDS = ("verdict", "judged on", "regime dry/wet", "rest fraction dry/wet", "K", "plateau rev dry/wet",
-                 "cohesion")
+BESIDE_FIELDS = ("verdict", "judged on", "threshold", "regime dry/wet", "rest fraction dry/wet", "K",
+                 "window from (rev) of run length, dry/wet", "cohesion")
 
 
 def beside_rows(trees: list[tuple[str, Config, Path]], rejudge: bool = False) -> list[dict]:
@@ -356,7 +371,7 @@ def beside_rows(trees: list[tuple[str, Config, Path]], rejudge: bool = False) ->
     rows = []
     cases = trees[0][1].wet_cases()
     for case in cases:
-        row = {"case": case}
+        row = {"case": case, "runs of": trees[0][1].sim_of[case] if trees[0][1].sim_of[case] != case else ""}
         for label, cfg, res in trees:
             try:
                 wet = pipeline.summary_row(cfg, res, case, rejudge)
@@ -366,13 +381,21 @@ def beside_rows(trees: list[tuple[str, Config, Path]], rejudge: bool = False) ->
                 continue
             row.setdefault("predicted_phase", wet.get("predicted_phase"))
             row |= {f"{label}: verdict": wet["verdict"], f"{label}: judged on": _judged_on(wet),
+                    f"{label}: threshold": "" if wet.get("threshold") is None else f"{wet['threshold']:.3g}",
                     f"{label}: regime dry/wet": _dry_wet(dry, wet, "regime_each"),
                     f"{label}: rest fraction dry/wet": _dry_wet(dry, wet, "rest_fraction_each"),
                     f"{label}: K": min(wet["replicates"], dry["replicates"]),
-                    f"{label}: plateau rev dry/wet": _dry_wet(dry, wet, "plateau_revolution_each"),
+                    f"{label}: window from (rev) of run length, dry/wet": "/".join(
+                        _window_of_length(r) for r in (dry, wet)) if wet["replicates"] else "",
                     f"{label}: cohesion": "" if wet["cohesion_scale"] is None else f"{wet['cohesion_scale']:.3g}"}
         rows.append(row)
     return rows
+
+
+def _window_of_length(r: dict) -> str:
+    """Each seed's window start "of" its run length (a summary row's ;-joined columns)."""
+    starts, lengths = r["plateau_revolution_each"].split(";"), r["revolutions_each"].split(";")
+    return ";".join(f"{a} of {b}" for a, b in zip(starts, lengths))
 
 
 def _dry_wet(dry: dict, wet: dict, key: str) -> str:
@@ -399,10 +422,11 @@ def beside_html(trees: list[tuple[str, Config, Path]], rows: list[dict]) -> str:
     from collections import Counter
     from .verdict import VERDICTS
     labels = [t[0] for t in trees]
-    top = "<th rowspan=2>case</th><th rowspan=2>predicted</th>" + "".join(
+    top = "<th rowspan=2>case</th><th rowspan=2>runs of</th><th rowspan=2>predicted</th>" + "".join(
         f"<th colspan={len(BESIDE_FIELDS)}>{html.escape(lb)}</th>" for lb in labels)
     sub_head = "".join(f"<th>{html.escape(k)}</th>" for _ in labels for k in BESIDE_FIELDS)
-    body = "".join("<tr>" + f"<td>{html.escape(r['case'])}</td><td>{html.escape(str(r.get('predicted_phase') or ''))}</td>"
+    body = "".join("<tr>" + f"<td>{html.escape(r['case'])}</td><td>{html.escape(r['runs of'])}</td>"
+                   f"<td>{html.escape(str(r.get('predicted_phase') or ''))}</td>"
                    + "".join(f"<td>{html.escape(str(r[f'{lb}: {k}']))}</td>" for lb in labels for k in BESIDE_FIELDS)
                    + "</tr>" for r in rows)
     counts = []
@@ -420,8 +444,13 @@ def _provenance_html(cfg: Config, results: Path) -> str:
     """What made the numbers of this page: each distinct code state and engine build of the
     cases' runs (is.json: provenance), with the cases they made."""
     made: dict[tuple, list[str]] = {}
+    never = []
     for case in cfg.cases:
-        pv = _read(results / case / "is.json").get("provenance") or {}
+        isj = _read(results / case / "is.json")
+        if isj.get("unresolved") and not isj.get("replicates"):
+            never.append(case)                 # below the resolution floor: no run made it
+            continue
+        pv = isj.get("provenance") or {}
         key = tuple(str(pv.get(k, "?")) for k in ("granmix_commit", "granmix_dirty", "engine", "engine_version",
                                                  "engine_build", "analysis_commit", "analysis_digest"))
         made.setdefault(key, []).append(case)
@@ -432,6 +461,8 @@ def _provenance_html(cfg: Config, results: Path) -> str:
                    + f"<td>{html.escape(' '.join(cases))}</td></tr>" for key, cases in made.items())
     note = ("<p>? = not recorded: these runs were made before granmix recorded provenance (is.json "
             "without it).</p>" if any("?" in key for key in made) else "")
+    if never:
+        note += f"<p>Not simulated (unresolved: below the resolution floor): {html.escape(' '.join(never))}.</p>"
     return f"<table><tr>{head}</tr>{body}</table>{note}"
 
 

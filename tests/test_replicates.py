@@ -219,7 +219,9 @@ def test_trees_are_rejudged_in_memory_and_shown_side_by_side(cfg, tmp_path):
     assert rows["4i"]["full: rest fraction dry/wet"] == "0.000;0.000/0.300;0.200"
     # weak: paired changes 40 % and 50 %: +45 +- 5 %, 2 seeds (Student's t, 1 dof: 14 x 5 > 45)
     assert rows["4i"]["weak: verdict"] == "inconclusive" and rows["4i"]["weak: judged on"] == "+45.0 +- 5.0 %"
-    assert rows["4i"]["weak: K"] == 2 and rows["4i"]["weak: plateau rev dry/wet"] == "4.00;4.00/4.00;4.00"
+    assert rows["4i"]["weak: K"] == 2 and rows["4i"]["weak: threshold"] == "69.8"       # 13.97 x 5.0
+    assert rows["4i"]["weak: window from (rev) of run length, dry/wet"] == \
+        "4.00 of 12.00;4.00 of 12.00/4.00 of 12.00;4.00 of 12.00"
     # 5b: off its plateau, over a dry bed within 2 sems of 0: the difference, unjudged, in brackets
     assert rows["5b"]["full: verdict"] == "not_stationary"
     # per seed -0.29 and -0.32: their spread std / sqrt(2) = 0.015 beats the in-run 0.01
