@@ -270,7 +270,7 @@ def _protocols(args) -> int:
         f = lambda v: "" if v is None else f"{v:+.1f}"  # noqa: E731
         shown = (f"{f(row['change_pct']):>7} +- {row['change_sem'] or 0:5.1f} %" if row["change_pct"] is not None else
                  f"IS dry-wet {row['difference']:+.3f} +- {row['difference_sem'] or 0:.3f}" if row["difference"] is not None else
-                 f"({f(row['change_unjudged'])} +- {row['change_unjudged_sem'] or 0:.1f})" if row["change_unjudged"] is not None
+                 f"({f(row['change_unjudged'])} +- {row['change_unjudged_sem'] or 0:.1f} %)" if row["change_unjudged"] is not None
                  else f"(IS dry-wet {row['difference_unjudged']:+.3f} +- {row['difference_unjudged_sem'] or 0:.3f})"
                  if row["difference_unjudged"] is not None else "      -")
         print(f"{case:>4} {row['predicted'] or '-':>2}  new {shown:>17} "
@@ -447,7 +447,7 @@ def main(argv=None) -> int:
     rp = sub.add_parser("report", help="summary.csv and report.html again from a results tree of kept JSON")
     rp.add_argument("--config", default="config.yaml")
     rp.add_argument("--fidelity", default=None)
-    rp.add_argument("--results", default="results")
+    rp.add_argument("--results", default="results", help="the results tree (default: results)")
     rp.add_argument("--beside", action="append", metavar="DIR[=LABEL]",
                     help="another results tree (e.g. a profile with a cohesion rule) whose wet cases the page "
                          "shows beside its own; repeatable")
@@ -457,10 +457,13 @@ def main(argv=None) -> int:
     rp.add_argument("--out", default=None, metavar="DIR",
                     help="write summary.csv, report.html, beside.csv and figures/ here (default: the tree)")
     rm = sub.add_parser("remeasure", help="measure a results tree's finished runs again with this code, "
-                        "then its verdicts, summary and report (no simulation)")
+                        "then its verdicts, summary and report (no simulation)",
+                        description="Every finished run of a results tree (its dumps kept) measured again by this "
+                                    "code, then its case files, verdicts, summary.csv and report.html, without "
+                                    "simulating: for runs whose deck came from other code (README: Outputs).")
     rm.add_argument("--config", default="config.yaml")
-    rm.add_argument("--fidelity", default=None)
-    rm.add_argument("--results", default="results")
+    rm.add_argument("--fidelity", default=None, help="the profile the tree was made with (default: config.yaml's)")
+    rm.add_argument("--results", default="results", help="the results tree (default: results)")
     eq = sub.add_parser("equivalence", help="two contact kernels on the same scenes: same IS, surface angle, "
                                             "wall following within n sigma?")
     eq.add_argument("--config", default="config.yaml")
