@@ -200,7 +200,7 @@ def _protocols(args) -> int:
     from collections import Counter
     from pathlib import Path
     from . import flow, verdict
-    from .pipeline import sim_dir, unjudged_change, unjudged_difference
+    from .pipeline import runs_in_tree, sim_dir, unjudged_change, unjudged_difference
     from .records import ResultError, read_json, write_csv
     res = Path(args.results)
     profile = args.fidelity
@@ -216,8 +216,7 @@ def _protocols(args) -> int:
     def runs(case):
         """Per-replicate is.json of the case's simulation, in seed order: the runs its case
         is.json was made of (a tree run with more replicates than config.yaml's profile)."""
-        made_of = [r["run"] for r in read_json(res / case / "is.json").get("replicates") or []]
-        return [read_json(sim_dir(res, cfg, run) / "is.json") for run in made_of or cfg.replicates(cfg.sim_of[case])]
+        return [read_json(sim_dir(res, cfg, run) / "is.json") for run in runs_in_tree(cfg, res, cfg.sim_of[case])]
 
     def plateau(j):
         t0 = j[k].get("t0")

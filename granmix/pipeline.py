@@ -823,8 +823,8 @@ def remeasure(cfg: Config, results, say=print) -> None:
     it in one line with the tree untouched; a run the DAG would lengthen (no plateau, shorter
     than today's cap) is measured as it is and named."""
     results = Path(results)
-    skipped = {sim: derive(cfg, sim).unresolved for sim in cfg.sims() if not_simulated(cfg, derive(cfg, sim))}
-    runs_of = {sim: _runs_in_tree(cfg, results, sim) for sim in cfg.sims() if sim not in skipped}
+    scenes = {sim: derive(cfg, sim) for sim in cfg.sims()}
+    runs_of = {sim: runs_in_tree(cfg, results, sim) for sim, s in scenes.items() if not not_simulated(cfg, s)}
     measured = {}
     for sim, runs in runs_of.items():
         for run in runs:
@@ -836,7 +836,7 @@ def remeasure(cfg: Config, results, say=print) -> None:
             except EngineError as err:
                 raise ResultError(f"{d}: {err}") from None
             m = measured[run][_raw_of(cfg.analysis.verdict_measure)]
-            cap = derive(cfg, run).cap_rotate_steps
+            cap = scenes[sim].cap_rotate_steps          # a profile's cap: the same for every seed
             if not m.get("stationary") and read_json(d / "run.json").get("rotate_steps", cap) < cap:
                 say(f"{run}: no plateau at {measured[run]['revolutions']:.1f} revolutions, below the profile's cap: "
                     "the DAG would lengthen it; measured as it is")
@@ -845,8 +845,8 @@ def remeasure(cfg: Config, results, say=print) -> None:
         say(f"measured {run}")
     for case in cfg.cases:
         sim = cfg.sim_of[case]
-        run_is = [] if sim in skipped else [sim_dir(results, cfg, run) / "is.json" for run in runs_of[sim]]
-        case_is(cfg, case, run_is, results / case / "is.json", derive(cfg, sim).unresolved)
+        run_is = [sim_dir(results, cfg, run) / "is.json" for run in runs_of.get(sim, [])]
+        case_is(cfg, case, run_is, results / case / "is.json", scenes[sim].unresolved)
         phase_json(cfg, case, results / case / "phase.json")
     for case in cfg.wet_cases():
         check(cfg, case, results / case / "is.json", results / cfg.cases[case].dry_partner / "is.json",
@@ -854,7 +854,7 @@ def remeasure(cfg: Config, results, say=print) -> None:
     summary(cfg, results, results / "summary.csv")
 
 
-def _runs_in_tree(cfg: Config, results: Path, sim: str) -> list[str]:
+def runs_in_tree(cfg: Config, results: Path, sim: str) -> list[str]:
     """The runs of a simulation a tree's case is.json was made of, else the profile's replicates."""
     for case in cfg.cases:
         f = results / case / "is.json"
