@@ -84,10 +84,13 @@ def kept_run(run_json: Path, tree: str | None = None) -> dict:
     wall = r.get("drum_wall", earlier_wall)
     radii = r.get("radius_m") or _radii_of_sim(r["sim"])
     kernel = r.get("kernel", KERNEL_BEFORE_RECORD if style == "granmix" else None)
-    priced = wall == engine.drum_wall({"contact_style": style}) and kernel == engine.kernel({"contact_style": style})
+    # granmix/contact's costs are fit from the runs of cost.PRICED_KERNEL (a newer generation is
+    # priced from them by the benchmark's ratio, cost.KERNEL_RATIO)
+    priced_kernel = cost.PRICED_KERNEL if style == "granmix" else engine.kernel({"contact_style": style})
+    priced = wall == engine.drum_wall({"contact_style": style}) and kernel == priced_kernel
     style = r.get("cost_style") or engine.cost_style(style)      # the cost model's row
     try:
-        estimated = cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet, radii)
+        estimated = cost.atom_step_seconds(r["n_particles"], r["steps"], style, wet, radii, kernel=kernel)
     except ValueError:                    # a style the model has no cost for yet (before its fit)
         estimated = float("nan")
     return {"record": r, "contact_style": style, "wet": wet, "drum_wall": wall, "kernel": kernel, "radii": radii,

@@ -3,15 +3,19 @@
 Every kept run of the workflow (docs/results/<tree>/sims/[<point>/]<run>/run.json, or
 <tree>/<point>/sims/<run>/ for the studies kept in the results layout, with its is.json) gives its measured engine wall time, its steps, particle count and mixture;
 granmix/cost.py's model predicts N x steps x us(contact_style, wet) x factor(mixture).
+What an atom-step costs (`us_cost`) is its wall time times the CPU share the run had of its
+core where that is known (run.json's `cpu_fraction`, or the tree's cpu_use.csv read from the
+logs by benchmarks/cpu_use.py), else its wall time: a run beside a third busy process takes
+longer than it costs (stop 20's long_bond runs: shares 0.59-1.00), and the model prices cost.
 
 The fit, in two steps, both medians:
 - factor(mixture) = the median over every kept run of that mixture (any style, wall, dry or
-  wet) of its us per atom-step over the median of its group (style, wet, drum wall, pair-loop generation): what one
+  wet) of its us_cost over the median of its group (style, wet, drum wall, pair-loop generation): what one
   mixture costs relative to the others, learned across every style;
-- us(style, wet) = the median of us / factor(mixture) over the runs of the style and wall the
+- us(style, wet) = the median of us_cost / factor(mixture) over the runs of the style and wall the
   decks use today (pair granular on the region wall, granmix/contact's current pair loop on fix granmix/drum).
-`--holdout TREE` learns the factors without TREE's runs and reports TREE's runs against them
-(the factors out of sample; the style costs still in sample). Writes every run's measured /
+`--holdout TREE` learns factors and style costs without TREE's runs and reports TREE's runs
+against them (out of sample). Writes every run's measured /
 estimated ratio to docs/benchmarks/estimate_calibration.{csv,md}; `--fit` prints the numbers
 granmix/cost.py should hold. No simulation is run: it reads kept JSON only.
 
@@ -20,8 +24,10 @@ granmix/cost.py should hold. No simulation is run: it reads kept JSON only.
 from __future__ import annotations
 
 import argparse
+import csv
 import statistics
 from collections import defaultdict
+from pathlib import Path
 
 from _common import ROOT, kept_run, write
 
@@ -34,9 +40,22 @@ TREES = ROOT / "docs" / "results"
 OUTSIDE_THE_MODEL = {"accuracy", "lengthened"}
 
 
+def cpu_fractions() -> dict[Path, float]:
+    """Each kept run's CPU share of its cores (its run.json's `cpu_fraction`, or for runs made
+    before run.json held it, its tree's cpu_use.csv read from the logs: benchmarks/cpu_use.py)."""
+    out = {}
+    for table in TREES.glob("*/cpu_use.csv"):
+        with open(table) as fh:
+            for row in csv.DictReader(fh):
+                if row["cpu_fraction"] and row["calls_read"] == row["calls"]:
+                    out[(table.parent / row["run"] / "run.json").resolve()] = float(row["cpu_fraction"])
+    return out
+
+
 def runs() -> list[dict]:
     """Every kept run with its measured core-seconds, group and mixture."""
     from granmix import cost
+    shares = cpu_fractions()
     out = []
     # both layouts of kept trees: <tree>/sims/[<point>/]<run> (all, older studies) and
     # <tree>/<point>/sims/<run> (the studies' results layout), except the trees whose points
@@ -59,7 +78,10 @@ def runs() -> list[dict]:
                     "priced": k["priced"], "mixture": f"{small:g}/{large:g}", "n_particles": n, "steps": steps,
                     # core-seconds and core-us per atom-step: wall x ranks
                     "mpi_ranks": ranks, "measured_s": r["wall_s"] * ranks,
-                    "us_per_atom_step": r["wall_s"] * ranks / (n * steps) * 1e6})
+                    "us_per_atom_step": r["wall_s"] * ranks / (n * steps) * 1e6,
+                    "cpu_fraction": r.get("cpu_fraction") or shares.get(run_json.resolve())})
+        # what an atom-step cost: its wall time times the CPU share the run had, where known
+        out[-1]["us_cost"] = out[-1]["us_per_atom_step"] * (out[-1]["cpu_fraction"] or 1.0)
     return out
 
 
@@ -68,20 +90,21 @@ def group(r: dict) -> tuple:
 
 
 def fit(rows: list[dict], holdout: str | None = None) -> tuple[dict, dict]:
-    """(factor per mixture, us per (style, wet) of the priced groups), as the docstring says."""
+    """(factor per mixture, us per (style, wet) of the priced groups), as the docstring says;
+    holdout: a tree none of whose runs teaches either."""
+    rows = [r for r in rows if r["tree"] != holdout]
     by_group = defaultdict(list)
     for r in rows:
-        by_group[group(r)].append(r["us_per_atom_step"])
+        by_group[group(r)].append(r["us_cost"])
     med = {g: statistics.median(v) for g, v in by_group.items()}
     rel = defaultdict(list)
     for r in rows:
-        if r["tree"] != holdout:
-            rel[r["mixture"]].append(r["us_per_atom_step"] / med[group(r)])
+        rel[r["mixture"]].append(r["us_cost"] / med[group(r)])
     factor = {m: statistics.median(v) for m, v in rel.items()}
     scaled = defaultdict(list)
     for r in rows:
         if r["priced"]:
-            scaled[(r["contact_style"], r["wet"])].append(r["us_per_atom_step"] / factor.get(r["mixture"], 1.0))
+            scaled[(r["contact_style"], r["wet"])].append(r["us_cost"] / factor.get(r["mixture"], 1.0))
     return factor, {k: statistics.median(v) for k, v in scaled.items()}
 
 
@@ -90,12 +113,16 @@ def estimate(rows: list[dict], factor: dict, us: dict) -> None:
         r["estimated_s"] = (r["n_particles"] * r["steps"] * us.get((r["contact_style"], r["wet"]), float("nan"))
                             * factor.get(r["mixture"], 1.0) * 1e-6)
         r["ratio"] = r["measured_s"] / r["estimated_s"]
+        # what the run would have taken with its core to itself: wall x its CPU share
+        r["ratio_cpu"] = r["ratio"] * r["cpu_fraction"] if r.get("cpu_fraction") else None
 
 
-def summary(rows: list[dict]) -> str:
-    ratios = [r["ratio"] for r in rows]
+def summary(rows: list[dict], key: str = "ratio") -> str:
+    ratios = [r[key] for r in rows if r.get(key) is not None]
+    if not ratios:
+        return "no run"
     within = sum(abs(x - 1) <= 0.2 for x in ratios)
-    return (f"{within} of {len(rows)} runs within 20 % of their estimate; measured / estimated: median "
+    return (f"{within} of {len(ratios)} runs within 20 % of their estimate; measured / estimated: median "
             f"{statistics.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}")
 
 
@@ -117,8 +144,8 @@ def main() -> None:
         held = [dict(r) for r in rows if r["tree"] == args.holdout]
         flat = [dict(r) for r in held]
         estimate(held, held_factor, held_us)
-        holdout_line = (f"Out of sample, `{args.holdout}` against factors learned without it (its style costs "
-                        f"in sample): {summary(held)}; without any mixture factor: ")
+        holdout_line = (f"Out of sample, `{args.holdout}` against factors and style costs learned without it: "
+                        f"{summary(held)}; without any mixture factor: ")
         estimate(flat, {}, held_us)
         holdout_line += summary(flat) + ".\n\n"
     estimate(rows, factor, us)
@@ -137,15 +164,23 @@ def main() -> None:
              f"granmix/contact's runs on the region wall or with an earlier pair loop ({len(rows) - len(priced)}) only "
              "teach the factors.\n\n"
              f"In sample: {summary(priced)}.\n\n" + holdout_line +
+             "On CPU time (wall x the run's CPU share of its core, from LAMMPS's own \"% CPU use\": the "
+             "runs whose share is known, `cpu_fraction` in run.json or the tree's cpu_use.csv): "
+             f"{summary(priced, 'ratio_cpu')}"
+             + (f"; `{args.holdout}` out of sample: {summary(held, 'ratio_cpu')}" if args.holdout else "")
+             + ". A run that shared its core with a third process takes longer than it costs; the "
+             "model prices cost.\n\n" +
              "Factors: " + ", ".join(f"{m} mm x{f:.2f}" for m, f in sorted(factor.items())) + ".\n\n"
              "Per tree (what a DAG's total would be predicted as):\n\n" + "\n".join(lines) +
              "\n\nMade by `.venv/bin/python benchmarks/estimate_calibration.py"
              + (f" --holdout {args.holdout}" if args.holdout else "") + "`.")
     write(rows, "estimate_calibration", intro,
-          ["tree", "run", "style", "wall", "wet", "mixture (mm)", "N", "steps", "measured (s)", "estimated (s)", "ratio"],
+          ["tree", "run", "style", "wall", "wet", "mixture (mm)", "N", "steps", "measured (s)", "estimated (s)", "ratio",
+           "CPU share", "ratio on CPU"],
           lambda r: (f"| {r['tree']} | {r['run']} | {r['contact_style']} | {r['drum_wall']} | "
                      f"{'wet' if r['wet'] else 'dry'} | {r['mixture']} | {r['n_particles']} | {r['steps']} | "
-                     f"{r['measured_s']:.0f} | {r['estimated_s']:.0f} | {r['ratio']:.2f} |"))
+                     f"{r['measured_s']:.0f} | {r['estimated_s']:.0f} | {r['ratio']:.2f} | "
+                     + (f"{r['cpu_fraction']:.2f} | {r['ratio_cpu']:.2f} |" if r.get("cpu_fraction") else " | |")))
     print(intro)
 
 

@@ -5,23 +5,26 @@ core-seconds = N x (settle + rotate steps) x the cost of one atom-step of its co
 dry or wet, x the factor of its mixture. The costs are those of granmix's own decks inside
 `snakemake -j2` on this 2-core machine class: both cores busy, guards, dumps and checkpoints
 included. `benchmarks/estimate_calibration.py` fits them from every kept run of the workflow
-(docs/results/*, each run.json's wall_s / (steps x N)), medians both: a mixture's factor
-is the median of its runs' cost over their group's median (style, wet, drum wall, pair-loop
+(docs/results/*): an atom-step's cost is the run's wall_s / (steps x N) times the CPU share the
+run had of its core (LAMMPS's own "% CPU use" of its loops: run.json `cpu_fraction`, or for
+older runs the tree's cpu_use.csv read from their logs, benchmarks/cpu_use.py), because a run
+beside a third busy process takes longer than it costs. Medians both: a mixture's factor is the
+median of its runs' cost over their group's median (style, wet, drum wall, pair-loop
 generation), learned across every style, since what a mixture costs (its contacts per atom:
-3.1-3.9 neighbours per atom for 1:1 and 1.1:1, 5.3-5.5 for 1.3:1 and 1.9:1 in stop 12's logs)
-is a matter of its packing, not of the kernel; a style's cost is the median of cost / factor
-over the runs of today's decks (pair granular on the region wall, granmix/contact's current
-pair loop on fix granmix/drum, run.json's `kernel`). The script writes every run's measured and
-estimated time to docs/benchmarks/estimate_calibration.{csv,md}; tests/test_cost.py checks
-these numbers against that table. Out of sample, stop 13's `all` against factors learned
-without it: 26 of 26 runs within 20 % (0.81-1.19); without the factors 7 of 26. Stop 16's
-`all` against its prediction (stop 13's costs times the benchmark's kernel ratio): 21 of 26
-within 20 % (0.70-0.98). Stop 18's kernel-3 runs (docs/results/kernel3) against their prediction
-(stop 16's costs times the benchmark's side-by-side ratio at N = 2000): 18 of 18 within 20 %
-(0.88-1.17). Caveats: a mixture no kept run has simulated costs its style's
-median (factor 1; the four mixtures above span 0.74-1.20); the runs were made under
-different loads of a shared machine; and the largest kept scene holds 3,093
-particles, so the 26,500-particle 4:1 scenes of `overnight` are an extrapolation.
+3.1-3.9 neighbours per atom for 1:1 and 1.1:1, 5.2-5.5 for 1.3:1 and 1.9:1) is a matter of its
+packing, not of the kernel; a style's cost is the median of cost / factor over the runs of
+today's decks (pair granular on the region wall, granmix/contact's pair loop PRICED_KERNEL on
+fix granmix/drum; a newer loop is priced from it by KERNEL_RATIO). The script writes every run's
+measured and estimated time to docs/benchmarks/estimate_calibration.{csv,md}; tests/test_cost.py
+checks these numbers against that table.
+How well it predicts, out of sample (`--holdout TREE`: factors and costs learned without the
+tree): stop 20's long_bond_k4 (36 runs, kernel 3): on CPU time 34 of 34 runs within 20 %
+(0.91-1.10); on wall time 22 of 36 (0.92-1.90), the misses being runs that had 59-90 % of a
+core (stop 20's tests and CI beside them). Earlier, on wall time: stop 13's `all` 26 of 26
+(0.81-1.19), stop 16's 21 of 26 (0.70-0.98), stop 18's kernel-3 runs 18 of 18 (0.88-1.17).
+Caveats: a mixture no kept run has simulated costs its style's median (factor 1; the four
+mixtures above span 0.82-1.18), and the largest kept scene holds 3,093 particles, so the
+26,500-particle 4:1 scenes of `overnight` are an extrapolation.
 `hertz_history` (dry only, never run by the workflow's kept results) is pair granular's cost
 times the ratio of the two in docs/benchmarks/contact_kernel.md (0.228 / 0.393 at N = 2000)."""
 from __future__ import annotations
@@ -32,22 +35,30 @@ from .config import expected_count_of_radii
 # (cost style, wet) -> us per atom-step (medians, see the module docstring); the cost style is
 # the contact style for LAMMPS and the engine for LIGGGHTS (engines.<name>.cost_style)
 US_PER_ATOM_STEP = {
-    ("granular", False): 0.511,     # 16 runs (wall/gran/region)
-    ("granular", True): 0.646,      # 40 runs
-    ("granmix", False): 0.204,      # 6 runs (fix granmix/drum, pair-loop generation 3: stop 18's kernel3 runs)
-    ("granmix", True): 0.225,       # 12 runs
+    ("granular", False): 0.468,     # 16 runs (wall/gran/region)
+    ("granular", True): 0.587,      # 40 runs
+    ("granmix", False): 0.179,      # 24 runs (fix granmix/drum, PRICED_KERNEL: kernel3, cohesion_bond, long_bond_k4)
+    ("granmix", True): 0.199,       # 66 runs
     ("liggghts", False): 0.543,     # 4 runs (the engines study, stop 14: mesh drum)
     ("liggghts", True): 0.931,      # 4 runs (easo/capillary/viscous)
 }
 # mixture (radii in mm, smaller first) -> its cost per atom-step over its style's median, from
-# every kept run of the mixture (174 runs, any style, engine, wall and pair-loop generation)
+# every kept run of the mixture (272 runs, any style, engine, wall and pair-loop generation)
 MIXTURE_FACTOR: dict[tuple[float, float], float] = {
-    (0.4, 0.4): 0.744,              # 3a, 3b: 22 runs
-    (0.4, 0.75): 1.195,             # 4b, 4e, 4h, 4k: 32 runs
-    (0.75, 1.0): 1.078,             # 4c, 4f, 4i, 4l (7a, 7b): 66 runs
-    (0.9, 1.0): 0.788,              # 5a, 5b, 7d (7c): 54 runs
+    (0.4, 0.4): 0.824,              # 3a, 3b: 46 runs
+    (0.4, 0.75): 1.175,             # 4b, 4e, 4h, 4k: 40 runs
+    (0.75, 1.0): 1.176,             # 4c, 4f, 4i, 4l (7a, 7b): 102 runs
+    (0.9, 1.0): 0.873,              # 5a, 5b, 7d (7c): 84 runs
 }
 US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular", False)] * 0.228 / 0.393, 3)
+# granmix/contact's costs above are fit from the kept runs of one pair-loop generation (run.json
+# `kernel`); a newer generation is priced as those times its cost over that one, dry and wet,
+# measured side by side in one benchmark run (benchmarks/contact_kernel.py --earlier <a commit of
+# PRICED_KERNEL>), until runs of its own are kept and the costs refit from them
+PRICED_KERNEL = "granmix/contact 3"
+KERNEL_RATIO: dict[str, dict[bool, float]] = {
+    "granmix/contact 4": {False: 1.0, True: 1.0},     # docs/benchmarks/contact_kernel_k4.md
+}
 
 
 def expected_particles(scene) -> float:
@@ -74,18 +85,32 @@ def style_of(engine: str, contact_style: str) -> str:
     return engines.get(engine).cost_style(contact_style)
 
 
-def us_per_atom_step(contact_style: str, wet: bool, radii=None) -> float:
+def kernel_ratio(cost_style: str, wet: bool, kernel: str | None = None) -> float:
+    """What an atom-step of pair-loop generation `kernel` (None: the one today's decks load)
+    costs over one of PRICED_KERNEL, whose runs the granmix costs are fit from; 1 for other styles."""
+    if cost_style != "granmix":
+        return 1.0
+    if kernel is None:
+        from .engines.lammps.plugin import KERNEL as kernel
+    return 1.0 if kernel == PRICED_KERNEL else KERNEL_RATIO.get(kernel, {}).get(bool(wet), 1.0)
+
+
+def us_per_atom_step(contact_style: str, wet: bool, radii=None, kernel: str | None = None) -> float:
+    """Cost of one atom-step of the cost style (kernel: the run's pair-loop generation, None for
+    today's decks) of the mixture of these radii (m)."""
     try:
         us = US_PER_ATOM_STEP[(contact_style, bool(wet))]
     except KeyError:
         raise ValueError(f"cost: no measured cost of contact_style {contact_style!r} "
                          f"{'wet' if wet else 'dry'}") from None
-    return us * (mixture_factor(radii) if radii is not None else 1.0)
+    return us * kernel_ratio(contact_style, wet, kernel) * (mixture_factor(radii) if radii is not None else 1.0)
 
 
-def atom_step_seconds(n_particles: float, steps: int, contact_style: str, wet: bool, radii=None) -> float:
-    """Engine core-seconds of n_particles (of the mixture of these radii, m) advanced `steps` steps."""
-    return n_particles * steps * us_per_atom_step(contact_style, wet, radii) * 1e-6
+def atom_step_seconds(n_particles: float, steps: int, contact_style: str, wet: bool, radii=None,
+                      kernel: str | None = None) -> float:
+    """Engine core-seconds of n_particles (of the mixture of these radii, m) advanced `steps` steps
+    (kernel: the pair-loop generation, None for today's decks)."""
+    return n_particles * steps * us_per_atom_step(contact_style, wet, radii, kernel) * 1e-6
 
 
 def core_seconds(scene, n_particles: float | None = None, longest: bool = False) -> float:

@@ -311,6 +311,10 @@ def _engine(engine, sim_dir: Path, prog: dict, deck_name: str, log_name: str, la
         wall = engine.run(sim_dir / deck_name, sim_dir, log_name=log_name, label=label, ranks=ranks,
                           variables=variables)
         attempt |= {"wall_s": wall, "outcome": "ok"}
+        loops = engines.loop_cpu((sim_dir / log_name).read_text(errors="replace")) \
+            if (sim_dir / log_name).exists() else None
+        if loops:                            # did the engine have its cores (cpu_fraction)?
+            attempt |= {"loop_core_s": loops[0], "loop_cpu_core_s": loops[1]}
         return wall
     except EngineError as err:
         attempt |= {"wall_s": time.perf_counter() - t0, "outcome": "failed", "error": str(err)}
@@ -426,6 +430,7 @@ def _simulate_scene(sim_dir: Path, label: str, ranks: int | None) -> None:
     fresh = max((k for k, a in enumerate(prog["attempts"]) if a["deck"] == engine.FRESH_DECK), default=0)
     wall = sum(a["wall_s"] for a in prog["attempts"][fresh:])
     wall_all = sum(a["wall_s"] for a in prog["attempts"])
+    timed = [a for a in prog["attempts"][fresh:] if a.get("loop_core_s")]
     record = {
         "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"{engine.NAME} {engine.version()}",
@@ -436,6 +441,11 @@ def _simulate_scene(sim_dir: Path, label: str, ranks: int | None) -> None:
         "radius_m": list(scene["radius"]),
         "wall_s": wall, "wall_s_all_calls": wall_all, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
+        # the engines' CPU time over their wall time in their run loops (LAMMPS's "% CPU use"),
+        # over the calls that report it: under 1 when the run shared its cores with other
+        # processes, which lengthens wall_s but not what the run costs (granmix/cost.py)
+        "cpu_fraction": (sum(a["loop_cpu_core_s"] for a in timed) / sum(a["loop_core_s"] for a in timed)
+                         if timed else None),
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
         "timestep_limits": scene["timestep_limits"],
         "revolutions": scene["revolutions"], "rotate_steps": scene["rotate_steps"], "digest": scene["digest"],

@@ -19,7 +19,8 @@ CALIBRATION = Path(__file__).resolve().parent.parent / "docs" / "benchmarks" / "
 def test_core_seconds_is_atoms_times_steps_times_the_measured_cost(cfg):
     for sim in ("4c", "4i", "3a"):
         s = scene.derive(cfg, sim)
-        us = cost.US_PER_ATOM_STEP[(s.contact_style, s.wet)] * cost.MIXTURE_FACTOR.get(cost.mixture_key(s.radius), 1.0)
+        us = (cost.US_PER_ATOM_STEP[(s.contact_style, s.wet)] * cost.MIXTURE_FACTOR.get(cost.mixture_key(s.radius), 1.0)
+              * cost.kernel_ratio(s.contact_style, s.wet))
         assert cost.core_seconds(s, 1000) == pytest.approx(1000 * (s.settle_steps + s.rotate_steps) * us * 1e-6)
         n = config.expected_count(s.drum_radius, cfg.cases[sim], s.slab_depth, s.packing_fraction, s.size_spread)
         assert cost.expected_particles(s) == pytest.approx(n, rel=1e-12)
@@ -28,22 +29,37 @@ def test_core_seconds_is_atoms_times_steps_times_the_measured_cost(cfg):
 def test_a_mixture_is_named_by_its_radii_in_mm_and_an_unknown_one_costs_the_median():
     assert cost.mixture_key((0.001, 0.00075)) == (0.75, 1.0)
     assert cost.mixture_factor((0.0123, 0.0456)) == 1.0
-    assert cost.us_per_atom_step("granmix", False, (0.0123, 0.0456)) == cost.US_PER_ATOM_STEP[("granmix", False)]
+    assert cost.us_per_atom_step("granmix", False, (0.0123, 0.0456), kernel=cost.PRICED_KERNEL) == \
+        cost.US_PER_ATOM_STEP[("granmix", False)]
+
+
+def test_todays_pair_loop_is_priced_from_the_fitted_generation_by_the_benchmark_ratio():
+    """The costs are fit from PRICED_KERNEL's runs; today's decks (plugin.KERNEL) cost those times
+    the side-by-side ratio, a kept run of the fitted generation its fit, other styles no ratio."""
+    from granmix.engines.lammps import plugin
+    for wet in (False, True):
+        fit = cost.US_PER_ATOM_STEP[("granmix", wet)]
+        ratio = 1.0 if plugin.KERNEL == cost.PRICED_KERNEL else cost.KERNEL_RATIO[plugin.KERNEL][wet]
+        assert cost.us_per_atom_step("granmix", wet) == pytest.approx(fit * ratio, rel=1e-12)
+        assert cost.us_per_atom_step("granmix", wet, kernel=cost.PRICED_KERNEL) == fit
+        assert cost.us_per_atom_step("granular", wet) == cost.US_PER_ATOM_STEP[("granular", wet)]
 
 
 def test_costs_are_the_medians_of_the_kept_runs():
     """The factors and costs are the calibration table's (benchmarks/estimate_calibration.py):
     a mixture's factor is the median of its runs' cost over their group's median (style, wet,
     wall, pair-loop generation); a style's cost the median of cost / factor over the runs of
-    today's decks."""
+    today's decks. A run's cost is its wall time per atom-step times its CPU share, where known."""
     with open(CALIBRATION) as fh:
         rows = list(csv.DictReader(fh))
     groups = defaultdict(list)
     for r in rows:
-        groups[(r["contact_style"], r["wet"], r["drum_wall"], r["kernel"])].append(float(r["us_per_atom_step"]))
+        share = float(r["cpu_fraction"]) if r["cpu_fraction"] else 1.0
+        assert float(r["us_cost"]) == pytest.approx(float(r["us_per_atom_step"]) * share, rel=1e-9)
+        groups[(r["contact_style"], r["wet"], r["drum_wall"], r["kernel"])].append(float(r["us_cost"]))
     rel = defaultdict(list)
     for r in rows:
-        rel[r["mixture"]].append(float(r["us_per_atom_step"]) /
+        rel[r["mixture"]].append(float(r["us_cost"]) /
                                  statistics.median(groups[(r["contact_style"], r["wet"], r["drum_wall"], r["kernel"])]))
     factor = {tuple(float(v) for v in m.split("/")): statistics.median(v) for m, v in rel.items()}
     assert set(factor) == set(cost.MIXTURE_FACTOR)
@@ -53,10 +69,23 @@ def test_costs_are_the_medians_of_the_kept_runs():
     for r in rows:
         if r["priced"] == "True":
             m = tuple(float(v) for v in r["mixture"].split("/"))
-            scaled[(r["contact_style"], r["wet"] == "True")].append(float(r["us_per_atom_step"]) / factor[m])
+            scaled[(r["contact_style"], r["wet"] == "True")].append(float(r["us_cost"]) / factor[m])
     assert set(scaled) <= set(cost.US_PER_ATOM_STEP) and ("granmix", True) in scaled
     for key, values in scaled.items():
         assert cost.US_PER_ATOM_STEP[key] == pytest.approx(statistics.median(values), abs=5e-4), key
+
+
+def test_the_loops_cpu_time_is_read_from_lammps_own_report():
+    """Each loop's wall core-seconds (time x ranks) and CPU core-seconds (x its "% CPU use"):
+    2 loops, 10 s on 1 rank at 50 % and 4 s on 2 ranks at 100 % give 18 and 13 core-seconds."""
+    from granmix import engines
+    log = ("Loop time of 10 on 1 procs for 100 steps with 5 atoms\n\n50.0% CPU use with 1 MPI tasks x 1 OpenMP threads\n"
+           "Loop time of 4 on 2 procs for 100 steps with 5 atoms\n\n100.0% CPU use with 2 MPI tasks x 1 OpenMP threads\n")
+    assert engines.loop_cpu(log) == pytest.approx((18.0, 13.0))
+    # a loop without its line (LIGGGHTS 3.8 prints none), or no loop: no claim
+    liggghts = "Loop time of 0.38 on 1 procs for 2902 steps with 300 atoms, finish time Thu Dec 17 2026\n"
+    assert engines.loop_cpu(liggghts) is None and engines.loop_cpu(log + liggghts) is None
+    assert engines.loop_cpu("ERROR: nothing ran") is None
 
 
 def test_longest_simulation_first(cfg):

@@ -46,6 +46,16 @@ def test_dry_bed_turns_with_the_wall(flowing_drum):
     assert res["flow"]["wall_following_mean"] == pytest.approx(1.0, abs=0.2)
 
 
+def test_a_run_records_whether_the_engine_had_its_core(flowing_drum):
+    """run.json's cpu_fraction: LAMMPS's own CPU time over wall time of its loops, a share of
+    one core (0 < f <= 1; a rounding above 1 allowed) whatever else the machine runs."""
+    _, run = flowing_drum
+    assert 0.05 < run["cpu_fraction"] <= 1.02, run["cpu_fraction"]
+    calls = [a for a in run["engine_calls"] if a.get("loop_core_s")]
+    assert calls and all(0 < a["loop_cpu_core_s"] <= 1.02 * a["loop_core_s"] for a in calls)
+    assert sum(a["loop_core_s"] for a in calls) <= run["wall_s"]          # loops are part of the call
+
+
 def test_dry_surface_angle_settles(flowing_drum):
     res, _ = flowing_drum
     angles = res["surface_angle_deg"]

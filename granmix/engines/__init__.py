@@ -9,6 +9,7 @@ An engine is a module `granmix.engines.<name>` that provides:
     checkpoint_unreadable(message)      the resume failed because its checkpoint was unreadable
     call_completed(log_text)            the log shows an engine call that ran to its end
     last_thermo(log_text) -> dict       the last thermo row (status, run.json)
+    (engines.loop_cpu(log_text): the run loops' wall and CPU core-seconds, from a LAMMPS log)
     error_from_log(log_text)            the engine's own error line, or None
     version() -> str                    which build ran (run.json, the digest)
     build_id(scene) -> str | None       granmix's own compiled part the deck loads (provenance)
@@ -21,6 +22,7 @@ An engine is a module `granmix.engines.<name>` that provides:
 from __future__ import annotations
 
 import importlib
+import re
 from pathlib import Path
 from types import ModuleType
 
@@ -84,6 +86,32 @@ def get(name: str) -> ModuleType:
     if name not in NAMES:
         raise ValueError(f"engine {name!r}: granmix drives {' and '.join(NAMES)}")
     return importlib.import_module(f"{__name__}.{name}")
+
+
+_LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs", re.M)
+_CPU_USE = re.compile(r"^([0-9.]+)% CPU use with (\d+) MPI tasks", re.M)
+
+
+def loop_cpu(log: str) -> tuple[float, float] | None:
+    """(wall core-seconds, CPU core-seconds) of every run loop of a LAMMPS log: each loop's time
+    times its ranks, and what LAMMPS itself reports after it ("X% CPU use": the ranks' mean CPU
+    time over the loop's wall time). Their ratio says whether the engine had its cores: on a
+    machine with more busy processes than cores a run takes longer than it costs, and its wall
+    time is then no measure of its cost (granmix/cost.py). None when a loop has no such line
+    (LIGGGHTS 3.8 prints none) or the log no loop."""
+    loops, uses = list(_LOOP.finditer(log)), list(_CPU_USE.finditer(log))
+    if not loops:
+        return None
+    wall = cpu = 0.0
+    for k, loop in enumerate(loops):
+        end = loops[k + 1].start() if k + 1 < len(loops) else len(log)
+        use = next((u for u in uses if loop.end() <= u.start() < end), None)
+        if use is None:
+            return None
+        core_s = float(loop.group(1)) * int(loop.group(2))
+        wall += core_s
+        cpu += core_s * float(use.group(1)) / 100.0
+    return wall, cpu
 
 
 def last_thermo(log: str) -> dict:
