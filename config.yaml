@@ -147,8 +147,9 @@ profiles:
     cohesion_rule: bond
     bond_number_cap: 2.0
     capillary: bridge
-    replicates: 2
-    seed: 1
+    replicates: 4                 # the K of its kept tree (docs/results/long_bond_k4): with K = 2 the seeds'
+    seed: 1                       #   spread has 1 degree of freedom (a verdict needs 14x its sem); set at
+                                  #   stop 19 after K = 2 left 4c/4i inconclusive, before the K = 4 runs
   overnight:                    # resolves every case of Table I on 2 cores overnight: default with nothing
     drum_diameter_in_large_d: 30  # left unresolved (4a-4j at the floor: ~26,000 particles each), two
     min_particles: 0              # packing seeds as in default (the fused kernel buys the second since
