@@ -11,6 +11,11 @@ docs/benchmarks/contact_kernel.{csv,md,png}. Run on an otherwise idle machine (n
 simulating):
 
     .venv/bin/python benchmarks/contact_kernel.py [--repeats 3] [--steps 3000] [--sizes 2000 8000] [--earlier REV]
+        [--variants NAME ...] [--stem contact_kernel]
+
+`--variants` runs only those (the dry granular and dry granmix references always run, as every
+row's ratios need them); `--stem` writes docs/benchmarks/STEM.* instead, so that a partial
+table does not replace the full one.
 """
 from __future__ import annotations
 
@@ -41,7 +46,8 @@ VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_sty
     "wet granmix": (1, "granmix"),
 }
 EARLIER = "earlier kernel"
-EARLIER_REV = "9bbd4e9"          # stop 17: the two-pass loop, history in the atoms' slots only (kernel 2)
+REFERENCES = ("dry granular", "dry granmix")    # every row's "x dry granular" and "x dry granmix"
+EARLIER_REV = "93d0dd1"          # stop 20 (26): kernel 3, the last with one loop for contacts and stretched bridges
 
 
 def earlier_plugin(rev: str, workdir: Path) -> Path:
@@ -87,7 +93,10 @@ def main() -> None:
     ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 8000])
     ap.add_argument("--pairs", nargs="+", default=["4c/4i", "4a/4d"])
     ap.add_argument("--earlier", default=EARLIER_REV, help="git revision of the earlier kernel")
+    ap.add_argument("--variants", nargs="+", choices=list(VARIANTS), help="run only these (and the references)")
+    ap.add_argument("--stem", default="contact_kernel", help="docs/benchmarks/STEM.{csv,md,png}")
     args = ap.parse_args()
+    chosen = [v for v in VARIANTS if not args.variants or v in args.variants or v in REFERENCES]
     earlier = earlier_plugin(args.earlier, Path(args.work))
     raw = yaml.load((ROOT / "config.yaml").read_text(), Loader=config._Loader)
     rows = []
@@ -95,7 +104,7 @@ def main() -> None:
         dry_case, wet_case = pair.split("/")
         for n in args.sizes:
             prepared = {}
-            for v in VARIANTS:
+            for v in chosen:
                 d = Path(args.work) / pair.replace("/", "_") / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
                 prepared[v] = (d, prepare(raw, n, v, args.steps, args.settle, d, (dry_case, wet_case), earlier))
             times = interleaved({v: d for v, (d, _) in prepared.items()}, args.repeats, f"{pair} N={n}")
@@ -114,7 +123,7 @@ def main() -> None:
                              "x_dry_granular": round(per / ref, 3), "x_dry_granmix": round(per / new_dry, 3),
                              "frames_identical_to_earlier": same})
                 print(rows[-1])
-    write(rows, "contact_kernel",
+    write(rows, args.stem,
           f"Serial cost per step of the rotating drum, median of {args.repeats} interleaved runs of "
           f"{args.steps} steps (LAMMPS loop time) and their spread, only `contact_style` changed, "
           "and, in the `earlier kernel` rows, the plugin built from the sources and flags of "
@@ -129,18 +138,18 @@ def main() -> None:
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 3.8))
     groups = [(p, n) for p in args.pairs for n in args.sizes]
-    width = 0.8 / len(VARIANTS)
-    for k, v in enumerate(VARIANTS):
+    width = 0.8 / len(chosen)
+    for k, v in enumerate(chosen):
         vals = [next(r["us_per_atom_step"] for r in rows if (r["pair"], r["N_target"]) == g and r["variant"] == v)
                 for g in groups]
         ax.bar([i + k * width for i in range(len(groups))], vals, width, label=v)
     ax.axhline(0.22, color="k", ls="--", lw=1, label="#12 dry target 0.22 us")
-    ax.set_xticks([i + width * (len(VARIANTS) - 1) / 2 for i in range(len(groups))],
+    ax.set_xticks([i + width * (len(chosen) - 1) / 2 for i in range(len(groups))],
                   [f"{p}\nN ~ {n}" for p, n in groups])
     ax.set_ylabel("us per atom-step (serial)")
     ax.legend(frameon=False, fontsize=7)
     fig.tight_layout()
-    fig.savefig(OUT / "contact_kernel.png", dpi=120)
+    fig.savefig(OUT / f"{args.stem}.png", dpi=120)
 
 
 if __name__ == "__main__":

@@ -20,8 +20,10 @@ SOURCE_DIR = Path(__file__).resolve().parent / "plugin_src"
 # 2: periodic pairs once, a branch-free pass picks the touching entries, built for the host CPU;
 # 3: each list entry holds its contact history between neighbour-list builds (the atoms' slots
 #    only across builds), so the loop no longer writes the partner's slot every step; positions
-#    and radii in one row per atom; wet, each entry's radius-only bridge factors per build
-KERNEL = "granmix/contact 3"
+#    and radii in one row per atom; wet, each entry's radius-only bridge factors per build;
+# 4: the branch-free pass sorts touching entries from held ones that are apart, and the contact
+#    law and the stretched-bridge law run in separate loops (no per-entry touching branch)
+KERNEL = "granmix/contact 4"
 SOURCES = sorted(SOURCE_DIR.glob("*.cpp"))
 HEADERS = sorted(SOURCE_DIR.glob("*.h"))
 

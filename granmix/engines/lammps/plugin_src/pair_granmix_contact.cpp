@@ -43,7 +43,7 @@ PairGranmixContact::PairGranmixContact(LAMMPS *lmp) : Pair(lmp)
   youngs = restitution = poisson = friction = costh = vfrac = nullptr;
   kn = kt = damp = srup_coef = f0_coef = v_coef = k_coef = nullptr;
   maxrad = nullptr;
-  ent_i = ent_j = ent_o = held = active = nullptr;
+  ent_i = ent_j = ent_o = held = touch = apart = nullptr;
   hist = xr = bridge = nullptr;
   n_entries = entries_max = xr_max = 0;
   entries_build = -1;
@@ -70,7 +70,7 @@ PairGranmixContact::~PairGranmixContact()
       memory->destroy(a);
   }
   delete[] maxrad;
-  for (int *a : {ent_i, ent_j, ent_o, held, active}) memory->destroy(a);
+  for (int *a : {ent_i, ent_j, ent_o, held, touch, apart}) memory->destroy(a);
   memory->destroy(hist);
   memory->destroy(xr);
   memory->destroy(bridge);
@@ -292,7 +292,7 @@ void PairGranmixContact::load_history()
   for (int ii = 0; ii < list->inum; ii++) total += list->numneigh[list->ilist[ii]];
   if (total > entries_max) {
     entries_max = total + total / 4 + 16;
-    for (int **a : {&ent_i, &ent_j, &ent_o, &held, &active}) {
+    for (int **a : {&ent_i, &ent_j, &ent_o, &held, &touch, &apart}) {
       memory->destroy(*a);
       memory->create(*a, entries_max, "pair:granmix_contact_entries");
     }
@@ -381,6 +381,18 @@ void PairGranmixContact::overflow(tagint atom_id) const
              atom_id, max_partners, update->ntimestep);
 }
 
+// the bridge's work from gap S_from to rupture, and its force at contact F0 (only for a rupture
+// or an energy tally, so not among the entry's precomputed factors)
+double PairGranmixContact::work_to_rupture(double ri, double rj, double radsum, int itype, int jtype, double S_from,
+                                           double &F0) const
+{
+  const double rmax = volume_radius(ri, rj);
+  const double reff2 = 2.0 * ri * rj / radsum;     // Willett's R = 2 r_i r_j / (r_i + r_j)
+  F0 = f0_coef[itype][jtype] * reff2;
+  const double k = 0.5 * std::sqrt(reff2 / (v_coef[itype][jtype] * rmax * rmax * rmax));
+  return F0 * willett_work_factor(k, S_from, srup_coef[itype][jtype] * rmax);
+}
+
 void PairGranmixContact::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
@@ -420,29 +432,54 @@ void PairGranmixContact::compute(int eflag, int vflag)
     xr[4 * i + 3] = radius[i];
   }
 
-  // pass 1, without branches: the entries whose spheres touch or that hold a contact or bridge
-  // (most entries are neither; a branch per entry would be mispredicted about half the time)
-  int n_act = 0;
+  // pass 1, without branches: the entries whose spheres touch, and apart from them the entries
+  // that hold a contact or bridge whose spheres no longer touch (most entries are neither; a
+  // branch per entry would be mispredicted about half the time). Two lists, so that neither law
+  // below branches on touching / apart per entry (a wet bed holds about one stretched bridge for
+  // every two contacts, in no order the predictor could learn)
+  int n_touch = 0, n_apart = 0;
   for (int e = 0; e < n_entries; e++) {
     const double *pi = xr + 4 * ent_i[e], *pj = xr + 4 * ent_j[e];
     const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
     const double radsum = pi[3] + pj[3];
-    active[n_act] = e;
-    n_act += (dx * dx + dy * dy + dz * dz < radsum * radsum) | held[e];
+    const int t = dx * dx + dy * dy + dz * dz < radsum * radsum;
+    touch[n_touch] = e;
+    n_touch += t;
+    apart[n_apart] = e;
+    n_apart += held[e] & (t ^ 1);
   }
 
-  // pass 2: the contact and bridge law of those entries
-  for (int a = 0; a < n_act; a++) {
-    const int e = active[a];
+  // the bridge of entry e (atoms i, j) at gap S: its force along the normal from j to i (< 0
+  // attracts) and, with eflag, its energy in evdwl; vn: the normal relative velocity (viscous only)
+  auto bridge_force = [&](int e, int i, int j, double ri, double rj, double radsum, double S, double vn,
+                          double &evdwl) {
+    const double *b = bridge + 3 * e;
+    // Willett: F = 2 pi R gamma cos / (1 + 2.1 k S + 10 (k S)^2), k = sqrt(R / V) / 2
+    const double Sc = S > 0.0 ? S : 0.0;
+    const double Sp = b[1] * Sc;
+    double fcap = b[2] / ((1.0 + 2.1 * Sp + 10.0 * Sp * Sp) * radsum);
+    if (mu > 0.0) {                          // Nase et al. viscous normal force, gap floored at s_min
+      const double rstar = ri * rj / radsum;
+      fcap -= 6.0 * MY_PI * mu * rstar * rstar * vn / (S > smin ? S : smin);
+    }
+    if (eflag) {
+      double F0;
+      const double work = work_to_rupture(ri, rj, radsum, type[i], type[j], Sc, F0);
+      evdwl = -work - (S < 0 ? F0 * (-S) : 0.0);
+    }
+    return fcap;
+  };
+
+  // pass 2: touching entries, the Hertz-Mindlin contact and (wet) the bridge at contact
+  for (int a = 0; a < n_touch; a++) {
+    const int e = touch[a];
     const int i = ent_i[e], j = ent_j[e], jo = ent_o[e];
-    const int itype = type[i];
+    const int itype = type[i], jtype = type[j];
     const double *pi = xr + 4 * i, *pj = xr + 4 * j;
-    const double ri = pi[3], mi = rmass[i];
+    const double ri = pi[3], rj = pj[3];
     const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
     const double rsq = dx * dx + dy * dy + dz * dz;
-    const double rj = pj[3];
     const double radsum = ri + rj;
-    const bool touching = rsq < radsum * radsum;
     const bool jlocal = jo >= 0;             // j's force goes to atom jo
     double *xii = hist + 3 * e;              // tangential displacement of i relative to j
     if (!held[e]) {                          // surfaces touch: a contact (and bridge) starts
@@ -450,91 +487,87 @@ void PairGranmixContact::compute(int eflag, int vflag)
       xii[0] = xii[1] = xii[2] = 0.0;
       if (wet) n_formed += jlocal ? 1.0 : 0.5;
     }
-    // the contact (dry) or the bridge (wet) has ended
-    auto release = [&]() {
-      held[e] = 0;
-      xii[0] = xii[1] = xii[2] = 0.0;
-    };
-    if (!touching && !wet) {
-      release();
-      continue;
-    }
-
-    const int jtype = type[j];
     const double r = std::sqrt(rsq);
     const double rinv = 1.0 / r;
     const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;
-    double fx = 0.0, fy = 0.0, fz = 0.0;     // force on i
-    double tx = 0.0, ty = 0.0, tz = 0.0;     // n x F_t
-    double li = 0.0, lj = 0.0;               // lever arms of the tangential force
-
-    if (touching) {
-      const double delta = radsum - r;
-      const double reff = ri * rj / radsum;
-      const double mj = rmass[j];
-      const double meff = mi * mj / (mi + mj);
-      const double *wi = omega + 3 * i, *wj = omega + 3 * j, *vi = v + 3 * i, *vj = v + 3 * j;
-      const double w[3] = {ri * wi[0] + rj * wj[0], ri * wi[1] + rj * wj[1], ri * wi[2] + rj * wj[2]};
-      double fc[3], tc[3];
-      granmix::hertz_mindlin(nx, ny, nz, delta, reff, meff, vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2], w[0],
-                             w[1], w[2], kn[itype][jtype], kt[itype][jtype],
-                             damp[itype][jtype], friction[itype][jtype], dt, history_update, xii, fc, tc);
-      fx = fc[0];
-      fy = fc[1];
-      fz = fc[2];
-      tx = tc[0];
-      ty = tc[1];
-      tz = tc[2];
-      li = ri - 0.5 * delta;
-      lj = rj - 0.5 * delta;
-    } else {
-      // wet and apart: the bridge holds, the contact history ends
-      xii[0] = xii[1] = xii[2] = 0.0;
-    }
-
+    const double delta = radsum - r;
+    const double reff = ri * rj / radsum;
+    const double mi = rmass[i], mj = rmass[j];
+    const double meff = mi * mj / (mi + mj);
+    const double *wi = omega + 3 * i, *wj = omega + 3 * j, *vi = v + 3 * i, *vj = v + 3 * j;
+    const double w[3] = {ri * wi[0] + rj * wj[0], ri * wi[1] + rj * wj[1], ri * wi[2] + rj * wj[2]};
+    const double vr[3] = {vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]};
+    double fc[3], tc[3];
+    granmix::hertz_mindlin(nx, ny, nz, delta, reff, meff, vr[0], vr[1], vr[2], w[0], w[1], w[2], kn[itype][jtype],
+                           kt[itype][jtype], damp[itype][jtype], friction[itype][jtype], dt, history_update, xii,
+                           fc, tc);
+    double fx = fc[0], fy = fc[1], fz = fc[2];
     double evdwl = 0.0;
-    if (wet) {
-      const double *b = bridge + 3 * e;
-      const double rup = b[0];
-      // the bridge's work from gap S_from to rupture, and its force at contact F0 (only for a
-      // rupture or an energy tally, so not among the entry's precomputed factors)
-      auto work_to_rupture = [&](double S_from, double &F0) {
-        const double rmax = volume_radius(ri, rj);
-        const double reff2 = 2.0 * ri * rj / radsum;     // Willett's R = 2 r_i r_j / (r_i + r_j)
-        F0 = f0_coef[itype][jtype] * reff2;
-        const double k = 0.5 * std::sqrt(reff2 / (v_coef[itype][jtype] * rmax * rmax * rmax));
-        return F0 * willett_work_factor(k, S_from, srup_coef[itype][jtype] * rmax);
-      };
-      if (rsq > rup * rup) {                 // stretched past rupture: the bridge is gone
-        release();
-        const double wgt = jlocal ? 1.0 : 0.5;
-        double F0;
-        n_broken += wgt;
-        e_ruptured += wgt * work_to_rupture(0.0, F0);
-        continue;
-      }
+    if (wet) {                               // touching: the bridge holds (rupture lies beyond contact:
+                                             // srup_coef > 0, coeff's cos_theta and volume_fraction)
       n_active += jlocal ? 1.0 : 0.5;
-      // Willett: F = 2 pi R gamma cos / (1 + 2.1 k S + 10 (k S)^2), k = sqrt(R / V) / 2
-      const double S = r - radsum;
-      const double Sc = S > 0.0 ? S : 0.0;
-      const double Sp = b[1] * Sc;
-      double fcap = b[2] / ((1.0 + 2.1 * Sp + 10.0 * Sp * Sp) * radsum);
-      if (mu > 0.0) {                        // Nase et al. viscous normal force, gap floored at s_min
-        const double rstar = ri * rj / radsum;
-        const double *vi = v + 3 * i, *vj = v + 3 * j;
-        const double vn = (vi[0] - vj[0]) * nx + (vi[1] - vj[1]) * ny + (vi[2] - vj[2]) * nz;
-        fcap -= 6.0 * MY_PI * mu * rstar * rstar * vn / (S > smin ? S : smin);
-      }
-      fx += fcap * nx;                       // fcap < 0 attracts
+      const double fcap = bridge_force(e, i, j, ri, rj, radsum, r - radsum, vr[0] * nx + vr[1] * ny + vr[2] * nz,
+                                       evdwl);
+      fx += fcap * nx;
       fy += fcap * ny;
       fz += fcap * nz;
-      if (eflag) {
-        double F0;
-        const double work = work_to_rupture(Sc, F0);
-        evdwl = -work - (S < 0 ? F0 * (-S) : 0.0);
-      }
     }
+    const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;   // lever arms of the tangential force
+    f[3 * i] += fx;
+    f[3 * i + 1] += fy;
+    f[3 * i + 2] += fz;
+    torque[3 * i] -= li * tc[0];
+    torque[3 * i + 1] -= li * tc[1];
+    torque[3 * i + 2] -= li * tc[2];
+    if (jlocal) {
+      f[3 * jo] -= fx;
+      f[3 * jo + 1] -= fy;
+      f[3 * jo + 2] -= fz;
+      torque[3 * jo] -= lj * tc[0];
+      torque[3 * jo + 1] -= lj * tc[1];
+      torque[3 * jo + 2] -= lj * tc[2];
+    }
+    if (evflag) ev_tally_xyz(i, jlocal ? jo : j, nlocal, 0, evdwl, 0.0, fx, fy, fz, dx, dy, dz);
+  }
 
+  // pass 3: held entries whose spheres are apart. Dry, the contact has ended; wet, a stretched
+  // bridge pulls along the normal until it ruptures, and the contact history ends
+  for (int a = 0; a < n_apart; a++) {
+    const int e = apart[a];
+    double *xii = hist + 3 * e;
+    xii[0] = xii[1] = xii[2] = 0.0;
+    if (!wet) {
+      held[e] = 0;
+      continue;
+    }
+    const int i = ent_i[e], j = ent_j[e], jo = ent_o[e];
+    const bool jlocal = jo >= 0;
+    const double *pi = xr + 4 * i, *pj = xr + 4 * j;
+    const double ri = pi[3], rj = pj[3];
+    const double dx = pi[0] - pj[0], dy = pi[1] - pj[1], dz = pi[2] - pj[2];
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double radsum = ri + rj;
+    const double rup = bridge[3 * e];
+    if (rsq > rup * rup) {                   // stretched past rupture: the bridge is gone
+      held[e] = 0;
+      const double wgt = jlocal ? 1.0 : 0.5;
+      double F0;
+      n_broken += wgt;
+      e_ruptured += wgt * work_to_rupture(ri, rj, radsum, type[i], type[j], 0.0, F0);
+      continue;
+    }
+    n_active += jlocal ? 1.0 : 0.5;
+    const double r = std::sqrt(rsq);
+    const double rinv = 1.0 / r;
+    const double nx = dx * rinv, ny = dy * rinv, nz = dz * rinv;
+    double vn = 0.0;
+    if (mu > 0.0) {
+      const double *vi = v + 3 * i, *vj = v + 3 * j;
+      vn = (vi[0] - vj[0]) * nx + (vi[1] - vj[1]) * ny + (vi[2] - vj[2]) * nz;
+    }
+    double evdwl = 0.0;
+    const double fcap = bridge_force(e, i, j, ri, rj, radsum, r - radsum, vn, evdwl);
+    const double fx = fcap * nx, fy = fcap * ny, fz = fcap * nz;
     f[3 * i] += fx;
     f[3 * i + 1] += fy;
     f[3 * i + 2] += fz;
@@ -542,16 +575,6 @@ void PairGranmixContact::compute(int eflag, int vflag)
       f[3 * jo] -= fx;
       f[3 * jo + 1] -= fy;
       f[3 * jo + 2] -= fz;
-    }
-    if (touching) {                          // a stretched bridge pulls along the normal only
-      torque[3 * i] -= li * tx;
-      torque[3 * i + 1] -= li * ty;
-      torque[3 * i + 2] -= li * tz;
-      if (jlocal) {
-        torque[3 * jo] -= lj * tx;
-        torque[3 * jo + 1] -= lj * ty;
-        torque[3 * jo + 2] -= lj * tz;
-      }
     }
     if (evflag) ev_tally_xyz(i, jlocal ? jo : j, nlocal, 0, evdwl, 0.0, fx, fy, fz, dx, dy, dz);
   }

@@ -26,8 +26,11 @@
    (fix GRANMIX_CONTACT_HISTORY, which the pair style creates), and read back after the next
    build. A pair of local atoms that meet across a periodic boundary, which newton off lists
    once from each side, is computed once, by the atom with the smaller ID, for both.
-   The pair loop runs in two passes: a branch-free pass over the flat entries picks those that
-   touch or hold a contact, the second computes only those.
+   The pair loop runs in three passes: a branch-free pass over the flat entries sorts out those
+   that touch and those that hold a contact or bridge while apart; the second computes the
+   contacts (and the bridge at contact), the third ends dry contacts whose spheres parted and
+   computes the stretched bridges and ruptures, so that
+   neither law branches on touching per entry.
    Requires newton_pair off, an atom map and an orthogonal box. */
 
 #ifndef LMP_PAIR_GRANMIX_CONTACT_H
@@ -78,7 +81,8 @@ class PairGranmixContact : public Pair {
   double *hist;
   double *bridge;   // wet: per entry its rupture distance and the two radius-only factors of
                     // Willett's force, computed once per list build (the radii do not change)
-  int *active;      // entries whose spheres touch or that hold a contact or bridge, this step
+  int *touch;       // this step's entries whose spheres touch
+  int *apart;       // this step's entries that hold a contact or bridge whose spheres are apart
   int n_entries, entries_max;
   double *xr;       // this step's x, y, z and radius of every local and ghost atom, 32 bytes a row
   int xr_max;
@@ -95,6 +99,8 @@ class PairGranmixContact : public Pair {
   void compact_all();
   void load_history();
   void overflow(tagint atom_id) const;
+  double work_to_rupture(double ri, double rj, double radsum, int itype, int jtype, double S_from,
+                         double &F0) const;
 };
 
 }    // namespace LAMMPS_NS
