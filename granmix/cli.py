@@ -91,10 +91,13 @@ def _estimate(args) -> int:
             est2 = engine_cost.core_seconds(s2, n2) * prof.replicates
             note = (f"UNRESOLVED ({s.unresolved}){'' if not skipped else ', not simulated'}; resolving: "
                     f"{d:.0f} large diameters, N ~ {n2:.0f}, ~{est2 / 60:.0f} core-min")
+        if engine_cost.mixture_key(s.radius) not in engine_cost.MIXTURE_FACTOR:
+            note += "; no kept run of this mixture: priced at its style's median (factor 1)"
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
               f"{s.revolutions:>5.2g} {est / 60:>9.1f}  {note}")
     style = engine_cost.style_of(prof.engine, prof.contact_style)
-    print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 ({prof.engine} {style}: "
+    print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 if nothing else runs "
+          f"({prof.engine} {style}: "
           f"{engine_cost.us_per_atom_step(style, False):g} us per atom-step dry"
           + (f", {engine_cost.us_per_atom_step(style, True):g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
              else "") + ", times each mixture's factor, granmix/cost.py)")

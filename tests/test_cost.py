@@ -118,3 +118,17 @@ def test_estimate_of_a_study_lists_each_run_once(raw, tmp_path, capsys):
     assert est[("revolutions-1", "4c")] > est[("base", "4c")]
     assert "5 runs" in capsys.readouterr().out
     assert cli.main(["estimate", "--config", str(path), "--study", "cohesion"]) == 2
+
+
+def test_estimate_names_a_mixture_it_has_never_priced(raw, tmp_path, capsys):
+    """A case of a mixture no kept run has simulated costs its style's median: the row says so,
+    and the total is the cost with each run's core to itself."""
+    import yaml
+    from granmix import cli
+    raw["cases"]["9x"] = dict(raw["cases"]["4c"], R1_mm=0.6)
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    assert cli.main(["estimate", "--config", str(path), "--fidelity", "smoke"]) == 0
+    rows = {line.split()[0]: line for line in capsys.readouterr().out.splitlines() if line.strip()}
+    assert "no kept run of this mixture" in rows["9x"] and "no kept run" not in rows["4c"]
+    assert "if nothing else runs" in rows["total"]
