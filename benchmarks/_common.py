@@ -28,17 +28,23 @@ def loop_time(log: str) -> float:
     return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
 
 
-def interleaved(decks: dict, repeats: int, label: str, engine_of: dict | None = None) -> dict[str, list[float]]:
+def interleaved(decks: dict, repeats: int, label: str, engine_of: dict | None = None,
+                shares: dict | None = None) -> dict[str, list[float]]:
     """Loop time of each {name: run folder holding the engine's fresh deck}, `repeats` rounds of
     every deck in turn, so that the machine's noise hits them alike. engine_of: {name: engine
-    name} for decks not of LAMMPS."""
+    name} for decks not of LAMMPS. shares: filled with each run's CPU share of its core over
+    its loops (engines.loop_cpu; LAMMPS only), the check that nothing else ran beside it."""
     from granmix import engines
     times = {v: [] for v in decks}
     for _ in range(repeats):
         for v, d in decks.items():
             eng = engines.get((engine_of or {}).get(v, "lammps"))
             eng.run(d / eng.FRESH_DECK, d, label=f"benchmark {v} {label}")
-            times[v].append(loop_time((d / eng.LOG).read_text()))
+            log = (d / eng.LOG).read_text()
+            times[v].append(loop_time(log))
+            loops = engines.loop_cpu(log)
+            if shares is not None and loops:
+                shares.setdefault(v, []).append(loops[1] / loops[0])
     return times
 
 

@@ -13,8 +13,8 @@ simulating):
     .venv/bin/python benchmarks/contact_kernel.py [--repeats 3] [--steps 3000] [--sizes 2000 8000] [--earlier REV]
         [--variants NAME ...] [--stem contact_kernel]
 
-`--variants` runs only those (the dry granular and dry granmix references always run, as every
-row's ratios need them); `--stem` writes docs/benchmarks/STEM.* instead, so that a partial
+`--variants` runs only those and dry granmix (every row's "x dry granmix"; "x dry granular" only
+when dry granular is among them); `--stem` writes docs/benchmarks/STEM.* instead, so that a partial
 table does not replace the full one.
 """
 from __future__ import annotations
@@ -46,7 +46,7 @@ VARIANTS = {                     # name: (dry 0 / wet 1 of the pair, contact_sty
     "wet granmix": (1, "granmix"),
 }
 EARLIER = "earlier kernel"
-REFERENCES = ("dry granular", "dry granmix")    # every row's "x dry granular" and "x dry granmix"
+REFERENCES = ("dry granmix",)    # every row's "x dry granmix"
 EARLIER_REV = "93d0dd1"          # stop 20 (26): kernel 3, the last with one loop for contacts and stretched bridges
 
 
@@ -107,8 +107,10 @@ def main() -> None:
             for v in chosen:
                 d = Path(args.work) / pair.replace("/", "_") / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
                 prepared[v] = (d, prepare(raw, n, v, args.steps, args.settle, d, (dry_case, wet_case), earlier))
-            times = interleaved({v: d for v, (d, _) in prepared.items()}, args.repeats, f"{pair} N={n}")
-            ref = statistics.median(times["dry granular"]) / prepared["dry granular"][1]["n_particles"]
+            shares: dict = {}
+            times = interleaved({v: d for v, (d, _) in prepared.items()}, args.repeats, f"{pair} N={n}", shares=shares)
+            ref = (statistics.median(times["dry granular"]) / prepared["dry granular"][1]["n_particles"]
+                   if "dry granular" in times else None)
             new_dry = statistics.median(times["dry granmix"]) / prepared["dry granmix"][1]["n_particles"]
             for v, (d, info) in prepared.items():
                 t = statistics.median(times[v])
@@ -120,19 +122,26 @@ def main() -> None:
                              "loop_s_all": " ".join(f"{x:.3f}" for x in times[v]),
                              "spread_pct": round(100 * (max(times[v]) - min(times[v])) / t, 1),
                              "us_per_atom_step": round(t / (info["n_particles"] * args.steps) * 1e6, 4),
-                             "x_dry_granular": round(per / ref, 3), "x_dry_granmix": round(per / new_dry, 3),
-                             "frames_identical_to_earlier": same})
+                             "x_dry_granular": round(per / ref, 3) if ref else None,
+                             "x_dry_granmix": round(per / new_dry, 3),
+                             "frames_identical_to_earlier": same,
+                             "cpu_share_min": round(min(shares[v]), 3) if shares.get(v) else None})
                 print(rows[-1])
     write(rows, args.stem,
           f"Serial cost per step of the rotating drum, median of {args.repeats} interleaved runs of "
           f"{args.steps} steps (LAMMPS loop time) and their spread, only `contact_style` changed, "
           "and, in the `earlier kernel` rows, the plugin built from the sources and flags of "
           f"{args.earlier} in place of this checkout's, `benchmarks/contact_kernel.py`. `same frames`: "
-          "whether this kernel's run wrote the earlier kernel's frames byte for byte.",
-          ["pair", "N", "variant", "us / atom-step", "spread %", "x dry granular", "x dry granmix", "same frames"],
+          "whether this kernel's run wrote the earlier kernel's frames byte for byte. `CPU share`: the "
+          "least share of its core any repeat had over its loops (LAMMPS's % CPU use): below about 0.95 "
+          "something else ran beside it.",
+          ["pair", "N", "variant", "us / atom-step", "spread %", "x dry granular", "x dry granmix", "same frames",
+           "CPU share"],
           lambda r: f"| {r['pair']} | {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | "
-                    f"{r['spread_pct']:.1f} | {r['x_dry_granular']:.2f} | {r['x_dry_granmix']:.2f} | "
-                    f"{({True: 'yes', False: 'NO'}).get(r['frames_identical_to_earlier'], '')} |")
+                    f"{r['spread_pct']:.1f} | {'' if r['x_dry_granular'] is None else format(r['x_dry_granular'], '.2f')} | "
+                    f"{r['x_dry_granmix']:.2f} | "
+                    f"{({True: 'yes', False: 'NO'}).get(r['frames_identical_to_earlier'], '')} | "
+                    f"{'' if r['cpu_share_min'] is None else format(r['cpu_share_min'], '.2f')} |")
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
