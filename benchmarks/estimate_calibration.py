@@ -13,7 +13,10 @@ The fit, in two steps, both medians:
   wet) of its us_cost over the median of its group (style, wet, drum wall, pair-loop generation): what one
   mixture costs relative to the others, learned across every style;
 - us(style, wet) = the median of us_cost / factor(mixture) over the runs of the style and wall the
-  decks use today (pair granular on the region wall, granmix/contact's current pair loop on fix granmix/drum).
+  decks use today (pair granular on the region wall; granmix/contact's pair-loop generation
+  cost.PRICED_KERNEL on fix granmix/drum, from which a newer one is priced by cost.KERNEL_RATIO).
+Pair granular's costs come from runs made before their CPU share was recorded: they are wall
+times of a shared machine, as are the runs without a known share in the factor groups.
 `--holdout TREE` learns factors and style costs without TREE's runs and reports TREE's runs
 against them (out of sample). Writes every run's measured /
 estimated ratio to docs/benchmarks/estimate_calibration.{csv,md}; `--fit` prints the numbers
@@ -31,6 +34,8 @@ from pathlib import Path
 
 from _common import ROOT, kept_run, write
 
+from granmix import cost
+
 TREES = ROOT / "docs" / "results"
 # the accuracy study's points change the stiffness, the slab and the timestep (its neighbour
 # counts and list rebuilds): its runs would teach the mixture factors what is not the mixture
@@ -47,14 +52,13 @@ def cpu_fractions() -> dict[Path, float]:
     for table in TREES.glob("*/cpu_use.csv"):
         with open(table) as fh:
             for row in csv.DictReader(fh):
-                if row["cpu_fraction"] and row["calls_read"] == row["calls"]:
+                if row["cpu_fraction"]:          # cpu_use.py judged it by pipeline.cpu_share's rule
                     out[(table.parent / row["run"] / "run.json").resolve()] = float(row["cpu_fraction"])
     return out
 
 
 def runs() -> list[dict]:
     """Every kept run with its measured core-seconds, group and mixture."""
-    from granmix import cost
     shares = cpu_fractions()
     out = []
     # both layouts of kept trees: <tree>/sims/[<point>/]<run> (all, older studies) and
@@ -129,7 +133,7 @@ def summary(rows: list[dict], key: str = "ratio") -> str:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--fit", action="store_true", help="print the numbers granmix/cost.py should hold")
-    ap.add_argument("--holdout", help="a tree whose runs the factors are not learned from")
+    ap.add_argument("--holdout", help="a tree whose runs neither the factors nor the style costs are learned from")
     args = ap.parse_args()
     rows = runs()
     factor, us = fit(rows)
@@ -160,7 +164,9 @@ def main() -> None:
              "Every kept run of the workflow (docs/results/*/sims): its engine wall time against "
              "granmix/cost.py's N x steps x us(contact style, dry/wet) x factor(mixture). Factors and costs are "
              "medians of these same runs (the script's docstring): in sample. The runs priced are those of "
-             "today's decks (pair granular on the region wall, granmix/contact's current pair loop (run.json `kernel`) on fix granmix/drum); "
+             "today's decks (pair granular on the region wall; granmix/contact's pair-loop generation "
+             f"{cost.PRICED_KERNEL!r} (run.json `kernel`) on fix granmix/drum, a newer one priced from it by "
+             "cost.KERNEL_RATIO); "
              f"granmix/contact's runs on the region wall or with an earlier pair loop ({len(rows) - len(priced)}) only "
              "teach the factors.\n\n"
              f"In sample: {summary(priced)}.\n\n" + holdout_line +

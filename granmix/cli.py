@@ -131,7 +131,7 @@ def _estimate_study(args, cfg) -> int:
                      "steps": s.total_steps, "estimated_s": engine_cost.core_seconds(s, n)})
         print(f"{point:<32} {run:<7} N={n:>6} steps={s.total_steps:>8} {rows[-1]['estimated_s'] / 60:6.1f} core-min")
     total = sum(r["estimated_s"] for r in rows)
-    print(f"study {args.study}: {len(rows)} runs, {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2")
+    print(f"study {args.study}: {len(rows)} runs, {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 if nothing else runs")
     if args.csv and rows:
         write_csv(rows, args.csv)
     return 0

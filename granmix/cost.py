@@ -8,7 +8,8 @@ included. `benchmarks/estimate_calibration.py` fits them from every kept run of 
 (docs/results/*): an atom-step's cost is the run's wall_s / (steps x N) times the CPU share the
 run had of its core (LAMMPS's own "% CPU use" of its loops: run.json `cpu_fraction`, or for
 older runs the tree's cpu_use.csv read from their logs, benchmarks/cpu_use.py), because a run
-beside a third busy process takes longer than it costs. Medians both: a mixture's factor is the
+beside a third busy process takes longer than it costs; where no share is known (every pair
+granular run, a few others), its wall time. Medians both: a mixture's factor is the
 median of its runs' cost over their group's median (style, wet, drum wall, pair-loop
 generation), learned across every style, since what a mixture costs (its contacts per atom:
 3.1-3.9 neighbours per atom for 1:1 and 1.1:1, 5.2-5.5 for 1.3:1 and 1.9:1) is a matter of its
@@ -18,9 +19,9 @@ fix granmix/drum; a newer loop is priced from it by KERNEL_RATIO). The script wr
 measured and estimated time to docs/benchmarks/estimate_calibration.{csv,md}; tests/test_cost.py
 checks these numbers against that table.
 How well it predicts, out of sample (`--holdout TREE`: factors and costs learned without the
-tree): stop 20's long_bond_k4 (36 runs, kernel 3): on CPU time 34 of 34 runs within 20 %
-(0.91-1.10); on wall time 22 of 36 (0.92-1.90), the misses being runs that had 59-90 % of a
-core (stop 20's tests and CI beside them). Earlier, on wall time: stop 13's `all` 26 of 26
+tree): stop 20's long_bond_k4 (36 runs, kernel 3): on CPU time 33 of the 33 runs whose share
+is known within 20 % (0.91-1.15); on wall time 22 of 36 (0.92-1.90), the misses being runs that
+had 65-87 % of a core (stop 20's tests and CI beside them) or whose share is not known. Earlier, on wall time: stop 13's `all` 26 of 26
 (0.81-1.19), stop 16's 21 of 26 (0.70-0.98), stop 18's kernel-3 runs 18 of 18 (0.88-1.17).
 Caveats: a mixture no kept run has simulated costs its style's median (factor 1; the four
 mixtures above span 0.82-1.18), and the largest kept scene holds 3,093 particles, so the
@@ -37,8 +38,8 @@ from .config import expected_count_of_radii
 US_PER_ATOM_STEP = {
     ("granular", False): 0.468,     # 16 runs (wall/gran/region)
     ("granular", True): 0.587,      # 40 runs
-    ("granmix", False): 0.179,      # 24 runs (fix granmix/drum, PRICED_KERNEL: kernel3, cohesion_bond, long_bond_k4)
-    ("granmix", True): 0.199,       # 66 runs
+    ("granmix", False): 0.180,      # 24 runs (fix granmix/drum, PRICED_KERNEL: kernel3, cohesion_bond, long_bond_k4)
+    ("granmix", True): 0.201,       # 66 runs
     ("liggghts", False): 0.543,     # 4 runs (the engines study, stop 14: mesh drum)
     ("liggghts", True): 0.931,      # 4 runs (easo/capillary/viscous)
 }
@@ -57,7 +58,7 @@ US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular",
 # PRICED_KERNEL>), until runs of its own are kept and the costs refit from them
 PRICED_KERNEL = "granmix/contact 3"
 KERNEL_RATIO: dict[str, dict[bool, float]] = {
-    "granmix/contact 4": {False: 1.0, True: 1.0},     # docs/benchmarks/contact_kernel_k4.md
+    "granmix/contact 4": {False: 1.0, True: 1.0},     # not yet measured
 }
 
 
@@ -90,8 +91,8 @@ def kernel_ratio(cost_style: str, wet: bool, kernel: str | None = None) -> float
     costs over one of PRICED_KERNEL, whose runs the granmix costs are fit from; 1 for other styles."""
     if cost_style != "granmix":
         return 1.0
-    if kernel is None:
-        from .engines.lammps.plugin import KERNEL as kernel
+    if kernel is None:                   # the generation today's granmix decks load
+        kernel = engines.get("lammps").kernel({"contact_style": "granmix"})
     return 1.0 if kernel == PRICED_KERNEL else KERNEL_RATIO.get(kernel, {}).get(bool(wet), 1.0)
 
 

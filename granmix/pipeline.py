@@ -323,6 +323,30 @@ def _engine(engine, sim_dir: Path, prog: dict, deck_name: str, log_name: str, la
         write_json(sim_dir / PROGRESS, prog)
 
 
+def result_calls(attempts: list[dict], fresh_deck: str) -> list[dict]:
+    """The engine calls whose frames make a run's result: from its last fresh start on (a killed
+    run of an engine that starts over, or with nothing to resume from, cost time but made no
+    frame of it). wall_s is their sum."""
+    fresh = max((k for k, a in enumerate(attempts) if a["deck"] == fresh_deck), default=0)
+    return attempts[fresh:]
+
+
+CPU_SHARE_COVERAGE = 0.9     # the calls that report their loops must hold this much of the wall time
+
+
+def cpu_share(calls: list[dict]) -> float | None:
+    """The share of its cores a run had: the CPU over the wall core-seconds of the loops of its
+    calls that ran to their end and reported them (engines.loop_cpu; `loop_core_s`,
+    `loop_cpu_core_s`). None when those calls hold under CPU_SHARE_COVERAGE of the calls' wall
+    time: a killed or failed call never reports, and an engine without the report (LIGGGHTS)
+    none at all."""
+    timed = [a for a in calls if a.get("outcome") == "ok" and a.get("loop_core_s")]
+    total = sum(a.get("wall_s") or 0.0 for a in calls)
+    if not timed or sum(a["wall_s"] for a in timed) < CPU_SHARE_COVERAGE * total:
+        return None
+    return sum(a["loop_cpu_core_s"] for a in timed) / sum(a["loop_core_s"] for a in timed)
+
+
 def simulate(sim_dir, label: str, ranks: int | None = None, cfg: Config | None = None) -> None:
     """Run the engine; dump.txt.gz and run.json appear only after a complete, successful run.
 
@@ -425,12 +449,9 @@ def _simulate_scene(sim_dir: Path, label: str, ranks: int | None) -> None:
     steps = scene["settle_steps"] + scene["rotate_steps"]
     last_log = next((a["log"] for a in reversed(prog["attempts"]) if a.get("outcome") == "ok"), engine.LOG)
     thermo = engine.last_thermo((sim_dir / last_log).read_text()) if (sim_dir / last_log).exists() else {}
-    # the calls whose frames make the result: from the last fresh start on (a killed run of an
-    # engine that starts over, or with nothing to resume from, cost time but made no frame of it)
-    fresh = max((k for k, a in enumerate(prog["attempts"]) if a["deck"] == engine.FRESH_DECK), default=0)
-    wall = sum(a["wall_s"] for a in prog["attempts"][fresh:])
+    calls = result_calls(prog["attempts"], engine.FRESH_DECK)
+    wall = sum(a["wall_s"] for a in calls)
     wall_all = sum(a["wall_s"] for a in prog["attempts"])
-    timed = [a for a in prog["attempts"][fresh:] if a.get("loop_core_s")]
     record = {
         "final_thermo": thermo,
         "sim": scene["sim"], "profile": scene["profile"], "engine": f"{engine.NAME} {engine.version()}",
@@ -441,11 +462,9 @@ def _simulate_scene(sim_dir: Path, label: str, ranks: int | None) -> None:
         "radius_m": list(scene["radius"]),
         "wall_s": wall, "wall_s_all_calls": wall_all, "mpi_ranks": ranks, "steps": steps, "n_particles": scene["n_particles"],
         "us_per_atom_step": wall / (steps * scene["n_particles"]) * 1e6,
-        # the engines' CPU time over their wall time in their run loops (LAMMPS's "% CPU use"),
-        # over the calls that report it: under 1 when the run shared its cores with other
-        # processes, which lengthens wall_s but not what the run costs (granmix/cost.py)
-        "cpu_fraction": (sum(a["loop_cpu_core_s"] for a in timed) / sum(a["loop_core_s"] for a in timed)
-                         if timed else None),
+        # under 1 when the run shared its cores with other processes, which lengthens wall_s but
+        # not what the run costs (granmix/cost.py); None when unknown (cpu_share)
+        "cpu_fraction": cpu_share(calls),
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
         "timestep_limits": scene["timestep_limits"],
         "revolutions": scene["revolutions"], "rotate_steps": scene["rotate_steps"], "digest": scene["digest"],

@@ -132,3 +132,18 @@ def test_estimate_names_a_mixture_it_has_never_priced(raw, tmp_path, capsys):
     rows = {line.split()[0]: line for line in capsys.readouterr().out.splitlines() if line.strip()}
     assert "no kept run of this mixture" in rows["9x"] and "no kept run" not in rows["4c"]
     assert "if nothing else runs" in rows["total"]
+
+
+def test_a_runs_cpu_share_needs_the_calls_that_report_it_to_hold_90_percent_of_its_time():
+    """pipeline.cpu_share: loop CPU over loop wall of the calls that ran to their end; no share
+    when a killed call (which never reports) holds more than 10 % of the wall time."""
+    from granmix import pipeline
+    ok = {"outcome": "ok", "wall_s": 100.0, "loop_core_s": 90.0, "loop_cpu_core_s": 45.0}
+    ok2 = {"outcome": "ok", "wall_s": 100.0, "loop_core_s": 90.0, "loop_cpu_core_s": 90.0}
+    assert pipeline.cpu_share([ok, ok2]) == pytest.approx(135 / 180)
+    assert pipeline.cpu_share([ok, {"outcome": "killed", "wall_s": 10.0}]) == pytest.approx(0.5)
+    assert pipeline.cpu_share([ok, {"outcome": "killed", "wall_s": 12.0}]) is None
+    assert pipeline.cpu_share([{"outcome": "ok", "wall_s": 5.0}]) is None          # LIGGGHTS: no report
+    # the calls of the result start at the last fresh deck
+    calls = [{"deck": "in.lammps"}, {"deck": "in.lammps"}, {"deck": "resume.lammps"}]
+    assert pipeline.result_calls(calls, "in.lammps") == calls[1:]

@@ -53,7 +53,7 @@ def test_a_run_records_whether_the_engine_had_its_core(flowing_drum):
     assert 0.05 < run["cpu_fraction"] <= 1.02, run["cpu_fraction"]
     calls = [a for a in run["engine_calls"] if a.get("loop_core_s")]
     assert calls and all(0 < a["loop_cpu_core_s"] <= 1.02 * a["loop_core_s"] for a in calls)
-    assert sum(a["loop_core_s"] for a in calls) <= run["wall_s"]          # loops are part of the call
+    assert sum(a["loop_core_s"] for a in calls) <= run["wall_s"] * run["mpi_ranks"]   # loops are part of the calls
 
 
 def test_dry_surface_angle_settles(flowing_drum):

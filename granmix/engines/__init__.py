@@ -94,11 +94,12 @@ _CPU_USE = re.compile(r"^([0-9.]+)% CPU use with (\d+) MPI tasks", re.M)
 
 def loop_cpu(log: str) -> tuple[float, float] | None:
     """(wall core-seconds, CPU core-seconds) of every run loop of a LAMMPS log: each loop's time
-    times its ranks, and what LAMMPS itself reports after it ("X% CPU use": the ranks' mean CPU
-    time over the loop's wall time). Their ratio says whether the engine had its cores: on a
+    times its cores ("on N procs": ranks x threads), and what LAMMPS itself reports after it
+    ("X% CPU use with P MPI tasks": each rank's CPU time, all its threads, over the loop's
+    time), i.e. time x P x X / 100. Their ratio says whether the engine had its cores: on a
     machine with more busy processes than cores a run takes longer than it costs, and its wall
     time is then no measure of its cost (granmix/cost.py). None when a loop has no such line
-    (LIGGGHTS 3.8 prints none) or the log no loop."""
+    (LIGGGHTS 3.8 prints none; LAMMPS none for `run ... post no`) or the log no loop."""
     loops, uses = list(_LOOP.finditer(log)), list(_CPU_USE.finditer(log))
     if not loops:
         return None
@@ -108,9 +109,9 @@ def loop_cpu(log: str) -> tuple[float, float] | None:
         use = next((u for u in uses if loop.end() <= u.start() < end), None)
         if use is None:
             return None
-        core_s = float(loop.group(1)) * int(loop.group(2))
-        wall += core_s
-        cpu += core_s * float(use.group(1)) / 100.0
+        seconds = float(loop.group(1))
+        wall += seconds * int(loop.group(2))
+        cpu += seconds * int(use.group(2)) * float(use.group(1)) / 100.0
     return wall, cpu
 
 
