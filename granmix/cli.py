@@ -6,7 +6,7 @@ import json
 import sys
 
 from . import phase
-from .config import ConfigError, load, pair
+from .config import ConfigError, load_workflow, pair, parse
 
 # classify's pair options and the config case keys they stand for: the pair is validated
 # by config.pair, the rules (ranges) of every config case
@@ -14,6 +14,23 @@ PAIR_OPTIONS = {"R1": "R1_mm", "R2": "R2_mm", "rho1": "rho1_g_cm3", "rho2": "rho
                 "theta1": "theta1_deg", "theta2": "theta2_deg"}
 OPTION_OF = {v: k for k, v in PAIR_OPTIONS.items()} | {"surface_tension_N_m": "gamma"}
 GAMMA = 0.072       # N/m, water: --gamma when not given
+
+def _config_args(p) -> None:
+    """--config (the base file) and --configfile (merged on top, as snakemake --configfile does)."""
+    p.add_argument("--config", default="config.yaml", help="the base config (default: config.yaml)")
+    p.add_argument("--configfile", nargs="+", default=[], metavar="F",
+                   help="files merged on top of it in order, mappings key by key (as snakemake --configfile)")
+
+
+def _load_raw(args) -> dict:
+    """The raw config these arguments name: --config, then every --configfile merged on it."""
+    return load_workflow(args.configfile, {}, default=args.config)[0]
+
+
+def load(args, fidelity: str | None = None):
+    """The validated config these arguments name, for profile `fidelity`."""
+    return parse(_load_raw(args), fidelity)
+
 
 
 def _option(section: str, key: str) -> str:
@@ -27,7 +44,7 @@ def _classify(args) -> int:
               f"not both (got case {args.case!r} and --{given[0]})", file=sys.stderr)
         return 2
     if args.case is not None:
-        cfg = load(args.config)
+        cfg = load(args)
         if args.case not in cfg.cases:
             print(f"classify: no case {args.case!r} in {args.config}", file=sys.stderr)
             return 2
@@ -60,13 +77,14 @@ def _estimate(args) -> int:
     from . import cost as engine_cost, packing
     from .config import expected_count
     from .scene import derive, not_simulated, resolving_drum_in_large_d
-    cfg = load(args.config, args.fidelity)
+    cfg = load(args, args.fidelity)
     if args.study:
         return _estimate_study(args, cfg)
     prof = cfg.profile
     total = longest = 0.0
-    print(f"profile {cfg.fidelity}: estimated serial cost per simulation ({prof.replicates} replicate(s) each)")
-    print(f"{'sim':>5} {'cases':<10} {'N':>6} {'steps':>8} {'dt (s)':>9} {'rev':>5} {'est (min)':>9}  resolution")
+    print(f"profile {cfg.fidelity}: estimated engine core-minutes per simulation, all its {prof.replicates} "
+          f"seed(s) together (core-min)")
+    print(f"{'sim':>5} {'cases':<10} {'N':>6} {'steps':>8} {'dt (s)':>9} {'rev':>5} {'core-min':>9}  resolution")
 
     def cost(c, sim):
         s = derive(c, sim)
@@ -92,7 +110,7 @@ def _estimate(args) -> int:
             note = (f"UNRESOLVED ({s.unresolved}){'' if not skipped else ', not simulated'}; resolving: "
                     f"{d:.0f} large diameters, N ~ {n2:.0f}, ~{est2 / 60:.0f} core-min")
         if engine_cost.mixture_key(s.radius) not in engine_cost.MIXTURE_FACTOR:
-            note += "; no kept run of this mixture: priced at its style's median (factor 1)"
+            note += f"; {engine_cost.unpriced_note(s.radius)}"
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
               f"{s.revolutions:>5.2g} {est / 60:>9.1f}  {note}")
     style = engine_cost.style_of(prof.engine, prof.contact_style)
@@ -112,12 +130,11 @@ def _estimate_study(args, cfg) -> int:
     core-seconds (granmix/cost.py); --csv keeps the list, so that a study's estimate can be
     written down before it runs and checked against its measured times after."""
     from . import accuracy, cost as engine_cost, packing
-    from .config import load_raw
     from .records import write_csv
     if args.study not in cfg.studies:
         print(f"estimate: config.yaml has no study section {args.study!r}", file=sys.stderr)
         return 2
-    raw = load_raw(args.config)
+    raw = _load_raw(args)
     pts = accuracy.points(raw, cfg, args.study)
     scns = accuracy.scenes(pts)
     rows = []
@@ -140,7 +157,7 @@ def _estimate_study(args, cfg) -> int:
 def _status(args) -> int:
     from pathlib import Path
     from . import status
-    cfg = load(args.config, args.fidelity)
+    cfg = load(args, args.fidelity)
     print(status.render(status.table(cfg, Path(args.results)), profile=cfg.fidelity))
     return 0
 
@@ -161,7 +178,7 @@ def _floor(args) -> int:
     from . import mixing, packing, stats
     from .records import write_csv
     from .scene import derive
-    cfg = load(args.config, args.fidelity)
+    cfg = load(args, args.fidelity)
     a = cfg.analysis
     rows = []
     for sim in cfg.sims():
@@ -212,7 +229,7 @@ def _protocols(args) -> int:
             profile = _tree_profile(res, "--results")     # the tree's own
         except ValueError:
             profile = None                                # nothing judged yet: config.yaml's
-    cfg = load(args.config, profile)
+    cfg = load(args, profile)
     k = cfg.analysis.verdict_measure.removesuffix("_corr")
     rows = []
 
@@ -316,7 +333,7 @@ def _report(args) -> int:
         if args.rejudge and out.resolve() == res.resolve():
             raise ValueError("--rejudge: the page's verdicts would differ from the tree's own check.json: "
                              "write it elsewhere with --out DIR")
-        beside = [_beside_tree(args.config, spec) for spec in args.beside or []]
+        beside = [_beside_tree(args, spec) for spec in args.beside or []]
         labels = [b[0] for b in beside]
         if len(set(labels)) < len(labels):
             raise ValueError(f"--beside: two trees labelled alike ({', '.join(labels)}): name them DIR=LABEL")
@@ -325,7 +342,7 @@ def _report(args) -> int:
     except ValueError as err:
         print(err, file=sys.stderr)
         return 2
-    cfg = load(args.config, profile)
+    cfg = load(args, profile)
     missing = [str(res / c / f) for c in cfg.cases for f in ("is.json", "phase.json")
                if not (res / c / f).is_file()] + [str(res / c / "check.json") for c in cfg.wet_cases()
                                                    if not (res / c / "check.json").is_file()]
@@ -362,13 +379,13 @@ def _tree_profile(tree, flag: str) -> str:
     return profiles.pop()
 
 
-def _beside_tree(config_path: str, spec: str):
+def _beside_tree(args, spec: str):
     """--beside DIR[=LABEL]: a results tree (its profile read from its cases' is.json) to show
     beside the report's own; the label defaults to the profile and the folder's name."""
     from pathlib import Path
     folder, _, label = spec.partition("=")
     profile = _tree_profile(folder, "--beside")
-    return (label or f"{profile} ({Path(folder).name})", load(config_path, profile), Path(folder))
+    return (label or f"{profile} ({Path(folder).name})", load(args, profile), Path(folder))
 
 
 def _remeasure(args) -> int:
@@ -377,7 +394,7 @@ def _remeasure(args) -> int:
     from pathlib import Path
     from . import pipeline, report
     from .records import ResultError
-    cfg = load(args.config, args.fidelity)
+    cfg = load(args, args.fidelity)
     res = Path(args.results)
     try:
         pipeline.remeasure(cfg, res)
@@ -395,7 +412,7 @@ def _equivalence(args) -> int:
     from pathlib import Path
     from . import equivalence
     from .records import write_csv, write_text
-    cfg = load(args.config)
+    cfg = load(args)
     try:
         rows = equivalence.compare_folders(Path(args.reference), Path(args.candidate), args.sims,
                                            cfg.analysis.verdict_sigma, args.from_fraction)
@@ -421,33 +438,33 @@ def main(argv=None) -> int:
     sub = ap.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("classify", help="Li & McCarthy phase of a case or of any pair")
     c.add_argument("case", nargs="?")
-    c.add_argument("--config", default="config.yaml")
+    _config_args(c)
     for k, unit in (("R1", "mm"), ("R2", "mm"), ("rho1", "g/cm^3"), ("rho2", "g/cm^3"),
                     ("theta1", "deg"), ("theta2", "deg")):
         c.add_argument(f"--{k}", type=float, help=unit)
     c.add_argument("--gamma", type=float, default=None,
                    help=f"surface tension, N/m (Bond numbers only; default {GAMMA})")
     e = sub.add_parser("estimate", help="particle counts and serial cost of a profile")
-    e.add_argument("--config", default="config.yaml")
+    _config_args(e)
     e.add_argument("--fidelity", default=None)
     e.add_argument("--study", default=None, help="every run of this study (config.yaml section) instead")
     e.add_argument("--csv", default=None, help="with --study: the runs and their estimates as csv")
     st = sub.add_parser("status", help="done / running / waiting / failed for every case")
-    st.add_argument("--config", default="config.yaml")
+    _config_args(st)
     st.add_argument("--fidelity", default=None)
     st.add_argument("--results", default="results")
     fl = sub.add_parser("floor", help="floor-corrected IS of each case's start and of its shuffled (mixed) bed")
-    fl.add_argument("--config", default="config.yaml")
+    _config_args(fl)
     fl.add_argument("--fidelity", default=None)
     fl.add_argument("--frames", type=int, default=20, help="shuffled frames averaged")
     fl.add_argument("--csv", default=None)
     pr = sub.add_parser("protocols", help="each wet verdict under the current and the previous protocol")
-    pr.add_argument("--config", default="config.yaml")
+    _config_args(pr)
     pr.add_argument("--fidelity", default=None)
     pr.add_argument("--results", default="results")
     pr.add_argument("--csv", default=None)
     rp = sub.add_parser("report", help="summary.csv and report.html again from a results tree of kept JSON")
-    rp.add_argument("--config", default="config.yaml")
+    _config_args(rp)
     rp.add_argument("--fidelity", default=None)
     rp.add_argument("--results", default="results", help="the results tree (default: results)")
     rp.add_argument("--beside", action="append", metavar="DIR[=LABEL]",
@@ -463,12 +480,12 @@ def main(argv=None) -> int:
                         description="Every finished run of a results tree (its dumps kept) measured again by this "
                                     "code, then its case files, verdicts, summary.csv and report.html, without "
                                     "simulating: for runs whose deck came from other code (README: Outputs).")
-    rm.add_argument("--config", default="config.yaml")
+    _config_args(rm)
     rm.add_argument("--fidelity", default=None, help="the profile the tree was made with (default: config.yaml's)")
     rm.add_argument("--results", default="results", help="the results tree (default: results)")
     eq = sub.add_parser("equivalence", help="two contact kernels on the same scenes: same IS, surface angle, "
                                             "wall following within n sigma?")
-    eq.add_argument("--config", default="config.yaml")
+    _config_args(eq)
     eq.add_argument("--reference", required=True, help="folder of runs (<sim>, <sim>+r2, ...), e.g. pair granular")
     eq.add_argument("--candidate", required=True, help="folder of the same runs with the other kernel")
     eq.add_argument("--sims", nargs="+", required=True)

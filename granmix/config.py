@@ -325,6 +325,11 @@ def _ref(d: dict, key: str, section: str, what: str, regex=NAME_RE, chars: str =
     return _name(v, f"{_where(section, key)} = {_show(v)}", what, regex, chars)
 
 
+# the paper's units of config.yaml, named when a value is out of range (a value in SI is the
+# likely slip: 0.0005 for a 0.5 mm radius, 2500 for 2.5 g/cm^3)
+UNIT_OF_SUFFIX = {"_mm": "in mm, not m", "_g_cm3": "in g/cm^3, not kg/m^3", "_deg": "in degrees, not radians"}
+
+
 def _num(d: dict, key: str, section: str, *, lo=None, hi=None, lo_open=False, hi_open=False,
          integer=False, default: Any = ..., allow_none=False, where=None, reason: str | None = None):
     at = (where or _where)(section, key)
@@ -341,11 +346,13 @@ def _num(d: dict, key: str, section: str, *, lo=None, hi=None, lo_open=False, hi
         raise ConfigError(f"{at} = {_show(v)}: must be finite")
     if integer and isinstance(v, float) and not v.is_integer():
         raise ConfigError(f"{at} = {_show(v)}: must be a whole number")
+    unit = next((u for suffix, u in UNIT_OF_SUFFIX.items() if str(key).endswith(suffix)), None)
     if lo is not None and (v <= lo if lo_open else v < lo):
-        raise ConfigError(f"{at} = {_show(v)}: must be {'>' if lo_open else '>='} {lo}")
+        raise ConfigError(f"{at} = {_show(v)}: must be {'>' if lo_open else '>='} {lo}"
+                          + (f" ({unit})" if unit else ""))
     if hi is not None and (v >= hi if hi_open else v > hi):
         raise ConfigError(f"{at} = {_show(v)}: must be {'<' if hi_open else '<='} {hi}"
-                          + (f" ({reason})" if reason else ""))
+                          + (f" ({reason})" if reason else f" ({unit})" if unit else ""))
     try:
         return int(v) if integer else float(v)
     except OverflowError:                # an int beyond any float, with no upper bound

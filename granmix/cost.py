@@ -80,6 +80,18 @@ def mixture_factor(radii) -> float:
     return MIXTURE_FACTOR.get(mixture_key(radii), 1.0)
 
 
+def unpriced_note(radii) -> str:
+    """What `estimate` says of a mixture no kept run has simulated: it is priced at factor 1,
+    and how far the kept mixtures' factors range (the nearest by size ratio named)."""
+    small, large = mixture_key(radii)
+    ratio = large / small
+    near = min(MIXTURE_FACTOR, key=lambda m: abs(m[1] / m[0] - ratio))
+    lo, hi = min(MIXTURE_FACTOR.values()), max(MIXTURE_FACTOR.values())
+    return (f"no kept run of this mixture (size ratio {ratio:.2g}): priced at x1, where the kept mixtures "
+            f"cost x{lo:.2f}-{hi:.2f} (nearest by size ratio: {near[0]:g}/{near[1]:g} mm, ratio "
+            f"{near[1] / near[0]:.2g}, x{MIXTURE_FACTOR[near]:.2f})")
+
+
 def style_of(engine: str, contact_style: str) -> str:
     """The row of the table a run is priced by: the contact style for LAMMPS, the engine for
     LIGGGHTS (engines.<name>.cost_style)."""

@@ -147,3 +147,22 @@ def test_a_runs_cpu_share_needs_the_calls_that_report_it_to_hold_90_percent_of_i
     # the calls of the result start at the last fresh deck
     calls = [{"deck": "in.lammps"}, {"deck": "in.lammps"}, {"deck": "resume.lammps"}]
     assert pipeline.result_calls(calls, "in.lammps") == calls[1:]
+
+
+def test_the_cli_merges_configfiles_on_config_yaml_as_snakemake_does(raw, tmp_path, capsys):
+    """--configfile F: a file holding only a new case is merged on config.yaml (mappings key by
+    key), as `snakemake --configfile F` merges it; a value in SI where config.yaml takes the
+    paper's units is refused in one line that names the unit."""
+    import yaml
+    from granmix import cli
+    base = tmp_path / "config.yaml"
+    base.write_text(yaml.safe_dump(raw))
+    extra = tmp_path / "extra.yaml"
+    extra.write_text(yaml.safe_dump({"cases": {"6a": dict(raw["cases"]["4c"], R1_mm=0.5)}}))
+    assert cli.main(["estimate", "--config", str(base), "--configfile", str(extra), "--fidelity", "smoke"]) == 0
+    out = capsys.readouterr().out
+    assert any(line.split()[:1] == ["6a"] for line in out.splitlines()) and " 4c " in out
+    extra.write_text(yaml.safe_dump({"cases": {"6a": dict(raw["cases"]["4c"], R1_mm=0.0005)}}))
+    assert cli.main(["estimate", "--config", str(base), "--configfile", str(extra)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "case 6a: R1_mm = 0.0005: must be >= 0.01 (in mm, not m)" in err[0]
