@@ -116,8 +116,8 @@ def _estimate(args) -> int:
     style = engine_cost.style_of(prof.engine, prof.contact_style)
     print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 if nothing else runs "
           f"({prof.engine} {style}: "
-          f"{engine_cost.us_per_atom_step(style, False):g} us per atom-step dry"
-          + (f", {engine_cost.us_per_atom_step(style, True):g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
+          f"{engine_cost.us_per_atom_step(style, False):.3g} us per atom-step dry"
+          + (f", {engine_cost.us_per_atom_step(style, True):.3g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
              else "") + ", times each mixture's factor, granmix/cost.py)")
     if longest > total:
         print(f"runs without a plateau are lengthened by {prof.revolutions_step:g} revolutions up to "

@@ -58,7 +58,10 @@ US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular",
 # PRICED_KERNEL>), until runs of its own are kept and the costs refit from them
 PRICED_KERNEL = "granmix/contact 3"
 KERNEL_RATIO: dict[str, dict[bool, float]] = {
-    "granmix/contact 4": {False: 1.0, True: 1.0},     # not yet measured
+    # stop 21, docs/benchmarks/contact_kernel_k4.md (4 interleaved repeats against 93d0dd1's
+    # generation 3, idle machine): medians over 4c/4i and 4a/4d at N = 2000 and 8000 (dry 0.93-1.00,
+    # the same frames; wet 0.92-1.03)
+    "granmix/contact 4": {False: 0.985, True: 0.968},
 }
 
 
