@@ -16,3 +16,10 @@ cd .runs/s24 && PYTHONPATH=$PWD .venv/bin/snakemake -j2 results/4i/check.json re
 #     --config fidelity=long_bond 'profiles={"long_bond": {"replicates": 4}}'
 # protocols.{txt,csv}: python -m granmix protocols --fidelity long_bond --results results (code of 8e5a108)
 # copied here by .runs/keep-s27.sh (case JSON, protocols, every finished run's is/run/scene.json)
+# stop 21: the 4b family, 4h first (the like-wetting pair, whose prediction does not depend on the
+# unlike-pair contact-angle rule; chosen before any 4b-family verdict existed), in the same worktree
+# at 8e5a108 (.runs/s29-run.sh; 13:45-15:12, then 4e and 4k started, resumable):
+#   for c in 4h 4e 4k; do PYTHONPATH=$PWD .venv/bin/snakemake -j2 results/$c/check.json \
+#     --config fidelity=long_bond 'profiles={"long_bond": {"replicates": 4}}'; done
+# protocols.{txt,csv} (code of this stop), the copy (.runs/keep-s29.sh: keep-s27.sh, 4e/4k's lone
+# phase.json dropped), cpu_use.csv: benchmarks/cpu_use.py --tree docs/results/long_bond_k4 --runs .runs/s24/results
