@@ -42,8 +42,8 @@ def interleaved(decks: dict, repeats: int, label: str, engine_of: dict | None = 
             eng.run(d / eng.FRESH_DECK, d, label=f"benchmark {v} {label}")
             log = (d / eng.LOG).read_text()
             times[v].append(loop_time(log))
-            loops = engines.loop_cpu(log)
-            if shares is not None and loops:
+            loops = engines.loop_cpu(log) if shares is not None else None
+            if loops:
                 shares.setdefault(v, []).append(loops[1] / loops[0])
     return times
 

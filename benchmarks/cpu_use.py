@@ -5,7 +5,7 @@ run.json recorded `cpu_fraction` (granmix/pipeline.py) say nothing of the load t
 Their logs survive in the run folder they were made in (a worktree's results/...): this reads,
 for every kept run, the log of each engine call its run.json counts (pipeline.result_calls, as
 wall_s does) that ran to its end, takes the loops' wall and CPU core-seconds as LAMMPS reported
-them (engines.loop_cpu), and judges them by the rule run.json's own `cpu_fraction` follows
+them (pipeline.loop_record, as each call records them now), and judges them by the rule run.json's own `cpu_fraction` follows
 (pipeline.cpu_share: no share unless the calls read hold 90 % of the wall time). A raw folder
 whose progress.json does not hold the kept run's calls (another run in the same place) is
 skipped and named. Writes <tree>/cpu_use.csv; benchmarks/estimate_calibration.py reads it. No
@@ -40,11 +40,8 @@ def one(kept: Path, raw: Path) -> dict | None:
     if not calls or any(a["started"] not in made for a in calls):
         return None
     for a in calls:
-        log = raw / a["log"]
-        loops = engines.loop_cpu(log.read_text(errors="replace")) \
-            if a.get("outcome") == "ok" and log.is_file() else None
-        if loops:
-            a |= {"loop_core_s": loops[0], "loop_cpu_core_s": loops[1]}
+        if a.get("outcome") == "ok":         # as pipeline._engine records a call that ran to its end
+            a |= pipeline.loop_record(raw / a["log"])
     read = [a for a in calls if a.get("loop_core_s")]
     share = pipeline.cpu_share(calls)
     return {"calls": len(calls), "calls_read": len(read),

@@ -6,7 +6,7 @@ granmix/cost.py's model predicts N x steps x us(contact_style, wet) x factor(mix
 What an atom-step costs (`us_cost`) is its wall time times the CPU share the run had of its
 core where that is known (run.json's `cpu_fraction`, or the tree's cpu_use.csv read from the
 logs by benchmarks/cpu_use.py), else its wall time: a run beside a third busy process takes
-longer than it costs (stop 20's long_bond runs: shares 0.59-1.00), and the model prices cost.
+longer than it costs (stop 20's long_bond runs: shares 0.65-1.00), and the model prices cost.
 
 The fit, in two steps, both medians:
 - factor(mixture) = the median over every kept run of that mixture (any style, wall, dry or

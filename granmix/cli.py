@@ -15,6 +15,7 @@ PAIR_OPTIONS = {"R1": "R1_mm", "R2": "R2_mm", "rho1": "rho1_g_cm3", "rho2": "rho
 OPTION_OF = {v: k for k, v in PAIR_OPTIONS.items()} | {"surface_tension_N_m": "gamma"}
 GAMMA = 0.072       # N/m, water: --gamma when not given
 
+
 def _config_args(p) -> None:
     """--config (the base file) and --configfile (merged on top, as snakemake --configfile does)."""
     p.add_argument("--config", default="config.yaml", help="the base config (default: config.yaml)")
@@ -30,7 +31,6 @@ def _load_raw(args) -> dict:
 def load(args, fidelity: str | None = None):
     """The validated config these arguments name, for profile `fidelity`."""
     return parse(_load_raw(args), fidelity)
-
 
 
 def _option(section: str, key: str) -> str:

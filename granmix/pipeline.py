@@ -310,17 +310,21 @@ def _engine(engine, sim_dir: Path, prog: dict, deck_name: str, log_name: str, la
     try:
         wall = engine.run(sim_dir / deck_name, sim_dir, log_name=log_name, label=label, ranks=ranks,
                           variables=variables)
-        attempt |= {"wall_s": wall, "outcome": "ok"}
-        loops = engines.loop_cpu((sim_dir / log_name).read_text(errors="replace")) \
-            if (sim_dir / log_name).exists() else None
-        if loops:                            # did the engine have its cores (cpu_fraction)?
-            attempt |= {"loop_core_s": loops[0], "loop_cpu_core_s": loops[1]}
+        attempt |= {"wall_s": wall, "outcome": "ok"} | loop_record(sim_dir / log_name)
         return wall
     except EngineError as err:
         attempt |= {"wall_s": time.perf_counter() - t0, "outcome": "failed", "error": str(err)}
         raise
     finally:
         write_json(sim_dir / PROGRESS, prog)
+
+
+def loop_record(log: Path) -> dict:
+    """What a finished engine call's log says of its loops, for the call's record: their wall and
+    CPU core-seconds (engines.loop_cpu), whether the engine had its cores (cpu_share); {} when
+    the log reports none."""
+    loops = engines.loop_cpu(log.read_text(errors="replace")) if log.is_file() else None
+    return {"loop_core_s": loops[0], "loop_cpu_core_s": loops[1]} if loops else {}
 
 
 def result_calls(attempts: list[dict], fresh_deck: str) -> list[dict]:
