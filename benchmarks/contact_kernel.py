@@ -28,11 +28,12 @@ import tarfile
 import io
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from _common import OUT, ROOT, arguments, interleaved, write
 
-from granmix import config, scene
+from granmix import config, dump, overlaps, scene
 
 from granmix.engines import lammps
 
@@ -71,6 +72,33 @@ def same_frames(a: Path, b: Path) -> bool:
     return (a / "frames.part").read_bytes() == (b / "frames.part").read_bytes()
 
 
+def contacts_per_atom(workdir: Path, info: dict) -> float:
+    """Touching pairs per atom, the mean of the frames at the start and the end of the timed loop:
+    the pair loop's work, which a cohesive bed makes larger than its dry partner's."""
+    per_frame = []
+    for f in dump.frames(Path(workdir) / "frames.part"):
+        pos = np.column_stack([f["x"], f["y"], f["z"]])
+        per_frame.append(len(overlaps.overlaps(pos, f["radius"], info["slab_depth"], 1.05 * info["drum_radius"])) / f.n)
+    return float(np.mean(per_frame))
+
+
+def pair_seconds(log: str) -> float:
+    """LAMMPS' `Pair` row (average over ranks) of the last run: the pair loop's time."""
+    return float(re.findall(r"^Pair\s*\|\s*[0-9.eE+-]+\s*\|\s*([0-9.eE+-]+)", log, re.M)[-1])
+
+
+def bridges_per_atom(log: str, n: int) -> float | None:
+    """Mean of the thermo column c_bridges[1] (bridges held: at contact and stretched) over the
+    last run's thermo lines, per atom; None for a dry deck."""
+    last = log[:log.rindex("Loop time of")]
+    head = last[last.rindex("Step"):].splitlines()
+    cols = head[0].split()
+    if "c_bridges[1]" not in cols:
+        return None
+    k = cols.index("c_bridges[1]")
+    return statistics.mean(float(line.split()[k]) for line in head[1:] if line.strip()) / n
+
+
 def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir: Path, pair,
             earlier: Path) -> dict:
     k, style = VARIANTS[variant]
@@ -82,7 +110,7 @@ def prepare(raw: dict, n: int, variant: str, steps: int, settle: float, workdir:
     s = scene.derive(cfg, pair[k])
     s.rotate_steps = steps
     s.dump_every = steps                       # one frame at the start and the end
-    info = lammps.write(s, workdir) | {"steps": steps}
+    info = lammps.write(s, workdir) | {"steps": steps, "slab_depth": s.slab_depth, "drum_radius": s.drum_radius}
     if variant.endswith(EARLIER):              # the deck loads the copy beside it
         shutil.copy(earlier, Path(workdir) / "granmix_bridge.so")
     return info
@@ -112,6 +140,8 @@ def main() -> None:
             ref = (statistics.median(times["dry granular"]) / prepared["dry granular"][1]["n_particles"]
                    if "dry granular" in times else None)
             new_dry = statistics.median(times["dry granmix"]) / prepared["dry granmix"][1]["n_particles"]
+            dry_contacts = contacts_per_atom(*prepared["dry granmix"])
+            dry_pair = pair_seconds((prepared["dry granmix"][0] / lammps.LOG).read_text())
             for v, (d, info) in prepared.items():
                 t = statistics.median(times[v])
                 twin = f"{v}, {EARLIER}"
@@ -125,6 +155,12 @@ def main() -> None:
                              "x_dry_granular": round(per / ref, 3) if ref else None,
                              "x_dry_granmix": round(per / new_dry, 3),
                              "frames_identical_to_earlier": same,
+                             "contacts_per_atom": round(contacts := contacts_per_atom(d, info), 3),
+                             "bridges_per_atom": (round(b, 3) if (b := bridges_per_atom(
+                                 log := (d / lammps.LOG).read_text(), info["n_particles"])) is not None else None),
+                             "pair_x_dry_granmix": round(pair_seconds(log) / dry_pair, 3),
+                             "pair_x_dry_granmix_per_contact": round(pair_seconds(log) / dry_pair * dry_contacts
+                                                                     / contacts, 3),
                              "cpu_share_min": round(min(shares[v]), 3) if shares.get(v) else None})
                 print(rows[-1])
     write(rows, args.stem,
@@ -132,14 +168,21 @@ def main() -> None:
           f"{args.steps} steps (LAMMPS loop time) and their spread, only `contact_style` changed, "
           "and, in the `earlier kernel` rows, the plugin built from the sources and flags of "
           f"{args.earlier} in place of this checkout's, `benchmarks/contact_kernel.py`. `same frames`: "
-          "whether this kernel's run wrote the earlier kernel's frames byte for byte. `CPU share`: the "
+          "whether this kernel's run wrote the earlier kernel's frames byte for byte. `contacts`: touching "
+          "pairs per atom, the mean of the frames at the start and the end of the timed loop (a cohesive "
+          "bed holds more than its dry partner); `bridges`: bridges held per atom (at contact and "
+          "stretched), the mean of the loop's thermo lines; `pair x dry`: LAMMPS' Pair time over the dry "
+          "granmix run's, and `per contact` that divided by the ratio of contacts (the pair loop's cost at "
+          "the dry bed's contacts, the stretched bridges included). `CPU share`: the "
           "least share of its core any repeat had over its loops (LAMMPS's % CPU use): below about 0.95 "
           "something else ran beside it.",
-          ["pair", "N", "variant", "us / atom-step", "spread %", "x dry granular", "x dry granmix", "same frames",
-           "CPU share"],
+          ["pair", "N", "variant", "us / atom-step", "spread %", "x dry granular", "x dry granmix", "contacts",
+           "bridges", "pair x dry", "per contact", "same frames", "CPU share"],
           lambda r: f"| {r['pair']} | {r['n_particles']} | {r['variant']} | {r['us_per_atom_step']:.3f} | "
                     f"{r['spread_pct']:.1f} | {'' if r['x_dry_granular'] is None else format(r['x_dry_granular'], '.2f')} | "
-                    f"{r['x_dry_granmix']:.2f} | "
+                    f"{r['x_dry_granmix']:.2f} | {r['contacts_per_atom']:.2f} | "
+                    f"{'' if r['bridges_per_atom'] is None else format(r['bridges_per_atom'], '.2f')} | "
+                    f"{r['pair_x_dry_granmix']:.2f} | {r['pair_x_dry_granmix_per_contact']:.2f} | "
                     f"{({True: 'yes', False: 'NO'}).get(r['frames_identical_to_earlier'], '')} | "
                     f"{'' if r['cpu_share_min'] is None else format(r['cpu_share_min'], '.2f')} |")
     import matplotlib

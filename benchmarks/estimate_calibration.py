@@ -17,12 +17,12 @@ The fit, in two steps, both medians:
   cost.PRICED_KERNEL on fix granmix/drum, from which a newer one is priced by cost.KERNEL_RATIO).
 Pair granular's costs come from runs made before their CPU share was recorded: they are wall
 times of a shared machine, as are the runs without a known share in the factor groups.
-`--holdout TREE` learns factors and style costs without TREE's runs and reports TREE's runs
-against them (out of sample). Writes every run's measured /
+`--holdout TREE ...` learns factors and style costs without those trees' runs and reports each
+tree's runs against them (out of sample). Writes every run's measured /
 estimated ratio to docs/benchmarks/estimate_calibration.{csv,md}; `--fit` prints the numbers
 granmix/cost.py should hold. No simulation is run: it reads kept JSON only.
 
-    .venv/bin/python benchmarks/estimate_calibration.py [--fit] [--holdout TREE]
+    .venv/bin/python benchmarks/estimate_calibration.py [--fit] [--holdout TREE ...]
 """
 from __future__ import annotations
 
@@ -93,10 +93,10 @@ def group(r: dict) -> tuple:
     return r["contact_style"], r["wet"], r["drum_wall"], r["kernel"]
 
 
-def fit(rows: list[dict], holdout: str | None = None) -> tuple[dict, dict]:
+def fit(rows: list[dict], holdout: tuple[str, ...] = ()) -> tuple[dict, dict]:
     """(factor per mixture, us per (style, wet) of the priced groups), as the docstring says;
-    holdout: a tree none of whose runs teaches either."""
-    rows = [r for r in rows if r["tree"] != holdout]
+    holdout: trees none of whose runs teaches either."""
+    rows = [r for r in rows if r["tree"] not in holdout]
     by_group = defaultdict(list)
     for r in rows:
         by_group[group(r)].append(r["us_cost"])
@@ -113,8 +113,11 @@ def fit(rows: list[dict], holdout: str | None = None) -> tuple[dict, dict]:
 
 
 def estimate(rows: list[dict], factor: dict, us: dict) -> None:
+    """Each run's estimate as granmix/cost.py makes it: its style's cost (times the benchmark's
+    ratio for a newer pair-loop generation than the fitted one) times its mixture's factor."""
     for r in rows:
         r["estimated_s"] = (r["n_particles"] * r["steps"] * us.get((r["contact_style"], r["wet"]), float("nan"))
+                            * cost.kernel_ratio(r["contact_style"], r["wet"], r["kernel"] or None)
                             * factor.get(r["mixture"], 1.0) * 1e-6)
         r["ratio"] = r["measured_s"] / r["estimated_s"]
         # what the run would have taken with its core to itself: wall x its CPU share
@@ -133,7 +136,8 @@ def summary(rows: list[dict], key: str = "ratio") -> str:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--fit", action="store_true", help="print the numbers granmix/cost.py should hold")
-    ap.add_argument("--holdout", help="a tree whose runs neither the factors nor the style costs are learned from")
+    ap.add_argument("--holdout", nargs="+", default=[],
+                    help="trees whose runs neither the factors nor the style costs are learned from")
     args = ap.parse_args()
     rows = runs()
     factor, us = fit(rows)
@@ -143,15 +147,18 @@ def main() -> None:
         for k, v in sorted(us.items()):
             print(f"{k}: {v:.3f} us per atom-step over {sum((r['contact_style'], r['wet']) == k and r['priced'] for r in rows)} runs")
     holdout_line = ""
-    if args.holdout:
-        held_factor, held_us = fit(rows, args.holdout)
-        held = [dict(r) for r in rows if r["tree"] == args.holdout]
-        flat = [dict(r) for r in held]
-        estimate(held, held_factor, held_us)
-        holdout_line = (f"Out of sample, `{args.holdout}` against factors and style costs learned without it: "
-                        f"{summary(held)}; without any mixture factor: ")
+    held_trees = tuple(args.holdout)
+    held: list[dict] = []
+    for tree in held_trees:
+        held_factor, held_us = fit(rows, held_trees)
+        these = [dict(r) for r in rows if r["tree"] == tree]
+        flat = [dict(r) for r in these]
+        estimate(these, held_factor, held_us)
         estimate(flat, {}, held_us)
-        holdout_line += summary(flat) + ".\n\n"
+        holdout_line += (f"Out of sample, `{tree}` against factors and style costs learned without "
+                         f"{' and '.join(f'`{t}`' for t in held_trees)}: {summary(these)}; without any mixture "
+                         f"factor: {summary(flat)}.\n\n")
+        held += these
     estimate(rows, factor, us)
     priced = [r for r in rows if r["priced"]]
     totals = defaultdict(lambda: [0.0, 0.0])
@@ -173,13 +180,14 @@ def main() -> None:
              "On CPU time (wall x the run's CPU share of its core, from LAMMPS's own \"% CPU use\": the "
              "runs whose share is known, `cpu_fraction` in run.json or the tree's cpu_use.csv): "
              f"{summary(priced, 'ratio_cpu')}"
-             + (f"; `{args.holdout}` out of sample: {summary(held, 'ratio_cpu')}" if args.holdout else "")
+             + "".join(f"; `{t}` out of sample: {summary([r for r in held if r['tree'] == t], 'ratio_cpu')}"
+                       for t in held_trees)
              + ". A run that shared its core with a third process takes longer than it costs; the "
              "model prices cost.\n\n" +
              "Factors: " + ", ".join(f"{m} mm x{f:.2f}" for m, f in sorted(factor.items())) + ".\n\n"
              "Per tree (what a DAG's total would be predicted as):\n\n" + "\n".join(lines) +
              "\n\nMade by `.venv/bin/python benchmarks/estimate_calibration.py"
-             + (f" --holdout {args.holdout}" if args.holdout else "") + "`.")
+             + (f" --holdout {' '.join(held_trees)}" if held_trees else "") + "`.")
     write(rows, "estimate_calibration", intro,
           ["tree", "run", "style", "wall", "wet", "mixture (mm)", "N", "steps", "measured (s)", "estimated (s)", "ratio",
            "CPU share", "ratio on CPU"],

@@ -18,13 +18,15 @@ today's decks (pair granular on the region wall, granmix/contact's pair loop PRI
 fix granmix/drum; a newer loop is priced from it by KERNEL_RATIO). The script writes every run's
 measured and estimated time to docs/benchmarks/estimate_calibration.{csv,md}; tests/test_cost.py
 checks these numbers against that table.
-How well it predicts, out of sample (`--holdout TREE`: factors and costs learned without the
-tree): stop 20's long_bond_k4 (36 runs, kernel 3): on CPU time 33 of the 33 runs whose share
-is known within 20 % (0.91-1.15); on wall time 22 of 36 (0.92-1.90), the misses being runs that
-had 65-87 % of a core (stop 20's tests and CI beside them) or whose share is not known. Earlier, on wall time: stop 13's `all` 26 of 26
+How well it predicts, out of sample (`--holdout TREE ...`: factors and costs learned without
+those trees; stop 22): long_bond_k4 (52 runs, kernel 3): on CPU time 47 of the 47 runs whose
+share is known within 20 % (0.87-1.15); on wall time 33 of 52 (0.88-1.90), the misses being runs
+that had 65-87 % of a core (stop 20's tests and CI beside them) or whose share is not known;
+kernel4 (18 runs of generation 4, priced from generation 3 by KERNEL_RATIO): on CPU time 17 of
+17 (0.83-1.07), on wall time 18 of 18 (0.84-1.09). Earlier, on wall time: stop 13's `all` 26 of 26
 (0.81-1.19), stop 16's 21 of 26 (0.70-0.98), stop 18's kernel-3 runs 18 of 18 (0.88-1.17).
 Caveats: a mixture no kept run has simulated costs its style's median (factor 1; the four
-mixtures above span 0.82-1.18), and the largest kept scene holds 3,093 particles, so the
+mixtures above span 0.73-1.15), and the largest kept scene holds 3,093 particles, so the
 26,500-particle 4:1 scenes of `overnight` are an extrapolation.
 `hertz_history` (dry only, never run by the workflow's kept results) is pair granular's cost
 times the ratio of the two in docs/benchmarks/contact_kernel.md (0.228 / 0.393 at N = 2000)."""
@@ -36,20 +38,20 @@ from .config import expected_count_of_radii
 # (cost style, wet) -> us per atom-step (medians, see the module docstring); the cost style is
 # the contact style for LAMMPS and the engine for LIGGGHTS (engines.<name>.cost_style)
 US_PER_ATOM_STEP = {
-    ("granular", False): 0.468,     # 16 runs (wall/gran/region)
-    ("granular", True): 0.587,      # 40 runs
-    ("granmix", False): 0.180,      # 24 runs (fix granmix/drum, PRICED_KERNEL: kernel3, cohesion_bond, long_bond_k4)
-    ("granmix", True): 0.201,       # 66 runs
+    ("granular", False): 0.493,     # 16 runs (wall/gran/region)
+    ("granular", True): 0.623,      # 40 runs
+    ("granmix", False): 0.196,      # 28 runs (fix granmix/drum, PRICED_KERNEL: kernel3, cohesion_bond, long_bond_k4)
+    ("granmix", True): 0.219,       # 78 runs
     ("liggghts", False): 0.543,     # 4 runs (the engines study, stop 14: mesh drum)
     ("liggghts", True): 0.931,      # 4 runs (easo/capillary/viscous)
 }
 # mixture (radii in mm, smaller first) -> its cost per atom-step over its style's median, from
-# every kept run of the mixture (272 runs, any style, engine, wall and pair-loop generation)
+# every kept run of the mixture (306 runs, any style, engine, wall and pair-loop generation)
 MIXTURE_FACTOR: dict[tuple[float, float], float] = {
-    (0.4, 0.4): 0.824,              # 3a, 3b: 46 runs
-    (0.4, 0.75): 1.175,             # 4b, 4e, 4h, 4k: 40 runs
-    (0.75, 1.0): 1.176,             # 4c, 4f, 4i, 4l (7a, 7b): 102 runs
-    (0.9, 1.0): 0.873,              # 5a, 5b, 7d (7c): 84 runs
+    (0.4, 0.4): 0.728,              # 3a, 3b: 50 runs
+    (0.4, 0.75): 1.145,             # 4b, 4e, 4h, 4k: 56 runs
+    (0.75, 1.0): 1.129,             # 4c, 4f, 4i, 4l (7a, 7b): 110 runs
+    (0.9, 1.0): 0.786,              # 5a, 5b, 7d (7c): 90 runs
 }
 US_PER_ATOM_STEP[("hertz_history", False)] = round(US_PER_ATOM_STEP[("granular", False)] * 0.228 / 0.393, 3)
 # granmix/contact's costs above are fit from the kept runs of one pair-loop generation (run.json

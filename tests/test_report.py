@@ -86,11 +86,12 @@ LONG_BOND = ROOT / "docs" / "results" / "long_bond_k4"
 
 
 def test_a_second_protocol_is_shown_beside_and_judged_again_only_on_a_page_of_its_own(tmp_path, capsys):
-    """report --beside on two committed trees (full cohesion at stop 17, long_bond at stop 20):
+    """report --beside on two committed trees (full cohesion at stop 17, long_bond at stops 20-22):
     each wet case under both; --rejudge needs --out and leaves both trees' files as they were;
     bad inputs are refused in one line."""
     full, bond = _copy(tmp_path), tmp_path / "bond"
     shutil.copytree(LONG_BOND, bond)
+    shutil.rmtree(bond / "4k")                                            # a case the tree has not run
     kept = {p: p.read_bytes() for p in [*full.rglob("*.json"), *bond.rglob("*.json")]}
     base = ["report", "--config", str(ROOT / "config.yaml"), "--results", str(full)]
     refused = {
@@ -107,11 +108,11 @@ def test_a_second_protocol_is_shown_beside_and_judged_again_only_on_a_page_of_it
     assert cli.main(base + ["--beside", f"{bond}=bond", "--rejudge", "--out", str(page)]) == 0
     assert {p: p.read_bytes() for p in kept} == kept                      # neither tree touched
     rows = {r["case"]: r for r in csv.DictReader((page / "beside.csv").open())}
-    for case in ("4i", "5b", "4l", "7d", "3b", "4f"):                     # as the tree's own check.json
+    for case in ("4i", "5b", "4l", "7d", "3b", "4f", "4e", "4h"):         # as the tree's own check.json
         ck = json.loads((bond / case / "check.json").read_text())
         assert rows[case]["bond: verdict"] == ck["verdict"], case
     assert rows["4i"]["bond: judged on"] == "+19.0 +- 3.0 %" and rows["4i"]["bond: K"] == "4"
-    assert rows["7b"]["runs of"] == "4i" and rows["4e"]["bond: verdict"] == "not run"
+    assert rows["7b"]["runs of"] == "4i" and rows["4k"]["bond: verdict"] == "not run"
     assert rows["4d"]["bond: verdict"] == "unresolved"
     html = (page / "report.html").read_text()
     assert "judged again by this code" in html and "Side by side" in html

@@ -23,3 +23,9 @@ cd .runs/s24 && PYTHONPATH=$PWD .venv/bin/snakemake -j2 results/4i/check.json re
 #     --config fidelity=long_bond 'profiles={"long_bond": {"replicates": 4}}'; done
 # protocols.{txt,csv} (code of this stop), the copy (.runs/keep-s29.sh: keep-s27.sh, 4e/4k's lone
 # phase.json dropped), cpu_use.csv: benchmarks/cpu_use.py --tree docs/results/long_bond_k4 --runs .runs/s24/results
+# stop 22: 4e and 4k (the rest of the 4b family), resumed in the same worktree at 8e5a108, both targets
+# in one snakemake call so that both cores stay busy (.runs/s30-run.sh; 16:17-17:32, 4e's runs begun at stop 21):
+#   PYTHONPATH=$PWD .venv/bin/snakemake -j2 results/4e/check.json results/4k/check.json \
+#     --config fidelity=long_bond 'profiles={"long_bond": {"replicates": 4}}'
+# protocols.{txt,csv}, the copy, cpu_use.csv and default_bed_regime's page with long_bond beside it:
+#   .runs/keep-s29.sh (as at stop 21)
