@@ -171,7 +171,7 @@ def main() -> None:
           "whether this kernel's run wrote the earlier kernel's frames byte for byte. `contacts`: touching "
           "pairs per atom, the mean of the frames at the start and the end of the timed loop (a cohesive "
           "bed holds more than its dry partner); `bridges`: bridges held per atom (at contact and "
-          "stretched), the mean of the loop's thermo lines; `pair x dry`: LAMMPS' Pair time over the dry "
+          "stretched), the mean of the loop's thermo lines; `pair x dry`: LAMMPS' Pair time of the last repeat over the dry "
           "granmix run's, and `per contact` that divided by the ratio of contacts (the pair loop's cost at "
           "the dry bed's contacts, the stretched bridges included). `CPU share`: the "
           "least share of its core any repeat had over its loops (LAMMPS's % CPU use): below about 0.95 "
