@@ -149,8 +149,8 @@ def main() -> None:
     holdout_line = ""
     held_trees = tuple(args.holdout)
     held: list[dict] = []
+    held_factor, held_us = fit(rows, held_trees)
     for tree in held_trees:
-        held_factor, held_us = fit(rows, held_trees)
         these = [dict(r) for r in rows if r["tree"] == tree]
         flat = [dict(r) for r in these]
         estimate(these, held_factor, held_us)
