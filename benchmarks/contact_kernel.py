@@ -67,6 +67,11 @@ def earlier_plugin(rev: str, workdir: Path) -> Path:
     return plugin.compile_sources(sources, src / "granmix_bridge.so", arch=arch)
 
 
+def deck_dir(work: str | Path, pair: str, n: int, variant: str) -> Path:
+    """Where a variant's deck of a pair at size n is written (benchmarks/kernel_profile.py reads it)."""
+    return Path(work) / pair.replace("/", "_") / f"n{n}" / re.sub(r"[^a-z]+", "_", variant)
+
+
 def same_frames(a: Path, b: Path) -> bool:
     """Whether two runs of one deck wrote the same frames, byte for byte (the last repeat's)."""
     return (a / "frames.part").read_bytes() == (b / "frames.part").read_bytes()
@@ -133,15 +138,18 @@ def main() -> None:
         for n in args.sizes:
             prepared = {}
             for v in chosen:
-                d = Path(args.work) / pair.replace("/", "_") / f"n{n}" / re.sub(r"[^a-z]+", "_", v)
+                d = deck_dir(args.work, pair, n, v)
                 prepared[v] = (d, prepare(raw, n, v, args.steps, args.settle, d, (dry_case, wet_case), earlier))
             shares: dict = {}
             times = interleaved({v: d for v, (d, _) in prepared.items()}, args.repeats, f"{pair} N={n}", shares=shares)
             ref = (statistics.median(times["dry granular"]) / prepared["dry granular"][1]["n_particles"]
                    if "dry granular" in times else None)
             new_dry = statistics.median(times["dry granmix"]) / prepared["dry granmix"][1]["n_particles"]
-            dry_contacts = contacts_per_atom(*prepared["dry granmix"])
-            dry_pair = pair_seconds((prepared["dry granmix"][0] / lammps.LOG).read_text())
+            # each variant's work, read once from its last repeat: contacts from its frames, the
+            # Pair time and bridges from its log
+            logs = {v: (d / lammps.LOG).read_text() for v, (d, _) in prepared.items()}
+            contacts = {v: contacts_per_atom(d, info) for v, (d, info) in prepared.items()}
+            pair_s = {v: pair_seconds(log) for v, log in logs.items()}
             for v, (d, info) in prepared.items():
                 t = statistics.median(times[v])
                 twin = f"{v}, {EARLIER}"
@@ -155,12 +163,12 @@ def main() -> None:
                              "x_dry_granular": round(per / ref, 3) if ref else None,
                              "x_dry_granmix": round(per / new_dry, 3),
                              "frames_identical_to_earlier": same,
-                             "contacts_per_atom": round(contacts := contacts_per_atom(d, info), 3),
-                             "bridges_per_atom": (round(b, 3) if (b := bridges_per_atom(
-                                 log := (d / lammps.LOG).read_text(), info["n_particles"])) is not None else None),
-                             "pair_x_dry_granmix": round(pair_seconds(log) / dry_pair, 3),
-                             "pair_x_dry_granmix_per_contact": round(pair_seconds(log) / dry_pair * dry_contacts
-                                                                     / contacts, 3),
+                             "contacts_per_atom": round(contacts[v], 3),
+                             "bridges_per_atom": (round(b, 3) if (b := bridges_per_atom(logs[v], info["n_particles"]))
+                                                  is not None else None),
+                             "pair_x_dry_granmix": round(pair_s[v] / pair_s["dry granmix"], 3),
+                             "pair_x_dry_granmix_per_contact": round(pair_s[v] / pair_s["dry granmix"]
+                                                                     * contacts["dry granmix"] / contacts[v], 3),
                              "cpu_share_min": round(min(shares[v]), 3) if shares.get(v) else None})
                 print(rows[-1])
     write(rows, args.stem,

@@ -17,6 +17,7 @@ import subprocess
 from pathlib import Path
 
 from _common import OUT, ROOT
+from contact_kernel import deck_dir
 
 from granmix.engines import lammps
 from granmix.engines.lammps import plugin
@@ -100,19 +101,18 @@ def main() -> None:
     work = Path(args.work)
     work.mkdir(parents=True, exist_ok=True)
     so = plugin.compile_sources(plugin.SOURCES, work / "granmix_bridge_g.so", arch=plugin.arch_flags() + ["-g"])
-    base = Path(args.decks) / args.pair.replace("/", "_") / f"n{args.n}"
     text = [f"# perf record -F 1999 of contact_kernel.py's serial {args.pair} decks (N ~ {args.n}), "
             f"{plugin.KERNEL}, this checkout's plugin built with -g (benchmarks/kernel_profile.py).",
             "# Shares are of all samples of the run, settling included; LAMMPS' own breakdown is of the "
             "timed (rotating) run only."]
-    for variant in ("dry_granmix", "wet_granmix"):
-        deck = base / variant
+    for variant in ("dry granmix", "wet granmix"):
+        deck = deck_dir(args.decks, args.pair, args.n, variant)
         if not (deck / "in.lammps").exists():
             raise SystemExit(f"kernel_profile: {deck} has no deck: run benchmarks/contact_kernel.py first")
-        timing, symbols, parts = profile(deck, work / variant, so)
-        text += ["", f"== {variant}: LAMMPS' breakdown of the timed run", timing,
-                 f"== {variant}: share of samples by symbol (top {len(symbols)})", *symbols,
-                 f"== {variant}: {COMPUTE}'s samples by part of the loop (share of all samples)"]
+        timing, symbols, parts = profile(deck, work / deck.name, so)
+        text += ["", f"== {deck.name}: LAMMPS' breakdown of the timed run", timing,
+                 f"== {deck.name}: share of samples by symbol (top {len(symbols)})", *symbols,
+                 f"== {deck.name}: {COMPUTE}'s samples by part of the loop (share of all samples)"]
         text += [f"  {share:6.2f}%  {part}" for part, share in sorted(parts.items(), key=lambda kv: -kv[1])]
         print("\n".join(text[-len(parts) - 1:]))
     OUT.mkdir(parents=True, exist_ok=True)
