@@ -155,6 +155,8 @@ profiles:
     min_particles: 0              # packing seeds as in default (the fused kernel buys the second since
     slab_depth_in_large_d: 2.2    # stop 12); `estimate` prints its cost (README: Profiles)
     youngs_modulus_Pa: 1.0e6
+    youngs_modulus_rule: bed_load # the 4:1 fines beds need ~3.6 MPa: their large particles' load on the
+                                  #   fines overlapped them past the guard at 1 MPa (README: Guards)
     timestep_fraction: 0.25
     revolutions: 5.0
     froude: 0.01

@@ -158,6 +158,8 @@ class Profile:
     bridge_volume: str = "system"     # "system": 0.1 % of the largest particle, every bridge; "pair": of its pair's larger
     bridge_viscosity: bool = False    # the paper avoided liquid-bridge viscosity: the Nase force only when asked
     wetting_rule: str = "min"         # unlike pairs: "min" cosine (the classifier's) or "mean" of both cosines
+    youngs_modulus_rule: str = "fixed"  # "bed_load": a case whose bed load would overlap its smallest particles
+                                        # past the guard is stiffened just enough (granmix/stiffness.py)
     replicates: int = 1               # packing seeds seed, seed+1, ...: dry and wet paired by seed
     run_unresolved: bool = False      # simulate scenes below the resolution floor anyway (plumbing
                                       # profiles); their verdicts still say `unresolved`
@@ -568,6 +570,7 @@ def _profile(name: str, d: dict) -> Profile:
         bridge_volume=f("bridge_volume"),
         bridge_viscosity=f("bridge_viscosity"),
         wetting_rule=f("wetting_rule"),
+        youngs_modulus_rule=f("youngs_modulus_rule"),
         replicates=f("replicates"),
         run_unresolved=f("run_unresolved"),
         affordable_particles=f("affordable_particles"),

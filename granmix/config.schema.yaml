@@ -114,6 +114,7 @@ $defs:
       min_particles: {type: integer, minimum: 0, maximum: 10000000, default: 0}
       slab_depth_in_large_d: {description: periodic slab depth (large diameters), type: number, minimum: 1.0, maximum: 100.0}
       youngs_modulus_Pa: {type: number, minimum: 1.0e+4, maximum: 1.0e+12}
+      youngs_modulus_rule: {description: "fixed: youngs_modulus_Pa for every case; bed_load: the softest E at or above it at which the bed's load keeps overlaps inside the guard", enum: [fixed, bed_load], default: fixed}
       timestep_fraction: {description: timestep / Rayleigh time, type: number, exclusiveMinimum: 0.0, maximum: 1.0}
       steps_per_collision: {type: number, minimum: 1.0, maximum: 1000.0, default: 10.0}
       revolutions: {type: number, exclusiveMinimum: 0.0, maximum: 1000.0}

@@ -11,7 +11,7 @@ import json
 import math
 from dataclasses import dataclass, asdict, field
 
-from . import contact, engines, timestep
+from . import contact, engines, stiffness, timestep
 from .capillary import BridgeLaw
 from .phase import classify_case
 from .config import (Case, Config, ConfigError, expected_count, max_bridges_per_particle, scene_size, split_run,
@@ -99,6 +99,7 @@ class Scene:
     engine: str = engines.DEFAULT        # granmix.engines: the DEM code that runs this scene
     mpi_ranks: int = 1                   # >1: comm_style tiled, RCB rebalanced at every dump
     hertz_history: dict = field(default_factory=dict)   # its Kn, Kt, gamma_n, gamma_t
+    youngs_modulus_why: str = ""         # why E is above the profile's (youngs_modulus_rule bed_load), "" if not
     # lengthening toward a plateau (config.Profile): 0 = a fixed length; whole frames, like rotate_steps
     cap_rotate_steps: int = 0            # the longest a run of this scene gets
     step_rotate_steps: int = 0           # how much longer each lengthening makes it
@@ -156,6 +157,7 @@ class Scene:
     def _hash(self, leave_out: tuple[str, ...]) -> str:
         physics = self.as_dict()
         physics.pop("unresolved")              # a judgement of the analysis, not an engine input
+        physics.pop("youngs_modulus_why")      # words; the modulus itself is hashed
         for key in leave_out:
             physics.pop(key)
         h = hashlib.sha256(json.dumps(physics, sort_keys=True).encode())
@@ -178,11 +180,20 @@ def wetting_cosine(theta_i: float, theta_j: float, rule: str) -> float:
     return min(ci, cj) if rule == "min" else 0.5 * (ci + cj)
 
 
-def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges) -> None:
+def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges, youngs: float,
+                    simulated: bool) -> None:
     """Refuse, before anything runs, a scene whose own physics would break the overlap guard:
-    collisions at the scene's impact speed, or a bridge pulling two particles into contact."""
+    collisions at the scene's impact speed, a bridge pulling two particles into contact, or
+    (a scene that is simulated for its physics, not as plumbing) the bed's own load on its
+    smallest particles."""
     prof, con, bound = cfg.profile, cfg.contact, cfg.guards.max_overlap_fraction
-    where = f"config.yaml: case {sim}: profile {prof.name}: youngs_modulus_Pa = {prof.youngs_modulus:g}"
+    where = f"config.yaml: case {sim}: profile {prof.name}: youngs_modulus_Pa = {youngs:g}"
+    if simulated and not prof.plumbing_only:
+        expect = stiffness.TAIL_TYPICAL * load_overlap(cfg, cfg.cases[sim], youngs)
+        if expect > bound:
+            raise ConfigError(f"{where}: the bed's load on its smallest particles is expected to overlap them "
+                              f"{expect:.0%} of their radius > guards.max_overlap_fraction {bound:g} (granmix/"
+                              "stiffness.py); stiffen the particles, or set youngs_modulus_rule: bed_load")
     rho = {t: d for t, _, d in smallest}
     rad = {t: r for t, r, _ in smallest}
     mass = {t: rho[t] * 4 / 3 * math.pi * rad[t] ** 3 for t in rad}
@@ -190,19 +201,53 @@ def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges) -> N
         for b in rad:
             if a > b:
                 continue
-            d = timestep.hertz_max_overlap(rad[a], mass[a], rad[b], mass[b], prof.youngs_modulus,
+            d = timestep.hertz_max_overlap(rad[a], mass[a], rad[b], mass[b], youngs,
                                            con.poisson, speed) / min(rad[a], rad[b])
             if d > bound:
                 raise ConfigError(f"{where}: collisions of types {a}-{b} at {speed:.2g} m/s overlap "
                                   f"{d:.0%} of the smaller radius > guards.max_overlap_fraction {bound:g}")
     for b in bridges:
         r_i, r_j = rad[b.i], rad[b.j]
-        d = timestep.hertz_static_overlap(r_i, r_j, prof.youngs_modulus, con.poisson,
+        d = timestep.hertz_static_overlap(r_i, r_j, youngs, con.poisson,
                                           b.law.contact_force) / min(r_i, r_j)
         if d > 0.5 * bound:
             raise ConfigError(f"{where}: the bridge of types {b.i}-{b.j} alone pulls them {d:.0%} of the "
                               f"smaller radius into overlap (> half of guards.max_overlap_fraction {bound:g}); "
                               "stiffen the particles or lower cohesion_scale")
+
+
+def load_overlap(cfg: Config, case: Case, youngs: float) -> float:
+    """stiffness.load_overlap of the case's scene at modulus `youngs`, its strongest bridge
+    included when wet."""
+    prof = cfg.profile
+    drum_radius, _ = scene_size(case, prof)
+    pull = 0.0
+    if case.wet:
+        gamma = case.liquid.surface_tension * cohesion_factor(cfg, case, drum_radius)
+        pull = max(b.law.contact_force for b in pair_bridges(cfg, case, gamma))
+    return stiffness.load_overlap(tuple(p.radius * (1 - prof.size_spread) for p in case.particles),
+                                  max(p.radius for p in case.particles), tuple(p.density for p in case.particles),
+                                  prof.packing_fraction, drum_radius, youngs, cfg.contact.poisson, pull)
+
+
+def youngs_modulus(cfg: Config, case: Case) -> tuple[float, str]:
+    """The case's E and, when the profile's rule raised it, why. youngs_modulus_rule bed_load:
+    the softest E at or above the profile's at which TAIL_ENVELOPE x the load overlap of every
+    case with the same particles stays at the guard; one E for all of them, so that a wet case
+    and its dry partner differ by the liquid alone."""
+    prof = cfg.profile
+    if prof.youngs_modulus_rule == "fixed":
+        return prof.youngs_modulus, ""
+    sizes = tuple((p.radius, p.density) for p in case.particles)
+    same = [c for c in cfg.cases.values() if tuple((p.radius, p.density) for p in c.particles) == sizes]
+    worst_x, worst = max((load_overlap(cfg, c, prof.youngs_modulus), c.name) for c in same)
+    bound = cfg.guards.max_overlap_fraction
+    e = stiffness.modulus_for(stiffness.TAIL_ENVELOPE * worst_x, prof.youngs_modulus, bound)
+    if e == prof.youngs_modulus:
+        return e, ""
+    return e, (f"bed_load: at {prof.youngs_modulus:g} Pa case {worst}'s bed load overlaps its smallest particles "
+               f"{worst_x:.3g} of their radius, x {stiffness.TAIL_ENVELOPE:g} (the largest measured tail) "
+               f"> guards.max_overlap_fraction {bound:g}")
 
 
 def _skin(r_small: float, bridges, spread: float) -> float:
@@ -341,12 +386,15 @@ def derive(cfg: Config, run: str, rotate_steps: int | None = None) -> Scene:
     # timestep: the smallest of every stiff time scale present (granmix/timestep.py)
     smallest = [(k + 1, p.radius * (1 - prof.size_spread), p.density) for k, p in enumerate(case.particles)]
     speed = timestep.collision_speed(r_large, omega, drum_radius)
-    lims = timestep.limits(smallest, prof.youngs_modulus, con.poisson, prof.timestep_fraction,
+    youngs, youngs_why = youngs_modulus(cfg, case)
+    unresolved = resolution(cfg, case, drum_radius, slab)
+    simulated = not unresolved or (prof.run_unresolved and not unaffordable(case, prof))
+    lims = timestep.limits(smallest, youngs, con.poisson, prof.timestep_fraction,
                            prof.steps_per_collision, speed,
                            [(b.i, b.j, b.law) for b in bridges], viscosity, viscous_min_gap)
     chosen = timestep.choose(lims)
     dt = chosen.dt
-    _check_overlaps(cfg, sim, smallest, speed, bridges)
+    _check_overlaps(cfg, sim, smallest, speed, bridges, youngs, simulated)
 
     gd = cfg.guards
     per_component = 0.5 * prof.packing_fraction * 0.5 * math.pi * drum_radius ** 2 * slab
@@ -366,7 +414,7 @@ def derive(cfg: Config, run: str, rotate_steps: int | None = None) -> Scene:
         sim=sim, profile=prof.name, engine=case.engine or prof.engine,
         radius=(p1.radius, p2.radius), density=(p1.density, p2.density),
         size_spread=prof.size_spread, drum_radius=drum_radius, slab_depth=slab,
-        packing_fraction=prof.packing_fraction, youngs_modulus=prof.youngs_modulus,
+        packing_fraction=prof.packing_fraction, youngs_modulus=youngs, youngs_modulus_why=youngs_why,
         poisson=con.poisson, restitution=con.restitution, friction=con.friction,
         wall_friction=con.wall_friction, timestep=dt, timestep_limit=f"{chosen.name}: {chosen.why}",
         timestep_limits={lim.name: lim.dt for lim in lims}, rayleigh_time=t_r,
@@ -380,7 +428,7 @@ def derive(cfg: Config, run: str, rotate_steps: int | None = None) -> Scene:
         bridge_volume_radius=r_large if case.wet and prof.bridge_volume == "system" else 0.0,
         # the rule only matters for unlike angles: a pair of equal ones is one scene under both
         wetting_rule=(prof.wetting_rule if case.wet and p1.contact_angle != p2.contact_angle else "min"),
-        unresolved=resolution(cfg, case, drum_radius, slab),
+        unresolved=unresolved,
         max_bridges=max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread) if bridge else 0,
         contact_slots=(max_bridges_per_particle((p1.radius, p2.radius), prof.size_spread)
                        if prof.contact_style == "granmix" else 0),
@@ -391,7 +439,7 @@ def derive(cfg: Config, run: str, rotate_steps: int | None = None) -> Scene:
         contact_style=prof.contact_style,
         mpi_ranks=prof.mpi_ranks,
         hertz_history=(contact.hertz_history_constants(
-            prof.youngs_modulus, con.poisson, con.restitution, *min(smallest, key=lambda t: t[1])[1:], speed)
+            youngs, con.poisson, con.restitution, *min(smallest, key=lambda t: t[1])[1:], speed)
             if prof.contact_style == "hertz_history" else {}),
         checkpoint_every=(max(dump_every, round(steps_per_rev / gd.checkpoints_per_revolution / dump_every)
                               * dump_every) if gd.checkpoints_per_revolution > 0 else 0),

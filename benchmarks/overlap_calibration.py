@@ -1,0 +1,86 @@
+"""The tail of the bed-load overlap: every kept run's largest overlap over its load overlap.
+
+granmix/stiffness.py predicts how far a bed's own load presses its smallest particles into
+each other (one large particle's share of the pressure at the drum bottom, plus the
+strongest bridge, through one contact of two of the smallest particles). A run's largest
+overlap over all its frames is a multiple of that; this script measures the multiple on the
+kept runs whose scene today's config still derives (the `default` and `long_bond` trees and the
+accuracy study's points: size ratios 1 to 4/3 and 1.9, dry and wet, E 0.3-2 MPa), and writes
+docs/benchmarks/overlap_calibration.{csv,md}. stiffness.TAIL_TYPICAL is their median and
+TAIL_ENVELOPE their largest, rounded up (tests/test_stiffness.py holds them to this csv).
+Overlaps only: no IS, no verdict is read.
+
+    PYTHONPATH=$PWD .venv/bin/python benchmarks/overlap_calibration.py
+"""
+from __future__ import annotations
+
+import json
+import statistics
+
+import yaml
+
+from _common import CONFIG, ROOT, write
+from granmix import accuracy, config, scene, stiffness
+
+TREES = ROOT / "docs" / "results"
+# kept trees of whole profiles: <tree>/sims/<profile>/lammps/<run>/is.json
+PROFILE_TREES = {"default": "default", "long_bond_k4": "long_bond"}
+STUDY_TREE = "accuracy"             # <tree>/<point>/sims/<run>/is.json, points of accuracy.points
+
+
+def rows() -> list[dict]:
+    raw = yaml.load(CONFIG.read_text(), Loader=config._Loader)
+    sources = []
+    for tree, prof in PROFILE_TREES.items():
+        cfg = config.parse(raw, prof)
+        for isj in sorted((TREES / tree / "sims" / prof / "lammps").glob("*/is.json")):
+            sources.append((tree, prof, cfg, isj))
+    for name, pt in accuracy.points(raw, config.parse(raw, "default")).items():
+        for isj in sorted((TREES / STUDY_TREE / name / "sims").glob("*/is.json")):
+            sources.append((STUDY_TREE, name, pt.cfg, isj))
+    out = []
+    for tree, point, cfg, isj in sources:
+        run = isj.parent.name
+        contacts = json.loads(isj.read_text()).get("contacts") or {}
+        if "max_overlap" not in contacts:
+            continue
+        sim = run.split("+")[0]
+        case = cfg.cases[sim]
+        e, _ = scene.youngs_modulus(cfg, case)
+        x = scene.load_overlap(cfg, case, e)
+        r = [p.radius for p in case.particles]
+        out.append({"tree": tree, "point": point, "run": run, "size_ratio": round(max(r) / min(r), 3),
+                    "wet": case.wet, "youngs_modulus_Pa": e, "load_overlap": round(x, 5),
+                    "max_overlap": round(contacts["max_overlap"], 4),
+                    "p99_overlap": round(contacts["p99_overlap"], 4),
+                    "frames": contacts["frames_sampled"], "tail": round(contacts["max_overlap"] / x, 3)})
+    return out
+
+
+def main() -> None:
+    rs = rows()
+    tails = [r["tail"] for r in rs]
+    med, top = statistics.median(tails), max(tails)
+    worst = max(rs, key=lambda r: r["tail"])
+    intro = ("# The bed-load overlap's tail\n\n"
+             "Every kept run's largest overlap (over the smaller radius, all frames; is.json `contacts`) over "
+             "its load overlap (granmix/stiffness.py: one large particle's share of the bed pressure at the drum "
+             "bottom plus the strongest bridge, carried by one contact of two of the smallest particles, Hertz). "
+             f"{len(rs)} runs, size ratios {min(r['size_ratio'] for r in rs):g}-{max(r['size_ratio'] for r in rs):g}, "
+             f"E {min(r['youngs_modulus_Pa'] for r in rs):.2g}-{max(r['youngs_modulus_Pa'] for r in rs):.2g} Pa.\n\n"
+             f"Tail: median **{med:.2f}** (stiffness.TAIL_TYPICAL = {stiffness.TAIL_TYPICAL:g}), largest "
+             f"**{top:.2f}** ({worst['tree']} {worst['point']} {worst['run']}; stiffness.TAIL_ENVELOPE = "
+             f"{stiffness.TAIL_ENVELOPE:g}), smallest {min(tails):.2f}. A scene whose load overlap x the median "
+             "exceeds the overlap guard is refused; youngs_modulus_rule bed_load stiffens a case until load "
+             "overlap x the largest tail is at the guard.\n\n"
+             "Regenerate: `PYTHONPATH=$PWD .venv/bin/python benchmarks/overlap_calibration.py`.")
+    header = ["tree", "point", "run", "size ratio", "wet", "E (Pa)", "load overlap", "largest overlap", "p99", "tail"]
+    write(rs, "overlap_calibration", intro, header,
+          lambda r: (f"| {r['tree']} | {r['point']} | {r['run']} | {r['size_ratio']:g} | {'wet' if r['wet'] else 'dry'} "
+                     f"| {r['youngs_modulus_Pa']:.2g} | {r['load_overlap']:.4f} | {r['max_overlap']:.3f} "
+                     f"| {r['p99_overlap']:.3f} | {r['tail']:.2f} |"))
+    print(f"{len(rs)} runs: tail median {med:.3f}, largest {top:.3f}, smallest {min(tails):.3f}")
+
+
+if __name__ == "__main__":
+    main()

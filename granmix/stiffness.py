@@ -1,0 +1,51 @@
+"""How soft a scene's particles may be: the largest overlap its bed's own load causes.
+
+A softened DEM bed overlaps most where its weight is carried by its smallest particles: a
+large particle's share of the bed's pressure at the drum bottom, rho phi g R (2 R_large)^2,
+pressed through one contact of two of the smallest particles, plus the strongest bridge's
+pull. The Hertz overlap under that force (`load_overlap`, over the smallest radius) scales as
+E^(-2/3) (the load does not depend on E), and the largest overlap a run sees is a measured
+multiple of it (`benchmarks/overlap_calibration.py`, docs/benchmarks/overlap_calibration.md:
+every kept run's largest overlap over its load_overlap, over size ratios 1 to 4, dry and wet):
+
+- TAIL_TYPICAL, the median multiple: a scene whose load_overlap x this exceeds the overlap
+  guard is expected to trip it and is refused before it runs;
+- TAIL_ENVELOPE, the largest multiple measured, rounded up: the profile rule `bed_load` stiffens
+  a case just enough that even this multiple stays at the guard.
+
+The 4:1 fines beds (4a-4j) are the ones the rule concerns: a 1 mm particle's load on 0.25 mm
+ones. At E = 1 MPa their load_overlap is 0.16 (15x the 2:1 beds'); the wet 4d bed tripped the
+guard within a quarter revolution (README: Guards).
+"""
+from __future__ import annotations
+
+import math
+
+from . import timestep
+
+G = 9.81
+TAIL_TYPICAL = 2.5      # median of largest overlap / load_overlap over kept runs (tested against the csv)
+TAIL_ENVELOPE = 3.6     # their largest, rounded up
+RULES = ("fixed", "bed_load")
+
+
+def load_overlap(radii_min: tuple[float, float], r_large: float, densities: tuple[float, float],
+                 packing: float, drum_radius: float, youngs: float, poisson: float,
+                 bridge_force: float = 0.0) -> float:
+    """Hertz overlap (over the smallest radius) of two of the smallest particles carrying one
+    large particle's share of the bed pressure at the bottom of the half-filled drum (the bed
+    there is one drum radius deep), plus one bridge's pull."""
+    r_small = min(radii_min)
+    pressure = 0.5 * sum(densities) * packing * G * drum_radius     # equal solid volumes
+    force = pressure * (2.0 * r_large) ** 2 + bridge_force
+    return timestep.hertz_static_overlap(r_small, r_small, youngs, poisson, force) / r_small
+
+
+def modulus_for(overlap_at: float, youngs: float, bound: float) -> float:
+    """The softest E (2 significant figures, rounded up) at which an overlap of `overlap_at`
+    at `youngs` shrinks to `bound`: overlap ~ E^(-2/3) at a fixed load."""
+    need = youngs * (overlap_at / bound) ** 1.5
+    if need <= youngs:
+        return youngs
+    step = 10.0 ** (math.floor(math.log10(need)) - 1)
+    return math.ceil(need / step - 1e-9) * step

@@ -1,0 +1,81 @@
+"""The bed-load overlap, its measured tail, and the stiffness rule built on them."""
+from __future__ import annotations
+
+import csv
+import math
+import statistics
+from pathlib import Path
+
+import pytest
+
+from granmix import config, scene, stiffness
+
+ROOT = Path(__file__).resolve().parent.parent
+G = 9.81
+
+
+def test_load_overlap_is_hertz_under_a_large_particles_share_of_the_bottom_pressure():
+    # 0.25 / 1 mm glass, phi 0.55, 30 mm drum, E 1 MPa, nu 0.25, plus a 1e-4 N bridge
+    r_small, r_large, rho, phi, R, E, nu, pull = 0.25e-3, 1e-3, 2500.0, 0.55, 0.03, 1e6, 0.25, 1e-4
+    force = rho * phi * G * R * (2 * r_large) ** 2 + pull          # bed one drum radius deep
+    e_star = E / (2 * (1 - nu ** 2))
+    delta = (3 * force / (4 * e_star * math.sqrt(r_small / 2))) ** (2 / 3)   # R* of two equal spheres
+    got = stiffness.load_overlap((r_small, r_large), r_large, (rho, rho), phi, R, E, nu, pull)
+    assert got == pytest.approx(delta / r_small, rel=1e-12)
+    # at a fixed load an overlap falls as E^(-2/3)
+    assert stiffness.load_overlap((r_small, r_large), r_large, (rho, rho), phi, R, 8 * E, nu, pull) == \
+        pytest.approx(got / 4, rel=1e-12)
+
+
+@pytest.mark.parametrize("overlap_at, bound", [(0.58, 0.25), (0.26, 0.25), (0.9, 0.1)])
+def test_modulus_for_is_the_softest_two_figure_modulus_that_meets_the_bound(overlap_at, bound):
+    e = stiffness.modulus_for(overlap_at, 1e6, bound)
+    assert overlap_at * (1e6 / e) ** (2 / 3) <= bound * (1 + 1e-12)
+    step = 10.0 ** (math.floor(math.log10(e)) - 1)
+    assert overlap_at * (1e6 / (e - step)) ** (2 / 3) > bound        # one step softer breaks it
+    assert stiffness.modulus_for(0.1, 1e6, 0.25) == 1e6               # never softens
+
+
+def test_the_tails_are_those_the_kept_runs_measured():
+    with open(ROOT / "docs" / "benchmarks" / "overlap_calibration.csv") as fh:
+        tails = [float(r["tail"]) for r in csv.DictReader(fh)]
+    assert len(tails) >= 50
+    assert abs(statistics.median(tails) - stiffness.TAIL_TYPICAL) <= 0.05
+    assert max(tails) <= stiffness.TAIL_ENVELOPE < max(tails) + 0.1
+
+
+def test_bed_load_stiffens_the_fines_beds_alike_and_no_other(raw):
+    cfg = config.parse(raw, "overnight")
+    assert cfg.profile.youngs_modulus_rule == "bed_load"
+    fines = {s: scene.derive(cfg, s) for s in ("4a", "4d", "4g", "4j")}
+    e = {s.youngs_modulus for s in fines.values()}
+    assert len(e) == 1 and e.pop() > cfg.profile.youngs_modulus      # a wet case and its dry partner share E
+    for s in fines.values():
+        assert s.youngs_modulus_why.startswith("bed_load: at 1e+06 Pa")
+        x = scene.load_overlap(cfg, cfg.cases[s.sim], s.youngs_modulus)
+        assert stiffness.TAIL_ENVELOPE * x <= cfg.guards.max_overlap_fraction
+    for sim in ("3b", "4e", "4i", "5b"):
+        s = scene.derive(cfg, sim)
+        assert s.youngs_modulus == cfg.profile.youngs_modulus and s.youngs_modulus_why == ""
+
+
+def test_a_fines_bed_too_soft_for_its_load_is_refused_in_one_line(raw):
+    raw["profiles"]["overnight"]["youngs_modulus_rule"] = "fixed"
+    with pytest.raises(config.ConfigError) as err:
+        scene.derive(config.parse(raw, "overnight"), "4d")
+    msg = str(err.value)
+    assert msg.startswith("config.yaml: case 4d: profile overnight: youngs_modulus_Pa = 1e+06: the bed's load")
+    assert "guards.max_overlap_fraction" in msg and "youngs_modulus_rule: bed_load" in msg and "\n" not in msg
+
+
+def test_a_scene_that_is_never_built_is_not_refused_for_its_load(raw):
+    s = scene.derive(config.parse(raw, "default"), "4d")          # unresolved in default: not simulated
+    assert s.unresolved and s.youngs_modulus == 1e6
+
+
+def test_the_reason_is_not_physics(raw):
+    cfg = config.parse(raw, "overnight")
+    s = scene.derive(cfg, "4d")
+    import dataclasses
+    assert dataclasses.replace(s, youngs_modulus_why="other words").digest() == s.digest()
+    assert dataclasses.replace(s, youngs_modulus=s.youngs_modulus * 1.01).digest() != s.digest()
