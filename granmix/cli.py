@@ -99,16 +99,20 @@ def _estimate(args) -> int:
         cases = ",".join(c for c, si in cfg.sim_of.items() if si == sim)
         note = "resolved"
         if s.unresolved:
-            # what resolving it would cost: the drum grown to the floor, nothing else changed
+            # what resolving it would cost: the drum grown to the floor, stiffened if that bed's
+            # load asks for it (youngs_modulus_rule bed_load), nothing else changed
             d = max(resolving_drum_in_large_d(cfg, cfg.cases[sim]), s.drum_radius / max(s.radius))
-            bigger = dataclasses.replace(prof, drum_diameter_in_large_d=d, min_particles=0, affordable_particles=0)
+            bigger = dataclasses.replace(prof, drum_diameter_in_large_d=d, min_particles=0, affordable_particles=0,
+                                         youngs_modulus_rule="bed_load")
             c2 = dataclasses.replace(cfg, profiles=cfg.profiles | {prof.name: bigger})
             s2 = derive(c2, sim)
             n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,
                                 prof.size_spread)
             est2 = engine_cost.core_seconds(s2, n2) * prof.replicates
             note = (f"UNRESOLVED ({s.unresolved}){'' if not skipped else ', not simulated'}; resolving: "
-                    f"{d:.0f} large diameters, N ~ {n2:.0f}, ~{est2 / 60:.0f} core-min")
+                    f"{d:.0f} large diameters, N ~ {n2:.0f}"
+                    + (f", E {s2.youngs_modulus:.2g} Pa (its bed load)" if s2.youngs_modulus_why else "")
+                    + f", ~{est2 / 60:.0f} core-min")
         if engine_cost.mixture_key(s.radius) not in engine_cost.MIXTURE_FACTOR:
             note += f"; {engine_cost.unpriced_note(s.radius)}"
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "

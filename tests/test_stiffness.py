@@ -79,3 +79,11 @@ def test_the_reason_is_not_physics(raw):
     import dataclasses
     assert dataclasses.replace(s, youngs_modulus_why="other words").digest() == s.digest()
     assert dataclasses.replace(s, youngs_modulus=s.youngs_modulus * 1.01).digest() != s.digest()
+
+
+def test_estimate_prices_resolving_a_fines_case_at_the_stiffness_its_bed_needs(capsys):
+    from granmix import cli
+    assert cli.main(["estimate", "--config", str(ROOT / "config.yaml"), "--fidelity", "default"]) == 0
+    rows = {line.split()[0]: line for line in capsys.readouterr().out.splitlines() if line.strip()}
+    assert "UNRESOLVED" in rows["4d"] and "E 4e+06 Pa (its bed load)" in rows["4d"]
+    assert "its bed load" not in rows["4i"]
