@@ -173,6 +173,7 @@ profiles:
     min_particles: 0
     slab_depth_in_large_d: 4.4
     youngs_modulus_Pa: 5.0e6
+    youngs_modulus_rule: bed_load # 4a-4j: 8.1 MPa (a 70 d_large drum's load on the fines; README: Bed load)
     timestep_fraction: 0.15
     revolutions: 20.0
     dumps_per_revolution: 20
