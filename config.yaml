@@ -155,8 +155,8 @@ profiles:
     min_particles: 0              # packing seeds as in default (the fused kernel buys the second since
     slab_depth_in_large_d: 2.2    # stop 12); `estimate` prints its cost (README: Profiles)
     youngs_modulus_Pa: 1.0e6
-    youngs_modulus_rule: bed_load # the 4:1 fines beds need ~3.6 MPa: their large particles' load on the
-                                  #   fines overlapped them past the guard at 1 MPa (README: Guards)
+    youngs_modulus_rule: bed_load # the 4:1 fines beds get 3.7 MPa: their large particles' load on the
+                                  #   fines overlapped them past the guard at 1 MPa (README: Bed load)
     timestep_fraction: 0.25
     revolutions: 5.0
     froude: 0.01
@@ -173,7 +173,7 @@ profiles:
     min_particles: 0
     slab_depth_in_large_d: 4.4
     youngs_modulus_Pa: 5.0e6
-    youngs_modulus_rule: bed_load # 4a-4j: 8.1 MPa (a 70 d_large drum's load on the fines; README: Bed load)
+    youngs_modulus_rule: bed_load # 4a-4j: 7.9 MPa (a 70 d_large drum's load on the fines; README: Bed load)
     timestep_fraction: 0.15
     revolutions: 20.0
     dumps_per_revolution: 20

@@ -5,7 +5,9 @@ each other (one large particle's share of the pressure at the drum bottom, plus 
 strongest bridge, through one contact of two of the smallest particles). A run's largest
 overlap over all its frames is a multiple of that; this script measures the multiple on the
 kept runs whose scene today's config still derives (the `default` and `long_bond` trees and the
-accuracy study's points: size ratios 1 to 4/3 and 1.9, dry and wet, E 0.3-2 MPa), and writes
+accuracy study's points: size ratios 1 to 1.9, dry and wet, E 0.3-2 MPa; a kept scene.json is
+checked against today's), plus the one 4:1 bed measured (overnight's wet 4d at 1 MPa, two partial
+runs: their frames' largest overlap, docs/results/overlaps_4d_1MPa), and writes
 docs/benchmarks/overlap_calibration.{csv,md}. stiffness.TAIL_TYPICAL is their median and
 TAIL_ENVELOPE their largest, rounded up (tests/test_stiffness.py holds them to this csv).
 Overlaps only: no IS, no verdict is read.
@@ -14,6 +16,7 @@ Overlaps only: no IS, no verdict is read.
 """
 from __future__ import annotations
 
+import csv
 import json
 import statistics
 
@@ -23,6 +26,9 @@ from _common import CONFIG, ROOT, write
 from granmix import accuracy, config, scene, stiffness
 
 TREES = ROOT / "docs" / "results"
+# the 4:1 bed, the one of that size ratio measured: overnight's wet 4d at 1 MPa, killed or stopped
+# by the guard before its end (no is.json), its frames' largest overlaps per frame kept instead
+PARTIAL = {"overlaps_4d_1MPa": (("4d_seed1_frames.csv", "4d"), ("4d_seed2_before_trip.csv", "4d+r2"))}
 # kept trees of whole profiles: <tree>/sims/<profile>/lammps/<run>/is.json
 PROFILE_TREES = {"default": "default", "long_bond_k4": "long_bond"}
 STUDY_TREE = "accuracy"             # <tree>/<point>/sims/<run>/is.json, points of accuracy.points
@@ -38,15 +44,36 @@ def rows() -> list[dict]:
     for name, pt in accuracy.points(raw, config.parse(raw, "default")).items():
         for isj in sorted((TREES / STUDY_TREE / name / "sims").glob("*/is.json")):
             sources.append((STUDY_TREE, name, pt.cfg, isj))
+    for tree, files in PARTIAL.items():
+        for name, run in files:
+            with open(TREES / tree / name) as fh:
+                frames = list(csv.DictReader(fh))
+            largest = max(max(float(f[k]) for k in ("max_11", "max_12", "max_22")) for f in frames)
+            scn = json.loads((TREES / tree / "4d_seed2_scene.json").read_text())
+            sources.append((tree, "overnight at 1 MPa", (scn, largest, len(frames)), run))
     out = []
     for tree, point, cfg, isj in sources:
-        run = isj.parent.name
-        contacts = json.loads(isj.read_text()).get("contacts") or {}
-        if "max_overlap" not in contacts:
-            continue
+        if isinstance(cfg, tuple):                     # a partial run: its own scene, its frames
+            scn, largest, n_frames = cfg
+            run, cfg = isj, config.parse(raw, "overnight")
+            contacts = {"max_overlap": largest, "p99_overlap": float("nan"), "frames_sampled": n_frames}
+            e = scn["youngs_modulus"]
+        else:
+            run = isj.parent.name
+            contacts = json.loads(isj.read_text()).get("contacts") or {}
+            if "max_overlap" not in contacts:
+                continue
+            e = None
         sim = run.split("+")[0]
         case = cfg.cases[sim]
-        e, _ = scene.youngs_modulus(cfg, case)
+        if e is None:
+            e, _ = scene.youngs_modulus(cfg, case)
+            kept = isj.parent / "scene.json"          # where kept: today's config must give its scene
+            if kept.is_file():
+                scn = json.loads(kept.read_text())
+                now = scene.derive(cfg, run)
+                if (scn["youngs_modulus"], scn["drum_radius"], scn.get("gamma")) != (e, now.drum_radius, now.gamma):
+                    raise SystemExit(f"{kept}: not the scene today's config derives; pin its profile here")
         x = scene.load_overlap(cfg, case, e)
         r = [p.radius for p in case.particles]
         out.append({"tree": tree, "point": point, "run": run, "size_ratio": round(max(r) / min(r), 3),
@@ -65,7 +92,7 @@ def main() -> None:
     intro = ("# The bed-load overlap's tail\n\n"
              "Every kept run's largest overlap (over the smaller radius, all frames; is.json `contacts`) over "
              "its load overlap (granmix/stiffness.py: one large particle's share of the bed pressure at the drum "
-             "bottom plus the strongest bridge, carried by one contact of two of the smallest particles, Hertz). "
+             "bottom and the bridges on its path, carried by one contact of two of the smallest particles, Hertz). "
              f"{len(rs)} runs, size ratios {min(r['size_ratio'] for r in rs):g}-{max(r['size_ratio'] for r in rs):g}, "
              f"E {min(r['youngs_modulus_Pa'] for r in rs):.2g}-{max(r['youngs_modulus_Pa'] for r in rs):.2g} Pa.\n\n"
              f"Tail: median **{med:.2f}** (stiffness.TAIL_TYPICAL = {stiffness.TAIL_TYPICAL:g}), largest "
@@ -73,6 +100,13 @@ def main() -> None:
              f"{stiffness.TAIL_ENVELOPE:g}), smallest {min(tails):.2f}. A scene whose load overlap x the median "
              "exceeds the overlap guard is refused; youngs_modulus_rule bed_load stiffens a case until load "
              "overlap x the largest tail is at the guard.\n\n"
+             "By size ratio (dry / wet: runs, median, largest): "
+             + "; ".join(f"{ratio:g}: " + ", ".join(
+                 f"{'wet' if w else 'dry'} {len(t)}, {statistics.median(t):.2f}, {max(t):.2f}"
+                 for w in (False, True) if (t := [r["tail"] for r in rs if r["size_ratio"] == ratio and r["wet"] == w]))
+                 for ratio in sorted({r["size_ratio"] for r in rs}))
+             + ". The tail falls with the size ratio: the envelope, set by near-monodisperse beds, is 1.7x the 4:1 "
+             "bed's own (two partial runs, their frames only: `overlaps_4d_1MPa`).\n\n"
              "Regenerate: `PYTHONPATH=$PWD .venv/bin/python benchmarks/overlap_calibration.py`.")
     header = ["tree", "point", "run", "size ratio", "wet", "E (Pa)", "load overlap", "largest overlap", "p99", "tail"]
     write(rs, "overlap_calibration", intro, header,

@@ -106,7 +106,7 @@ def runs(pts: dict[str, Point], scns: dict | None = None) -> dict[tuple[str, str
     for key_ps, s in (scns or scenes(pts)).items():
         if not_simulated(pts[key_ps[0]].cfg, s):
             continue
-        d = s.as_dict() | {"profile": None}               # the profile's name is not physics
+        d = s.as_dict() | {"profile": None, "youngs_modulus_why": None}   # names and words are not physics
         key = json.dumps(d, sort_keys=True, default=str)
         out[key_ps] = first.setdefault(key, key_ps)
     return out

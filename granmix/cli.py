@@ -91,8 +91,14 @@ def _estimate(args) -> int:
         n = packing.build(s).n
         return s, n, engine_cost.core_seconds(s, n) * c.profile.replicates
 
+    refused = []
     for sim in cfg.sims():
-        s, n, est = cost(cfg, sim)
+        try:
+            s, n, est = cost(cfg, sim)
+        except ConfigError as err:         # the other cases still get their row; the exit says no
+            refused.append(sim)
+            print(f"{sim:>5} REFUSED: {err}")
+            continue
         skipped = not_simulated(cfg, s)
         total += 0.0 if skipped else est
         longest += 0.0 if skipped else engine_cost.core_seconds(s, n, longest=True) * prof.replicates
@@ -126,6 +132,9 @@ def _estimate(args) -> int:
     if longest > total:
         print(f"runs without a plateau are lengthened by {prof.revolutions_step:g} revolutions up to "
               f"{prof.revolutions_cap:g}: at most {longest / 60:.0f} core-minutes, {longest / 120:.0f} min with -j2")
+    if refused:
+        print(f"refused before any simulation: {', '.join(refused)} (the total leaves them out)", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -184,16 +184,19 @@ def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges, youn
                     simulated: bool) -> None:
     """Refuse, before anything runs, a scene whose own physics would break the overlap guard:
     collisions at the scene's impact speed, a bridge pulling two particles into contact, or
-    (a scene that is simulated for its physics, not as plumbing) the bed's own load on its
-    smallest particles."""
+    (a scene that is simulated) the bed's own load on its smallest particles."""
     prof, con, bound = cfg.profile, cfg.contact, cfg.guards.max_overlap_fraction
-    where = f"config.yaml: case {sim}: profile {prof.name}: youngs_modulus_Pa = {youngs:g}"
-    if simulated and not prof.plumbing_only:
+    where = (f"config.yaml: case {sim}: profile {prof.name}: youngs_modulus_Pa = {prof.youngs_modulus:g}"
+             + (f" (raised to {youngs:g} by youngs_modulus_rule {prof.youngs_modulus_rule})"
+                if youngs != prof.youngs_modulus else ""))
+    if simulated:
         expect = stiffness.TAIL_TYPICAL * load_overlap(cfg, cfg.cases[sim], youngs)
         if expect > bound:
+            need = stiffness.modulus_for(expect, youngs, bound)
             raise ConfigError(f"{where}: the bed's load on its smallest particles is expected to overlap them "
                               f"{expect:.0%} of their radius > guards.max_overlap_fraction {bound:g} (granmix/"
-                              "stiffness.py); stiffen the particles, or set youngs_modulus_rule: bed_load")
+                              f"stiffness.py; passes from {need:.2g} Pa); stiffen the particles, or set "
+                              "youngs_modulus_rule: bed_load")
     rho = {t: d for t, _, d in smallest}
     rad = {t: r for t, r, _ in smallest}
     mass = {t: rho[t] * 4 / 3 * math.pi * rad[t] ** 3 for t in rad}
@@ -217,14 +220,17 @@ def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges, youn
 
 
 def load_overlap(cfg: Config, case: Case, youngs: float) -> float:
-    """stiffness.load_overlap of the case's scene at modulus `youngs`, its strongest bridge
-    included when wet."""
+    """stiffness.load_overlap of the case's scene at modulus `youngs`; wet, with the pulls on
+    the load's path: the large particle's bridge to the small one it rests on, and that one's
+    bridge to the small one below (of a like pair, both are its one bridge law)."""
     prof = cfg.profile
     drum_radius, _ = scene_size(case, prof)
     pull = 0.0
     if case.wet:
         gamma = case.liquid.surface_tension * cohesion_factor(cfg, case, drum_radius)
-        pull = max(b.law.contact_force for b in pair_bridges(cfg, case, gamma))
+        small, large = sorted((1, 2), key=lambda t: case.particles[t - 1].radius)
+        law = {(b.i, b.j): b.law.contact_force for b in pair_bridges(cfg, case, gamma)}
+        pull = law[tuple(sorted((small, large)))] + law[(small, small)]
     return stiffness.load_overlap(tuple(p.radius * (1 - prof.size_spread) for p in case.particles),
                                   max(p.radius for p in case.particles), tuple(p.density for p in case.particles),
                                   prof.packing_fraction, drum_radius, youngs, cfg.contact.poisson, pull)
@@ -238,8 +244,9 @@ def youngs_modulus(cfg: Config, case: Case) -> tuple[float, str]:
     prof = cfg.profile
     if prof.youngs_modulus_rule == "fixed":
         return prof.youngs_modulus, ""
-    sizes = tuple((p.radius, p.density) for p in case.particles)
-    same = [c for c in cfg.cases.values() if tuple((p.radius, p.density) for p in c.particles) == sizes]
+    def sizes(c: Case) -> tuple:
+        return tuple(sorted((p.radius, p.density) for p in c.particles))    # either order in config.yaml
+    same = [c for c in cfg.cases.values() if sizes(c) == sizes(case)]
     worst_x, worst = max((load_overlap(cfg, c, prof.youngs_modulus), c.name) for c in same)
     bound = cfg.guards.max_overlap_fraction
     e = stiffness.modulus_for(stiffness.TAIL_ENVELOPE * worst_x, prof.youngs_modulus, bound)
@@ -291,7 +298,11 @@ def resolution(cfg: Config, case: Case, drum_radius: float, slab: float) -> str:
 def not_simulated(cfg: Config, s: Scene) -> bool:
     """A scene recorded `unresolved` and never built: below the floor (unless the profile runs
     such scenes as plumbing, run_unresolved), or beyond what the profile affords (always)."""
-    return bool(s.unresolved) and (not cfg.profile.run_unresolved or unaffordable(cfg.cases[s.sim], cfg.profile))
+    return _not_built(cfg, cfg.cases[s.sim], s.unresolved)
+
+
+def _not_built(cfg: Config, case: Case, unresolved: str) -> bool:
+    return bool(unresolved) and (not cfg.profile.run_unresolved or unaffordable(case, cfg.profile))
 
 
 def resolving_drum_in_large_d(cfg: Config, case: Case) -> float:
@@ -388,7 +399,7 @@ def derive(cfg: Config, run: str, rotate_steps: int | None = None) -> Scene:
     speed = timestep.collision_speed(r_large, omega, drum_radius)
     youngs, youngs_why = youngs_modulus(cfg, case)
     unresolved = resolution(cfg, case, drum_radius, slab)
-    simulated = not unresolved or (prof.run_unresolved and not unaffordable(case, prof))
+    simulated = not _not_built(cfg, case, unresolved)
     lims = timestep.limits(smallest, youngs, con.poisson, prof.timestep_fraction,
                            prof.steps_per_collision, speed,
                            [(b.i, b.j, b.law) for b in bridges], viscosity, viscous_min_gap)

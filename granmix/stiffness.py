@@ -2,11 +2,12 @@
 
 A softened DEM bed overlaps most where its weight is carried by its smallest particles: a
 large particle's share of the bed's pressure at the drum bottom, rho phi g R (2 R_large)^2,
-pressed through one contact of two of the smallest particles, plus the strongest bridge's
-pull. The Hertz overlap under that force (`load_overlap`, over the smallest radius) scales as
+and its bridge to the small particle it rests on, pressed through one contact of two of the
+smallest particles, plus their own bridge. The Hertz overlap under that force (`load_overlap`, over the smallest radius) scales as
 E^(-2/3) (the load does not depend on E), and the largest overlap a run sees is a measured
 multiple of it (`benchmarks/overlap_calibration.py`, docs/benchmarks/overlap_calibration.md:
-every kept run's largest overlap over its load_overlap, over size ratios 1 to 4, dry and wet):
+every kept run's largest overlap over its load_overlap, size ratios 1 to 1.9, dry and wet; the
+4:1 wet 4d at 1 MPa, the one bed of that ratio measured, had 2.0, docs/results/overlaps_4d_1MPa):
 
 - TAIL_TYPICAL, the median multiple: a scene whose load_overlap x this exceeds the overlap
   guard is expected to trip it and is refused before it runs;
@@ -14,8 +15,13 @@ every kept run's largest overlap over its load_overlap, over size ratios 1 to 4,
   a case just enough that even this multiple stays at the guard.
 
 The 4:1 fines beds (4a-4j) are the ones the rule concerns: a 1 mm particle's load on 0.25 mm
-ones. At E = 1 MPa their load_overlap is 0.16 (15x the 2:1 beds'); the wet 4d bed tripped the
-guard within a quarter revolution (README: Guards).
+ones. At E = 1 MPa their load_overlap is 0.15-0.17 (3x the 1.9:1 beds'); the wet 4d bed tripped
+the guard within a quarter revolution (README: Bed load).
+
+Both tails are of the real overlap (each pair's over its smaller radius, at the dump frames).
+The deck's guard reads (2 r_min - d_min) / r_min of like pairs, never more than that, and it
+checks 10x as often as frames are written; the envelope, 1.8x the 4:1 bed's own tail, covers
+both.
 """
 from __future__ import annotations
 
@@ -24,9 +30,8 @@ import math
 from . import timestep
 
 G = 9.81
-TAIL_TYPICAL = 2.5      # median of largest overlap / load_overlap over kept runs (tested against the csv)
+TAIL_TYPICAL = 2.3      # median of largest overlap / load_overlap over kept runs (tested against the csv)
 TAIL_ENVELOPE = 3.6     # their largest, rounded up
-RULES = ("fixed", "bed_load")
 
 
 def load_overlap(radii_min: tuple[float, float], r_large: float, densities: tuple[float, float],
@@ -34,7 +39,8 @@ def load_overlap(radii_min: tuple[float, float], r_large: float, densities: tupl
                  bridge_force: float = 0.0) -> float:
     """Hertz overlap (over the smallest radius) of two of the smallest particles carrying one
     large particle's share of the bed pressure at the bottom of the half-filled drum (the bed
-    there is one drum radius deep), plus one bridge's pull."""
+    there is one drum radius deep), plus `bridge_force`: the pulls of the bridges on that
+    path (scene.load_overlap)."""
     r_small = min(radii_min)
     pressure = 0.5 * sum(densities) * packing * G * drum_radius     # equal solid volumes
     force = pressure * (2.0 * r_large) ** 2 + bridge_force

@@ -15,16 +15,32 @@ G = 9.81
 
 
 def test_load_overlap_is_hertz_under_a_large_particles_share_of_the_bottom_pressure():
-    # 0.25 / 1 mm glass, phi 0.55, 30 mm drum, E 1 MPa, nu 0.25, plus a 1e-4 N bridge
-    r_small, r_large, rho, phi, R, E, nu, pull = 0.25e-3, 1e-3, 2500.0, 0.55, 0.03, 1e6, 0.25, 1e-4
+    # 0.25 / 1 mm, densities 2.5 and 1.4 g/cm^3 (the bed's mean weighs), phi 0.55, 30 mm drum,
+    # E 1 MPa, nu 0.25, plus 1e-4 N of bridges
+    r_small, r_large, phi, R, E, nu, pull = 0.25e-3, 1e-3, 0.55, 0.03, 1e6, 0.25, 1e-4
+    rho = (2500.0 + 1400.0) / 2                                    # equal solid volumes
     force = rho * phi * G * R * (2 * r_large) ** 2 + pull          # bed one drum radius deep
     e_star = E / (2 * (1 - nu ** 2))
     delta = (3 * force / (4 * e_star * math.sqrt(r_small / 2))) ** (2 / 3)   # R* of two equal spheres
-    got = stiffness.load_overlap((r_small, r_large), r_large, (rho, rho), phi, R, E, nu, pull)
+    got = stiffness.load_overlap((r_small, r_large), r_large, (2500.0, 1400.0), phi, R, E, nu, pull)
     assert got == pytest.approx(delta / r_small, rel=1e-12)
     # at a fixed load an overlap falls as E^(-2/3)
-    assert stiffness.load_overlap((r_small, r_large), r_large, (rho, rho), phi, R, 8 * E, nu, pull) == \
+    assert stiffness.load_overlap((r_small, r_large), r_large, (2500.0, 1400.0), phi, R, 8 * E, nu, pull) == \
         pytest.approx(got / 4, rel=1e-12)
+
+
+def test_a_wet_case_adds_the_bridges_on_the_loads_path(raw):
+    cfg = config.parse(raw, "overnight")
+    s = scene.derive(cfg, "4d")                    # 0.25 / 1 mm, fines 20 deg, large 60 deg
+    law = {(b.i, b.j): b.law.contact_force for b in s.bridges}
+    assert law[(2, 2)] > law[(1, 2)]              # the large-large bridge is not on the path
+    r_min = [r * (1 - s.size_spread) for r in s.radius]
+    want = stiffness.load_overlap(tuple(r_min), s.radius[1], s.density, s.packing_fraction, s.drum_radius,
+                                  1e6, s.poisson, law[(1, 2)] + law[(1, 1)])
+    assert scene.load_overlap(cfg, cfg.cases["4d"], 1e6) == pytest.approx(want, rel=1e-12)
+    dry = stiffness.load_overlap(tuple(r_min), s.radius[1], s.density, s.packing_fraction, s.drum_radius,
+                                 1e6, s.poisson)
+    assert scene.load_overlap(cfg, cfg.cases["4a"], 1e6) == pytest.approx(dry, rel=1e-12)
 
 
 @pytest.mark.parametrize("overlap_at, bound", [(0.58, 0.25), (0.26, 0.25), (0.9, 0.1)])
@@ -36,12 +52,19 @@ def test_modulus_for_is_the_softest_two_figure_modulus_that_meets_the_bound(over
     assert stiffness.modulus_for(0.1, 1e6, 0.25) == 1e6               # never softens
 
 
-def test_the_tails_are_those_the_kept_runs_measured():
+def test_the_tails_are_those_the_kept_runs_measured(raw):
     with open(ROOT / "docs" / "benchmarks" / "overlap_calibration.csv") as fh:
-        tails = [float(r["tail"]) for r in csv.DictReader(fh)]
+        rows = list(csv.DictReader(fh))
+    tails = [float(r["tail"]) for r in rows]
     assert len(tails) >= 50
     assert abs(statistics.median(tails) - stiffness.TAIL_TYPICAL) <= 0.05
     assert max(tails) <= stiffness.TAIL_ENVELOPE < max(tails) + 0.1
+    # the csv is today's formula: its default rows' load overlaps recomputed
+    cfg = config.parse(raw, "default")
+    for r in [r for r in rows if r["tree"] == "default"][::5]:
+        x = scene.load_overlap(cfg, cfg.cases[r["run"].split("+")[0]], float(r["youngs_modulus_Pa"]))
+        assert x == pytest.approx(float(r["load_overlap"]), abs=1e-5)
+        assert float(r["tail"]) == pytest.approx(float(r["max_overlap"]) / x, rel=2e-3)
 
 
 def test_bed_load_stiffens_the_fines_beds_alike_and_no_other(raw):
@@ -49,7 +72,9 @@ def test_bed_load_stiffens_the_fines_beds_alike_and_no_other(raw):
     assert cfg.profile.youngs_modulus_rule == "bed_load"
     fines = {s: scene.derive(cfg, s) for s in ("4a", "4d", "4g", "4j")}
     e = {s.youngs_modulus for s in fines.values()}
-    assert len(e) == 1 and e.pop() > cfg.profile.youngs_modulus      # a wet case and its dry partner share E
+    assert e == {3.7e6}                           # a wet case and its dry partner share E
+    worst = max(scene.load_overlap(cfg, cfg.cases[s], 1e6) for s in fines)
+    assert stiffness.TAIL_ENVELOPE * worst * (1e6 / 3.6e6) ** (2 / 3) > cfg.guards.max_overlap_fraction  # softer fails
     for s in fines.values():
         assert s.youngs_modulus_why.startswith("bed_load: at 1e+06 Pa")
         x = scene.load_overlap(cfg, cfg.cases[s.sim], s.youngs_modulus)
@@ -66,6 +91,7 @@ def test_a_fines_bed_too_soft_for_its_load_is_refused_in_one_line(raw):
     msg = str(err.value)
     assert msg.startswith("config.yaml: case 4d: profile overnight: youngs_modulus_Pa = 1e+06: the bed's load")
     assert "guards.max_overlap_fraction" in msg and "youngs_modulus_rule: bed_load" in msg and "\n" not in msg
+    assert "passes from 1.8e+06 Pa" in msg      # the refusal's median tail; bed_load designs on the largest
 
 
 def test_a_scene_that_is_never_built_is_not_refused_for_its_load(raw):
@@ -85,5 +111,32 @@ def test_estimate_prices_resolving_a_fines_case_at_the_stiffness_its_bed_needs(c
     from granmix import cli
     assert cli.main(["estimate", "--config", str(ROOT / "config.yaml"), "--fidelity", "default"]) == 0
     rows = {line.split()[0]: line for line in capsys.readouterr().out.splitlines() if line.strip()}
-    assert "UNRESOLVED" in rows["4d"] and "E 4e+06 Pa (its bed load)" in rows["4d"]
+    assert "UNRESOLVED" in rows["4d"] and "E 3.7e+06 Pa (its bed load)" in rows["4d"]
     assert "its bed load" not in rows["4i"]
+
+
+def test_the_order_of_a_cases_particles_does_not_change_its_stiffness(raw):
+    a = raw["cases"]["4a"]                        # 4a written large first: another simulation, same particles
+    raw["cases"]["9a"] = dict(a, R1_mm=a["R2_mm"], R2_mm=a["R1_mm"], rho1_g_cm3=a["rho2_g_cm3"],
+                              rho2_g_cm3=a["rho1_g_cm3"])
+    cfg = config.parse(raw, "overnight")
+    assert scene.derive(cfg, "9a").youngs_modulus == scene.derive(cfg, "4d").youngs_modulus == 3.7e6
+
+
+def test_cluster_stiffens_the_fines_beds_of_its_larger_drum_more(raw):
+    cfg = config.parse(raw, "cluster")
+    assert scene.derive(cfg, "4d").youngs_modulus == 7.9e6 and scene.derive(cfg, "4i").youngs_modulus == 5e6
+
+
+def test_estimate_shows_a_refused_case_in_its_row_and_says_no(raw, tmp_path, capsys):
+    import yaml
+    from granmix import cli
+    raw["profiles"]["overnight"]["youngs_modulus_rule"] = "fixed"
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    assert cli.main(["estimate", "--config", str(path), "--fidelity", "overnight"]) == 2
+    out = capsys.readouterr()
+    rows = {line.split()[0]: line for line in out.out.splitlines() if line.strip()}
+    assert all(rows[s].split()[1] == "REFUSED:" and "the bed's load" in rows[s] for s in ("4a", "4d", "4g", "4j"))
+    assert "resolved" in rows["4i"] and "total" in rows
+    assert "refused before any simulation: 4a, 4d, 4g, 4j" in out.err
