@@ -90,6 +90,7 @@ BAD = [
     (("profiles", "default", "revolutions"), True, "profile default: revolutions = True: must be a number"),
     (("profiles", "default", "slab_depth_in_large_d"), 1.5, "profile default: slab_depth_in_large_d = 1.5: must be >= 2.1"),
     (("profiles", "default", "capillary"), "magic", "profile default: capillary = 'magic'"),
+    (("profiles", "default", "youngs_modulus_rule"), "stiff", "profile default: youngs_modulus_rule = 'stiff'"),
     (("cases", "4h", "capillary"), "magic", "case 4h: capillary = 'magic': must be one of bridge, table"),
     (("cases", "4a", "capillary"), "table", "case 4a: capillary: only wet cases have a capillary model"),
     (("liquids", "water", "surface_tension_N_m"), 72, "liquid water: surface_tension_N_m = 72"),
