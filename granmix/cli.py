@@ -119,6 +119,8 @@ def _estimate(args) -> int:
                     f"{d:.0f} large diameters, N ~ {n2:.0f}"
                     + (f", E {s2.youngs_modulus:.2g} Pa (its bed load)" if s2.youngs_modulus_why else "")
                     + f", ~{est2 / 60:.0f} core-min")
+        if s.youngs_modulus_why:
+            note += f"; E {s.youngs_modulus:.2g} Pa (its bed load, youngs_modulus_rule bed_load)"
         if engine_cost.mixture_key(s.radius) not in engine_cost.MIXTURE_FACTOR:
             note += f"; {engine_cost.unpriced_note(s.radius)}"
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "

@@ -140,3 +140,11 @@ def test_estimate_shows_a_refused_case_in_its_row_and_says_no(raw, tmp_path, cap
     assert all(rows[s].split()[1] == "REFUSED:" and "the bed's load" in rows[s] for s in ("4a", "4d", "4g", "4j"))
     assert "resolved" in rows["4i"] and "total" in rows
     assert "refused before any simulation: 4a, 4d, 4g, 4j" in out.err
+
+
+def test_estimate_says_which_cases_the_rule_stiffened(capsys):
+    from granmix import cli
+    assert cli.main(["estimate", "--config", str(ROOT / "config.yaml"), "--fidelity", "overnight"]) == 0
+    rows = {line.split()[0]: line for line in capsys.readouterr().out.splitlines() if line.strip()}
+    assert all("E 3.7e+06 Pa (its bed load" in rows[s] for s in ("4a", "4d", "4g", "4j"))
+    assert "its bed load" not in rows["4h"]
