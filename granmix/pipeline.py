@@ -817,7 +817,7 @@ SUMMARY_COLUMNS = ["case", "sim", "wet", "dry_partner", "alpha", "beta", "lambda
                    "predicted_phase", "replicates", "IS_mean", "IS_sem", "IS_dry", "IS_dry_sem", "change_pct",
                    "change_sem", "difference", "difference_sem", "threshold", "verdict", "unjudged_change_pct", "unjudged_change_sem",
                    "unjudged_difference", "unjudged_difference_sem", "regime", "surface_angle_deg", "n_particles",
-                   "revolutions", "cohesion_scale", "wall_s", "profile", "unresolved",
+                   "revolutions", "cohesion_scale", "youngs_modulus_Pa", "wall_s", "profile", "unresolved",
                    # per replicate in seed order (';'): each run ends at its own length (lengthen)
                    "revolutions_each", "plateau_revolution_each", "regime_each", "rest_fraction_each", "wall_s_all_replicates"]
 
@@ -831,14 +831,14 @@ def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
     return stats.replicate_mean([r["mean"] for r in reps], [r["sem"] for r in reps])
 
 
-def _cohesion_scale(cfg: Config, results: Path, case: str, isj: dict) -> float:
-    """The surface tension's factor the case's runs were made with (their scene.json), or, for a
-    case not simulated, the one its profile would give."""
+def _scene_value(cfg: Config, results: Path, case: str, isj: dict, key: str):
+    """A scene value the case's runs were made with (their scene.json), or, for a case not
+    simulated (or kept without it), the one its profile would give."""
     reps = isj.get("replicates") or []
     scene_json = sim_dir(results, cfg, reps[0]["run"]) / "scene.json" if reps and reps[0].get("run") else None
     if scene_json is not None and scene_json.is_file():
-        return read_json(scene_json)["cohesion_scale"]
-    return derive(cfg, cfg.sim_of[case]).cohesion_scale
+        return read_json(scene_json)[key]
+    return getattr(derive(cfg, cfg.sim_of[case]), key)
 
 
 def _fmt_or_dash(value, fmt: str) -> str:
@@ -925,7 +925,9 @@ def summary_row(cfg: Config, results: Path, case: str, rejudge: bool = False) ->
            "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
            "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", ""),
            # surface tension x this (1: the paper's material; a scaling rule makes it smaller)
-           "cohesion_scale": _cohesion_scale(cfg, results, case, isj) if c.wet else None,
+           "cohesion_scale": _scene_value(cfg, results, case, isj, "cohesion_scale") if c.wet else None,
+           # the particles' E: youngs_modulus_rule bed_load raises it for large-on-small beds
+           "youngs_modulus_Pa": _scene_value(cfg, results, case, isj, "youngs_modulus"),
            "wall_s_all_replicates": isj.get("wall_s_all_replicates")}
     reps = isj.get("replicates") or []
     row |= {"revolutions_each": ";".join(_fmt_or_dash(r.get("revolutions"), "{:.2f}") for r in reps),

@@ -296,7 +296,7 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
     cols = ["case", "alpha", "beta", "lambda", "Re1", "Re2", "predicted_phase", "IS_dry", "IS_dry_sem",
             "IS_mean", "IS_sem", "change_pct", "change_sem", "difference", "difference_sem", "threshold", "verdict",
             "unjudged_change_pct", "unjudged_change_sem", "unjudged_difference", "unjudged_difference_sem", "regime", "regime_each", "rest_fraction_each", "replicates", "revolutions_each",
-            "plateau_revolution_each", "cohesion_scale", "n_particles", "wall_s_all_replicates"]
+            "plateau_revolution_each", "cohesion_scale", "youngs_modulus_Pa", "n_particles", "wall_s_all_replicates"]
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
     body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(c, '')))}</td>" for c in cols) + "</tr>"
                    for r in rows)
@@ -314,7 +314,9 @@ def build(cfg: Config, results: Path, summary_csv: Path, out_html: Path,
              f"{cfg.analysis.verdict_sigma:g} sems of 0, where a change % would be a ratio over noise); unjudged_difference: "
              f"the same for such a case without a verdict. regime: rolling or slumping (resting with the drum in more "
              f"than 5 % of the frames, or the surface-angle test sure it slumps). cohesion_scale: the surface tension's "
-             f"factor (1 = the paper's material).</p>",
+             f"factor (1 = the paper's material). youngs_modulus_Pa: the particles' softened E (a profile's "
+             f"youngs_modulus_rule bed_load raises it where large particles would press small ones past the "
+             f"overlap guard).</p>",
              "<h2>Summary</h2>", f"<table><tr>{head}</tr>{body}</table>",
              "<h2>Provenance</h2>", _provenance_html(cfg, results)]
     page_dir = Path(out_html).parent

@@ -148,3 +148,12 @@ def test_estimate_says_which_cases_the_rule_stiffened(capsys):
     rows = {line.split()[0]: line for line in capsys.readouterr().out.splitlines() if line.strip()}
     assert all("E 3.7e+06 Pa (its bed load" in rows[s] for s in ("4a", "4d", "4g", "4j"))
     assert "its bed load" not in rows["4h"]
+
+
+def test_the_summary_names_each_cases_modulus(raw):
+    from granmix import pipeline
+    kept = ROOT / "docs" / "results" / "long_bond_k4"
+    row = pipeline.summary_row(config.parse(raw, "long_bond"), kept, "4i")     # from its runs' scene.json
+    assert row["youngs_modulus_Pa"] == 1e6
+    # a case without runs: what its profile would give
+    assert pipeline._scene_value(config.parse(raw, "overnight"), kept, "4d", {}, "youngs_modulus") == 3.7e6
