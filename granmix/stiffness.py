@@ -18,10 +18,10 @@ The 4:1 fines beds (4a-4j) are the ones the rule concerns: a 1 mm particle's loa
 ones. At E = 1 MPa their load_overlap is 0.15-0.17 (3x the 1.9:1 beds'); the wet 4d bed tripped
 the guard within a quarter revolution (README: Bed load).
 
-Both tails are of the real overlap (each pair's over its smaller radius, at the dump frames).
-The deck's guard reads (2 r_min - d_min) / r_min of like pairs, never more than that, and it
-checks 10x as often as frames are written; the envelope, 1.8x the 4:1 bed's own tail, covers
-both.
+Both tails are of the real overlap (each pair's over its smaller radius, at the dump frames):
+what `measure`'s exact guard checks on every frame. The deck's guard reads (2 r_min - d_min) /
+r_min of like pairs, never more than that, but 10x as often as frames are written; the
+envelope, 1.8x the 4:1 bed's own tail, covers that.
 """
 from __future__ import annotations
 
