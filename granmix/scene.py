@@ -193,10 +193,12 @@ def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges, youn
         expect = stiffness.TAIL_TYPICAL * load_overlap(cfg, cfg.cases[sim], youngs)
         if expect > bound:
             need = stiffness.modulus_for(expect, youngs, bound)
+            design = stiffness.modulus_for(stiffness.TAIL_ENVELOPE * expect / stiffness.TAIL_TYPICAL, youngs, bound)
             raise ConfigError(f"{where}: the bed's load on its smallest particles is expected to overlap them "
                               f"{expect:.0%} of their radius > guards.max_overlap_fraction {bound:g} (granmix/"
-                              f"stiffness.py; passes from {need:.2g} Pa); stiffen the particles, or set "
-                              "youngs_modulus_rule: bed_load")
+                              f"stiffness.py; README: Bed load); set youngs_modulus_rule: bed_load (about "
+                              f"{design:.2g} Pa for these particles, with the margin of the largest tail measured), "
+                              f"or raise youngs_modulus_Pa to at least {need:.2g} (for every case of the profile)")
     rho = {t: d for t, _, d in smallest}
     rad = {t: r for t, r, _ in smallest}
     mass = {t: rho[t] * 4 / 3 * math.pi * rad[t] ** 3 for t in rad}

@@ -91,7 +91,7 @@ def test_a_fines_bed_too_soft_for_its_load_is_refused_in_one_line(raw):
     msg = str(err.value)
     assert msg.startswith("config.yaml: case 4d: profile overnight: youngs_modulus_Pa = 1e+06: the bed's load")
     assert "guards.max_overlap_fraction" in msg and "youngs_modulus_rule: bed_load" in msg and "\n" not in msg
-    assert "passes from 1.8e+06 Pa" in msg      # the refusal's median tail; bed_load designs on the largest
+    assert "bed_load (about 3.5e+06 Pa" in msg and "at least 1.8e+06" in msg   # largest tail / median tail
 
 
 def test_a_scene_that_is_never_built_is_not_refused_for_its_load(raw):
