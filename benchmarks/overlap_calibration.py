@@ -105,8 +105,8 @@ def main() -> None:
                  f"{'wet' if w else 'dry'} {len(t)}, {statistics.median(t):.2f}, {max(t):.2f}"
                  for w in (False, True) if (t := [r["tail"] for r in rs if r["size_ratio"] == ratio and r["wet"] == w]))
                  for ratio in sorted({r["size_ratio"] for r in rs}))
-             + ". The tail falls with the size ratio: the envelope, set by near-monodisperse beds, is 1.7x the 4:1 "
-             "bed's own (two partial runs, their frames only: `overlaps_4d_1MPa`).\n\n"
+             + ". The tail falls with the size ratio, but the 4:1 bed's two partial runs here are short: at 3.7 MPa "
+             "its wet seed 2 reached 2.9 by 1.95 revolutions (`overlaps_4d_1MPa`).\n\n"
              "Regenerate: `PYTHONPATH=$PWD .venv/bin/python benchmarks/overlap_calibration.py`.")
     header = ["tree", "point", "run", "size ratio", "wet", "E (Pa)", "load overlap", "largest overlap", "p99", "tail"]
     write(rs, "overlap_calibration", intro, header,

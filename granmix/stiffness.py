@@ -20,8 +20,9 @@ the guard within a quarter revolution (README: Bed load).
 
 Both tails are of the real overlap (each pair's over its smaller radius, at the dump frames):
 what `measure`'s exact guard checks on every frame. The deck's guard reads (2 r_min - d_min) /
-r_min of like pairs, never more than that, but 10x as often as frames are written; the
-envelope, 1.8x the 4:1 bed's own tail, covers that.
+r_min of like pairs, never more than that, but 10x as often as frames are written. The 4:1
+wet bed's tail grew from 2.0 (1.6 revolutions at 1 MPa) to 2.9 (1.95 at 3.7 MPa): the
+envelope is not a luxury there.
 """
 from __future__ import annotations
 
