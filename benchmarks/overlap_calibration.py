@@ -34,46 +34,48 @@ PROFILE_TREES = {"default": "default", "long_bond_k4": "long_bond"}
 STUDY_TREE = "accuracy"             # <tree>/<point>/sims/<run>/is.json, points of accuracy.points
 
 
+def _kept_run(cfg, isj):
+    """(run, contacts, E) of a kept run; its kept scene.json, where there is one, must be the
+    scene today's config derives."""
+    run = isj.parent.name
+    contacts = json.loads(isj.read_text()).get("contacts") or {}
+    e, _ = scene.youngs_modulus(cfg, cfg.cases[run.split("+")[0]])
+    kept = isj.parent / "scene.json"
+    if kept.is_file():
+        scn, now = json.loads(kept.read_text()), scene.derive(cfg, run)
+        if (scn["youngs_modulus"], scn["drum_radius"], scn.get("gamma")) != (e, now.drum_radius, now.gamma):
+            raise SystemExit(f"{kept}: not the scene today's config derives; pin its profile here")
+    return run, contacts, e
+
+
+def _partial_run(tree, name, run):
+    """(run, contacts, E) of a partial run: the largest overlap of its kept frames, its scene's E."""
+    with open(TREES / tree / name) as fh:
+        frames = list(csv.DictReader(fh))
+    largest = max(max(float(f[k]) for k in ("max_11", "max_12", "max_22")) for f in frames)
+    e = json.loads((TREES / tree / "4d_seed2_scene.json").read_text())["youngs_modulus"]
+    return run, {"max_overlap": largest, "p99_overlap": float("nan"), "frames_sampled": len(frames)}, e
+
+
 def rows() -> list[dict]:
     raw = yaml.load(CONFIG.read_text(), Loader=config._Loader)
-    sources = []
+    measured = []                                   # (tree, point, cfg, (run, contacts, E))
     for tree, prof in PROFILE_TREES.items():
         cfg = config.parse(raw, prof)
         for isj in sorted((TREES / tree / "sims" / prof / "lammps").glob("*/is.json")):
-            sources.append((tree, prof, cfg, isj))
+            measured.append((tree, prof, cfg, _kept_run(cfg, isj)))
     for name, pt in accuracy.points(raw, config.parse(raw, "default")).items():
         for isj in sorted((TREES / STUDY_TREE / name / "sims").glob("*/is.json")):
-            sources.append((STUDY_TREE, name, pt.cfg, isj))
+            measured.append((STUDY_TREE, name, pt.cfg, _kept_run(pt.cfg, isj)))
+    overnight = config.parse(raw, "overnight")
     for tree, files in PARTIAL.items():
         for name, run in files:
-            with open(TREES / tree / name) as fh:
-                frames = list(csv.DictReader(fh))
-            largest = max(max(float(f[k]) for k in ("max_11", "max_12", "max_22")) for f in frames)
-            scn = json.loads((TREES / tree / "4d_seed2_scene.json").read_text())
-            sources.append((tree, "overnight at 1 MPa", (scn, largest, len(frames)), run))
+            measured.append((tree, "overnight at 1 MPa", overnight, _partial_run(tree, name, run)))
     out = []
-    for tree, point, cfg, isj in sources:
-        if isinstance(cfg, tuple):                     # a partial run: its own scene, its frames
-            scn, largest, n_frames = cfg
-            run, cfg = isj, config.parse(raw, "overnight")
-            contacts = {"max_overlap": largest, "p99_overlap": float("nan"), "frames_sampled": n_frames}
-            e = scn["youngs_modulus"]
-        else:
-            run = isj.parent.name
-            contacts = json.loads(isj.read_text()).get("contacts") or {}
-            if "max_overlap" not in contacts:
-                continue
-            e = None
-        sim = run.split("+")[0]
-        case = cfg.cases[sim]
-        if e is None:
-            e, _ = scene.youngs_modulus(cfg, case)
-            kept = isj.parent / "scene.json"          # where kept: today's config must give its scene
-            if kept.is_file():
-                scn = json.loads(kept.read_text())
-                now = scene.derive(cfg, run)
-                if (scn["youngs_modulus"], scn["drum_radius"], scn.get("gamma")) != (e, now.drum_radius, now.gamma):
-                    raise SystemExit(f"{kept}: not the scene today's config derives; pin its profile here")
+    for tree, point, cfg, (run, contacts, e) in measured:
+        if "max_overlap" not in contacts:
+            continue
+        case = cfg.cases[run.split("+")[0]]
         x = scene.load_overlap(cfg, case, e)
         r = [p.radius for p in case.particles]
         out.append({"tree": tree, "point": point, "run": run, "size_ratio": round(max(r) / min(r), 3),

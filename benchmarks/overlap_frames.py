@@ -20,25 +20,16 @@ import math
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 import _common  # noqa: F401  (puts the checkout's granmix on the path)
-from granmix import dump
+from granmix import dump, overlaps
 
 
 def frame_row(fr, slab: float, drum_radius: float, r_min1: float, period: float | None) -> dict:
     pos = np.stack([fr["x"], fr["y"], fr["z"]], 1)
     vel = np.stack([fr["vx"], fr["vy"], fr["vz"]], 1)
     rad, typ = fr["radius"], fr["type"].astype(int)
-    shifted = pos.copy()
-    shifted[:, :2] += drum_radius
-    shifted[:, 2] = np.mod(shifted[:, 2], slab)
-    tree = cKDTree(shifted, boxsize=[4 * drum_radius, 4 * drum_radius, slab])
-    pairs = tree.query_pairs(2 * rad.max(), output_type="ndarray")
-    i, j = pairs[:, 0], pairs[:, 1]
-    d = shifted[j] - shifted[i]
-    d[:, 2] -= slab * np.round(d[:, 2] / slab)
-    dist = np.linalg.norm(d, axis=1)
+    i, j, d, dist = overlaps.near_pairs(pos, rad, slab, 1.05 * drum_radius)      # as measure reads a frame
     gap = dist - rad[i] - rad[j]
     ov = -gap / np.minimum(rad[i], rad[j])
     row = {"step": fr.step, "revolutions": round(fr.time / period, 4) if period and fr.time is not None else ""}

@@ -392,7 +392,6 @@ CONTACT_STYLES = _enum("profile", "contact_style")
 ENGINES = _enum("profile", "engine")          # the engines registry's names (tested)
 BRIDGE_VOLUMES = _enum("profile", "bridge_volume")
 WETTING_RULES = _enum("profile", "wetting_rule")
-YOUNGS_MODULUS_RULES = _enum("profile", "youngs_modulus_rule")
 
 
 def _flag(d: dict, key: str, section: str, default: bool) -> bool:

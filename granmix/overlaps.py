@@ -5,22 +5,27 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 
-def overlaps(pos: np.ndarray, radius: np.ndarray, slab_depth: float, half_width: float) -> np.ndarray:
-    """Overlap of every touching pair over the smaller radius (periodic in z)."""
+def near_pairs(pos: np.ndarray, radius: np.ndarray, slab_depth: float,
+               half_width: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(i, j, d, dist) of every pair closer than two of the largest radii (periodic in z):
+    d the minimum-image vector from i to j, dist its length."""
     shifted = pos.copy()
     shifted[:, :2] += half_width                      # the tree wants coordinates in [0, box)
     shifted[:, 2] = np.mod(shifted[:, 2], slab_depth)
     box = np.array([4 * half_width, 4 * half_width, slab_depth])
     tree = cKDTree(shifted, boxsize=box)
-    pairs = tree.query_pairs(2.0 * radius.max(), output_type="ndarray")
-    if len(pairs) == 0:
-        return np.zeros(0)
+    pairs = tree.query_pairs(2.0 * radius.max(), output_type="ndarray").reshape(-1, 2)
     i, j = pairs[:, 0], pairs[:, 1]
     d = shifted[j] - shifted[i]
     d[:, 2] -= slab_depth * np.round(d[:, 2] / slab_depth)
-    gap = np.linalg.norm(d, axis=1) - radius[i] - radius[j]
-    ov = -gap[gap < 0] / np.minimum(radius[i], radius[j])[gap < 0]
-    return ov
+    return i, j, d, np.linalg.norm(d, axis=1)
+
+
+def overlaps(pos: np.ndarray, radius: np.ndarray, slab_depth: float, half_width: float) -> np.ndarray:
+    """Overlap of every touching pair over the smaller radius (periodic in z)."""
+    i, j, _, dist = near_pairs(pos, radius, slab_depth, half_width)
+    gap = dist - radius[i] - radius[j]
+    return -gap[gap < 0] / np.minimum(radius[i], radius[j])[gap < 0]
 
 
 class OverlapStats:

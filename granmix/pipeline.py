@@ -831,14 +831,14 @@ def replicate_mean(isj: dict, key: str) -> tuple[float | None, float | None]:
     return stats.replicate_mean([r["mean"] for r in reps], [r["sem"] for r in reps])
 
 
-def _scene_value(cfg: Config, results: Path, case: str, isj: dict, key: str):
-    """A scene value the case's runs were made with (their scene.json), or, for a case not
+def _scene_of(cfg: Config, results: Path, case: str, isj: dict) -> dict:
+    """The scene the case's runs were made with (their scene.json), or, for a case not
     simulated (or kept without it), the one its profile would give."""
     reps = isj.get("replicates") or []
     scene_json = sim_dir(results, cfg, reps[0]["run"]) / "scene.json" if reps and reps[0].get("run") else None
     if scene_json is not None and scene_json.is_file():
-        return read_json(scene_json)[key]
-    return getattr(derive(cfg, cfg.sim_of[case]), key)
+        return read_json(scene_json)
+    return derive(cfg, cfg.sim_of[case]).as_dict()
 
 
 def _fmt_or_dash(value, fmt: str) -> str:
@@ -918,6 +918,7 @@ def summary_row(cfg: Config, results: Path, case: str, rejudge: bool = False) ->
     isj = read_json(results / case / "is.json")
     is_mean, is_sem = replicate_mean(isj, key)
     flow_d = isj.get("flow") or {}
+    scn = _scene_of(cfg, results, case, isj)
     row = {"case": case, "sim": cfg.sim_of[case], "wet": c.wet, "dry_partner": c.dry_partner or "",
            "IS_mean": is_mean, "IS_sem": is_sem, "replicates": len(isj.get("replicates") or []),
            "regime": flow.regime_of(flow_d)["regime"] if flow_d else None,
@@ -925,9 +926,9 @@ def summary_row(cfg: Config, results: Path, case: str, rejudge: bool = False) ->
            "n_particles": isj.get("n_particles"), "revolutions": isj.get("revolutions"),
            "wall_s": isj.get("wall_s"), "profile": isj["profile"], "unresolved": isj.get("unresolved", ""),
            # surface tension x this (1: the paper's material; a scaling rule makes it smaller)
-           "cohesion_scale": _scene_value(cfg, results, case, isj, "cohesion_scale") if c.wet else None,
+           "cohesion_scale": scn["cohesion_scale"] if c.wet else None,
            # the particles' E: youngs_modulus_rule bed_load raises it for large-on-small beds
-           "youngs_modulus_Pa": _scene_value(cfg, results, case, isj, "youngs_modulus"),
+           "youngs_modulus_Pa": scn["youngs_modulus"],
            "wall_s_all_replicates": isj.get("wall_s_all_replicates")}
     reps = isj.get("replicates") or []
     row |= {"revolutions_each": ";".join(_fmt_or_dash(r.get("revolutions"), "{:.2f}") for r in reps),

@@ -30,7 +30,6 @@ import math
 
 from . import timestep
 
-G = 9.81
 TAIL_TYPICAL = 2.3      # median of largest overlap / load_overlap over kept runs (tested against the csv)
 TAIL_ENVELOPE = 3.6     # their largest, rounded up
 
@@ -43,7 +42,7 @@ def load_overlap(radii_min: tuple[float, float], r_large: float, densities: tupl
     there is one drum radius deep), plus `bridge_force`: the pulls of the bridges on that
     path (scene.load_overlap)."""
     r_small = min(radii_min)
-    pressure = 0.5 * sum(densities) * packing * G * drum_radius     # equal solid volumes
+    pressure = 0.5 * sum(densities) * packing * timestep.G * drum_radius     # equal solid volumes
     force = pressure * (2.0 * r_large) ** 2 + bridge_force
     return timestep.hertz_static_overlap(r_small, r_small, youngs, poisson, force) / r_small
 

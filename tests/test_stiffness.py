@@ -156,4 +156,4 @@ def test_the_summary_names_each_cases_modulus(raw):
     row = pipeline.summary_row(config.parse(raw, "long_bond"), kept, "4i")     # from its runs' scene.json
     assert row["youngs_modulus_Pa"] == 1e6
     # a case without runs: what its profile would give
-    assert pipeline._scene_value(config.parse(raw, "overnight"), kept, "4d", {}, "youngs_modulus") == 3.7e6
+    assert pipeline._scene_of(config.parse(raw, "overnight"), kept, "4d", {})["youngs_modulus"] == 3.7e6
