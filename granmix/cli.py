@@ -123,8 +123,10 @@ def _estimate(args) -> int:
             note += f"; E {s.youngs_modulus:.2g} Pa (its bed load, youngs_modulus_rule bed_load)"
         if engine_cost.mixture_key(s.radius) not in engine_cost.MIXTURE_FACTOR:
             note += f"; {engine_cost.unpriced_note(s.radius)}"
+        # a scene never built costs nothing here: its row names what resolving it would cost
+        cost_col = f"{'-':>9}" if skipped else f"{est / 60:>9.1f}"
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
-              f"{s.revolutions:>5.2g} {est / 60:>9.1f}  {note}")
+              f"{s.revolutions:>5.2g} {cost_col}  {note}")
     style = engine_cost.style_of(prof.engine, prof.contact_style)
     print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 if nothing else runs "
           f"({prof.engine} {style}: "

@@ -112,6 +112,8 @@ def test_estimate_prices_resolving_a_fines_case_at_the_stiffness_its_bed_needs(c
     assert cli.main(["estimate", "--config", str(ROOT / "config.yaml"), "--fidelity", "default"]) == 0
     rows = {line.split()[0]: line for line in capsys.readouterr().out.splitlines() if line.strip()}
     assert "UNRESOLVED" in rows["4d"] and "E 3.7e+06 Pa (its bed load)" in rows["4d"]
+    assert rows["4d"].split()[6] == "-"           # not built: no cost of its own, only the resolving one
+    assert float(rows["4i"].split()[6]) > 0
     assert "its bed load" not in rows["4i"]
 
 
