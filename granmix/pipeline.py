@@ -174,6 +174,7 @@ def discard_run_state(sim_dir) -> None:
     (sim_dir / FINAL).unlink(missing_ok=True)
     (sim_dir / FINAL_NEW).unlink(missing_ok=True)
     (sim_dir / FINISHED).unlink(missing_ok=True)
+    (sim_dir / engines.GUARD_TRACE).unlink(missing_ok=True)
     (sim_dir / PROGRESS).unlink(missing_ok=True)        # last: it vouches for the rest
 
 
@@ -437,7 +438,7 @@ def _simulate_scene(sim_dir: Path, label: str, ranks: int | None) -> None:
             resumed.append({"checkpoint": ck.name, "unreadable": str(err)})
     engine_ok = bool(resumed) and "log" in resumed[-1]
     if not done:                                       # nothing to resume from: start over
-        for leftover in (*CHECKPOINTS, FINAL, FINAL_NEW, "frames.part"):
+        for leftover in (*CHECKPOINTS, FINAL, FINAL_NEW, "frames.part", engines.GUARD_TRACE):
             (sim_dir / leftover).unlink(missing_ok=True)
         _engine(engine, sim_dir, prog, engine.FRESH_DECK, engine.LOG, label, ranks)
         engine_ok = True
@@ -472,6 +473,8 @@ def _simulate_scene(sim_dir: Path, label: str, ranks: int | None) -> None:
         "timestep": scene["timestep"], "timestep_limit": scene["timestep_limit"],
         "timestep_limits": scene["timestep_limits"],
         "revolutions": scene["revolutions"], "rotate_steps": scene["rotate_steps"], "digest": scene["digest"],
+        # the in-run overlap guards' largest measure between frames (None: the deck has none)
+        "deck_overlap": engine.guard_trace(sim_dir, steps),
         "resumed": resumed, "continued": prog.get("continued", []), "engine_calls": prog["attempts"],
         "provenance": provenance.block(engine, scene)}
     write_json(sim_dir / "run.json", record)

@@ -5,6 +5,7 @@ a damaged file: it names the file instead.
 """
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -68,6 +69,10 @@ def sim_state(sim_dir: Path, now: float, engine) -> dict:
         detail += f", ETA {left / 60:.1f} min"
     if log.name != engine.LOG:
         detail += f" (resumed, {log.name})"
+    trace = engine.guard_trace(sim_dir, sys.maxsize)
+    if trace and "max_overlap_fraction" in scene:   # how close the run has come to its overlap guard
+        worst = max(v["max"] for k, v in trace.items() if k.startswith("overlap_type"))
+        detail += f", overlap guard at most {worst:.3g} of {scene['max_overlap_fraction']:g} so far"
     if scene.get("lengthened"):              # pipeline.lengthen: why this run is longer than the profile's
         detail += f", lengthened from {scene['lengthened']['from_revolutions']:.3g}: no plateau there"
     return {"state": "running", "detail": detail}

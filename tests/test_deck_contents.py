@@ -95,6 +95,9 @@ def test_guards_and_checkpoints_are_in_every_deck(cfg):
         assert {"guard_nonfinite_state", "guard_kinetic_energy_blowup", "guard_overlap_type1",
                 "guard_overlap_type2"} <= set(halts)
         assert re.search(rf"^restart +{s.checkpoint_every} checkpoint.a checkpoint.b$", text, re.M)
+        # every check's overlap measures, appended (a resume continues the trace, never overwrites it)
+        assert re.search(rf"^fix +guard_trace all ave/time {s.guard_every} 1 {s.guard_every} v_g_overlap1 "
+                         r"v_g_overlap2 append guard_trace.txt$", text, re.M)
         assert "thermo_modify   lost error" in text
         assert re.search(r"^# timestep \S+ s, set by \w+: ", text, re.M)
         assert "# limits considered: rayleigh" in text
@@ -108,6 +111,7 @@ def test_resume_deck_continues_instead_of_restarting(cfg):
         assert "divider" not in text                              # no second settling
         assert f"run             {s.settle_steps + s.rotate_steps} upto" in text
         assert "dump_modify     frames sort id time yes units yes append yes" in text
+        assert "append guard_trace.txt" in text
         if s.capillary == "bridge":                               # the partner lists come back
             lines = text.splitlines()
             assert lines.index(next(l for l in lines if l.startswith("plugin"))) < \

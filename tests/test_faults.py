@@ -260,6 +260,8 @@ def test_raising_revolutions_continues_the_finished_run(tmp_path, raw_config, re
                                  "from_step": first_scene["settle_steps"] + first_scene["rotate_steps"],
                                  "to_revolutions": scene["revolutions"]}]
     assert run["wall_s"] == pytest.approx(sum(a["wall_s"] for a in run["engine_calls"]))
+    # the guards' trace of the whole half revolution: the quarter's checks, then the continuation's
+    assert run["deck_overlap"]["checks"] == (scene["settle_steps"] + scene["rotate_steps"]) // scene["guard_every"] + 1
     # the quarter revolution's frames are the first frames of the half, unchanged
     old = dump.blocks_by_step(first)
     new = dump.blocks_by_step(dump_text(tmp_path))

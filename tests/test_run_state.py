@@ -31,3 +31,20 @@ def test_a_failed_checkpoint_write_keeps_the_run_state(raw, tmp_path, monkeypatc
     assert all((tmp_path / f).exists() for f in (*pipeline.CHECKPOINTS, "frames.part", "progress.json"))
     calls = json.loads((tmp_path / "progress.json").read_text())["attempts"]
     assert [c["deck"] for c in calls] == ["resume.lammps"] and calls[0]["outcome"] == "failed"
+
+
+def test_guard_trace_counts_each_check_once_and_only_this_runs_steps(tmp_path):
+    """A resume re-runs the steps after its checkpoint (their lines come twice: the latest
+    counts), and a longer continuation that was abandoned left steps past this run's end."""
+    from granmix.engines import lammps, liggghts
+    header = "# Time-averaged data for fix guard_trace\n# TimeStep v_g_overlap1 v_g_overlap2\n"
+    (tmp_path / "guard_trace.txt").write_text(
+        header + "0 -1e15 -1e15\n100 0.02 0.01\n200 0.05 0.03\n"          # the fresh call, killed
+        + header + "200 0.04 0.03\n300 0.11 0.02\n400 0.01 0.09\n"         # resumed from step 100's checkpoint
+        + header + "500 0.24 0.20\n")                                      # a continuation past 400, abandoned
+    trace = lammps.guard_trace(tmp_path, 400)
+    assert trace["checks"] == 5                                  # steps 0, 100, 200, 300, 400
+    assert trace["overlap_type1"] == {"max": 0.11, "step": 300}
+    assert trace["overlap_type2"] == {"max": 0.09, "step": 400}
+    assert lammps.guard_trace(tmp_path, 0)["overlap_type1"]["max"] == 0.0   # no overlap yet: 0, not -1e15
+    assert lammps.guard_trace(tmp_path / "none", 400) is None and liggghts.guard_trace(tmp_path, 400) is None

@@ -57,6 +57,12 @@ def test_hard_scene_runs_without_tripping_a_guard(tmp_path, raw_config, name):
     assert math.isfinite(ke) and 0 <= ke < s["ke_limit"]
     assert run["final_thermo"]["Atoms"] == s["n_particles"]
     assert run["timestep_limit"].split(":")[0] in run["timestep_limits"]
+    trace = run["deck_overlap"]                                 # the in-run guards at every check
+    assert trace["checks"] == run["steps"] // s["guard_every"] + 1
+    largest = [trace[f"overlap_type{t}"]["max"] for t in (1, 2)]
+    assert max(largest) < cfg.guards.max_overlap_fraction
+    if s["youngs_modulus"] <= 1e7:   # a soft settled bed presses some like pair past what the radius spread hides
+        assert max(largest) > 0.0
     log = (tmp_path / "log.lammps").read_text()
     if s["contact_style"] == "granmix":            # one pair style, one neighbour list for contact and bridge
         assert "pair granmix/contact, perpetual" in log and "granmix/bridge" not in log
@@ -102,6 +108,8 @@ def test_killed_run_resumes_from_its_checkpoint(tmp_path, raw_config, capillary)
     pipeline.simulate(killed, "resumed")
     run = json.loads((killed / "run.json").read_text())
     assert run["resumed"] and run["resumed"][-1]["frames_kept"] > 0
+    # the re-run steps after the checkpoint are checked twice, counted once
+    assert run["deck_overlap"]["checks"] == json.loads((whole / "run.json").read_text())["deck_overlap"]["checks"]
     for d in (whole, killed):
         pipeline.measure(cfg, d, d / "is.json")
     a, b = (json.loads((d / "is.json").read_text()) for d in (whole, killed))

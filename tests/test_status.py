@@ -24,7 +24,9 @@ def test_states_from_the_results_tree(raw, tmp_path):
         (sims / sim).mkdir(parents=True)
     (sims / "4b" / "run.json").write_text(json.dumps({"wall_s": 12.0, "n_particles": 300}))
     (sims / "4c" / "log.lammps").write_text("run 100\nERROR: Lost atoms: original 300 current 299 (src/thermo.cpp:1)\n")
-    (sims / "4i" / "scene.json").write_text(json.dumps({"revolutions": 4.0}))
+    (sims / "4i" / "scene.json").write_text(json.dumps({"revolutions": 4.0, "max_overlap_fraction": 0.25}))
+    (sims / "4i" / "guard_trace.txt").write_text("# Time-averaged data for fix guard_trace\n"
+                                               "# TimeStep v_g_overlap1 v_g_overlap2\n0 -3.1 -2.0\n50 0.0412 0.13\n")
     (sims / "4i" / "log.lammps").write_text(
         "   Step Time v_rev Atoms KinEng CPULeft\n 100 0.1 1.5 300 1e-6 90\n")
     (sims / "4f" / "log.lammps").write_text("   Step Time v_rev\n")
@@ -42,7 +44,8 @@ def test_states_from_the_results_tree(raw, tmp_path):
     assert rows["4b"]["state"] == "simulated"
     assert rows["4c"]["state"] == "failed" and "Lost atoms" in rows["4c"]["detail"]
     assert rows["4i"]["state"] == "running" and "1.50 of 4 revolutions" in rows["4i"]["detail"]
-    assert "ETA 1.5 min" in rows["4i"]["detail"]
+    assert "ETA 1.5 min" in rows["4i"]["detail"] and "overlap guard at most 0.13 of 0.25 so far" in rows["4i"]["detail"]
+    assert "overlap guard" not in rows["4a"]["detail"]        # no trace: nothing claimed
     assert rows["7b"]["state"] == "running"                 # 7b shares 4i's simulation
     assert rows["4f"]["state"] == "stopped"
     assert rows["3b"]["state"] == "waiting"

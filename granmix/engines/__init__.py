@@ -28,6 +28,7 @@ from types import ModuleType
 
 NAMES = ("lammps", "liggghts")
 DEFAULT = "lammps"          # a profile that names no engine
+GUARD_TRACE = "guard_trace.txt"   # run state: a deck's in-run guard checks, if it has any (guard_trace)
 
 
 class EngineError(RuntimeError):

@@ -9,7 +9,7 @@ import sys
 import time
 from pathlib import Path
 
-from .. import EngineError, GuardTripped, dies_with_caller, last_thermo  # noqa: F401  (last_thermo: this engine's too)
+from .. import GUARD_TRACE, EngineError, GuardTripped, dies_with_caller, last_thermo  # noqa: F401  (last_thermo: this engine's too)
 
 NAME = "lammps"
 FRESH_DECK = "in.lammps"
@@ -131,6 +131,31 @@ GUARDS = {
     "overlap_type1": "a type-1 pair overlaps more than guards.max_overlap_fraction (value: overlap / r_min)",
     "overlap_type2": "a type-2 pair overlaps more than guards.max_overlap_fraction (value: overlap / r_min)",
 }
+def guard_trace(sim_dir: Path, last_step: int) -> dict | None:
+    """The overlap guards between frames: the largest measure of each guarded type over every
+    check up to last_step (a resume re-runs the steps after its checkpoint: a step counts once,
+    its latest line; an abandoned longer continuation's steps are not this run's) and how many checks. The measure is (2 r_min - d_min) / r_min of like pairs, a lower bound of
+    their real overlap; None when the deck has no overlap guard."""
+    path = Path(sim_dir) / GUARD_TRACE
+    if not path.exists():
+        return None
+    names, by_step = [], {}
+    for line in path.read_text().splitlines():
+        if line.startswith("# TimeStep"):
+            names = [n.removeprefix("v_g_overlap") for n in line.split()[2:]]
+        elif line and not line.startswith("#"):
+            step, *values = line.split()
+            if int(step) <= last_step:
+                by_step[int(step)] = [float(v) for v in values]
+    if not by_step or not names:
+        return None
+    out = {"checks": len(by_step), "measure": "(2 r_min - d_min) / r_min of like pairs, every check"}
+    for k, name in enumerate(names):
+        step = max(by_step, key=lambda s: by_step[s][k])
+        out[f"overlap_type{name}"] = {"max": max(by_step[step][k], 0.0), "step": step}
+    return out
+
+
 _OVERFLOW = re.compile(r"atom (\d+) has more than (\d+) bridges at step (\d+)")
 _HALT = re.compile(r"Fix halt condition for fix-id guard_(\w+) met on step (\d+) with value (\S+)")
 

@@ -10,7 +10,7 @@ import numpy as np
 from ... import packing
 from ...capillary import BridgeLaw
 from ...scene import Scene
-from .. import DeckError, template_env, templates_dir
+from .. import GUARD_TRACE, DeckError, template_env, templates_dir
 
 TEMPLATES = templates_dir() / "lammps"
 
@@ -121,7 +121,7 @@ def render_deck(s: Scene, cutoffs: dict | None = None, plugin_path: str | None =
         dry_pair=dry_pair_style(s), granmix_style=granmix_style(s), granmix_coeffs=granmix_coeffs(s),
         drum_wall=drum_wall_args(s),
         cutoffs=cutoffs or {}, plugin=plugin_path and quoted_path(plugin_path),
-        resume=resume)
+        resume=resume, guard_trace=GUARD_TRACE)
 
 
 def needs_plugin(capillary: str | None, contact_style: str) -> bool:

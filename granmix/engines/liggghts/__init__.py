@@ -112,6 +112,11 @@ def call_completed(log_text: str) -> bool:
     return DONE in log_text[-500:]
 
 
+def guard_trace(sim_dir, last_step: int) -> None:
+    """Its decks have no in-run overlap guard (granmix's measure checks every frame)."""
+    return None
+
+
 def last_thermo(log_text: str) -> dict:
     """The last thermo row; LIGGGHTS heads a variable's column without its v_ (status reads v_rev)."""
     return {("v_" + k if k == "rev" else k): v for k, v in _last_thermo(log_text).items()}
