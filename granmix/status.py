@@ -109,13 +109,18 @@ def table(cfg: Config, results: Path = Path("results")) -> list[dict]:
     rows = []
     for case in cfg.cases:
         sim = cfg.sim_of[case]
-        row = _case_done(cfg, results, case) or sim_state(sim_dir(results, cfg, sim), now, engines.get(cfg.engine_of(sim)))
-        rows.append({"case": case, "sim": sim} | row)
+        done = _case_done(cfg, results, case)
+        if done:
+            rows.append({"case": case, "sim": sim} | done)
+            continue
+        for run in cfg.replicates(sim):          # a case waits on every seed's run: each gets its row
+            rows.append({"case": case, "sim": run}
+                        | sim_state(sim_dir(results, cfg, run), now, engines.get(cfg.engine_of(run))))
     return rows
 
 
 def render(rows: list[dict], profile: str | None = None) -> str:
     lines = [f"profile {profile}"] if profile else []
-    lines += [f"{'case':<6}{'sim':<6}{'state':<11}detail"]
-    lines += [f"{r['case']:<6}{r['sim']:<6}{r['state']:<11}{r['detail']}" for r in rows]
+    lines += [f"{'case':<6}{'run':<7}{'state':<11}detail"]
+    lines += [f"{r['case']:<6}{r['sim']:<7}{r['state']:<11}{r['detail']}" for r in rows]
     return "\n".join(lines)

@@ -56,7 +56,22 @@ def test_states_from_the_results_tree(raw, tmp_path):
     assert "5.25 of 7.5 revolutions" in rows["4a"]["detail"] and "lengthened from 5: no plateau" in rows["4a"]["detail"]
     text = status.render(list(rows.values()), profile="smoke")
     assert text.splitlines()[0] == "profile smoke"
-    assert text.splitlines()[1].split() == ["case", "sim", "state", "detail"]
+    assert text.splitlines()[1].split() == ["case", "run", "state", "detail"]
+
+
+def test_every_seed_of_a_case_gets_its_row_until_the_case_is_done(raw, tmp_path):
+    raw["profiles"]["smoke"]["replicates"] = 2
+    cfg = config.parse(raw, "smoke")
+    sims = tmp_path / "sims" / "smoke" / "lammps"
+    (sims / "4i+r2").mkdir(parents=True)
+    (sims / "4i+r2" / "scene.json").write_text(json.dumps({"revolutions": 4.0}))
+    (sims / "4i+r2" / "log.lammps").write_text("   Step Time v_rev Atoms KinEng CPULeft\n 100 0.1 2.5 300 1e-6 90\n")
+    rows = [r for r in status.table(cfg, tmp_path) if r["case"] == "4i"]
+    assert [(r["sim"], r["state"]) for r in rows] == [("4i", "waiting"), ("4i+r2", "running")]
+    assert "2.50 of 4 revolutions" in rows[1]["detail"]
+    (tmp_path / "4i").mkdir()
+    (tmp_path / "4i" / "is.json").write_text(json.dumps({"IS_cells_corr": {"mean": 0.1, "sem": 0.01}, "profile": "smoke"}))
+    assert [r["state"] for r in status.table(cfg, tmp_path) if r["case"] == "4i"] == ["done"]
 
 
 def test_a_large_scene_is_not_called_stopped_between_its_log_lines():
