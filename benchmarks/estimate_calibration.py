@@ -15,7 +15,8 @@ The fit, in two steps, both medians:
 - us(style, wet) = the median of us_cost / factor(mixture) over the runs of the style and wall the
   decks use today (pair granular on the region wall; granmix/contact's pair-loop generation
   cost.PRICED_KERNEL on fix granmix/drum, from which a newer one is priced by cost.KERNEL_RATIO).
-Pair granular's costs come from runs made before their CPU share was recorded: they are wall
+A tree's paused.json names the engine calls that were stopped (SIGSTOP) while a CI ran and for
+how long: that time is taken off those runs' wall time. Pair granular's costs come from runs made before their CPU share was recorded: they are wall
 times of a shared machine, as are the runs without a known share in the factor groups.
 `--holdout TREE ...` learns factors and style costs without those trees' runs and reports each
 tree's runs against them (out of sample). Writes every run's measured /
@@ -28,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import statistics
 from collections import defaultdict
 from pathlib import Path
@@ -57,9 +59,22 @@ def cpu_fractions() -> dict[Path, float]:
     return out
 
 
+def paused_seconds() -> dict[tuple[str, str], float]:
+    """(tree, run) -> seconds its engine calls were stopped (SIGSTOP while a CI ran) by the
+    tree's paused.json: wall time the run did not cost, taken off its measured time."""
+    out: dict[tuple[str, str], float] = defaultdict(float)
+    for table in TREES.glob("*/paused.json"):
+        spans = json.loads(table.read_text())
+        for span in spans if isinstance(spans, list) else [spans]:
+            for call in span["calls_that_include_it"]:
+                out[(table.parent.name, call["run"])] += span["paused_s"]
+    return out
+
+
 def runs() -> list[dict]:
     """Every kept run with its measured core-seconds, group and mixture."""
     shares = cpu_fractions()
+    paused = paused_seconds()
     out = []
     # both layouts of kept trees: <tree>/sims/[<point>/]<run> (all, older studies) and
     # <tree>/<point>/sims/<run> (the studies' results layout), except the trees whose points
@@ -75,14 +90,15 @@ def runs() -> list[dict]:
         r = k["record"]
         n, steps, ranks = r["n_particles"], r["steps"], r.get("mpi_ranks", 1)
         small, large = cost.mixture_key(k["radii"])
+        wall = r["wall_s"] - paused.get((tree, run_json.parent.name), 0.0)
         parts = run_json.parent.relative_to(TREES).parts
         out.append({"tree": tree, "run": "/".join(parts[2:] if parts[1] == "sims" else (parts[1], *parts[3:])),
                     "contact_style": k["contact_style"], "wet": k["wet"], "drum_wall": k["drum_wall"],
                     "kernel": k["kernel"] or "",
                     "priced": k["priced"], "mixture": f"{small:g}/{large:g}", "n_particles": n, "steps": steps,
                     # core-seconds and core-us per atom-step: wall x ranks
-                    "mpi_ranks": ranks, "measured_s": r["wall_s"] * ranks,
-                    "us_per_atom_step": r["wall_s"] * ranks / (n * steps) * 1e6,
+                    "mpi_ranks": ranks, "measured_s": wall * ranks,
+                    "us_per_atom_step": wall * ranks / (n * steps) * 1e6,
                     "cpu_fraction": r.get("cpu_fraction") or shares.get(run_json.resolve())})
         # what an atom-step cost: its wall time times the CPU share the run had, where known
         out[-1]["us_cost"] = out[-1]["us_per_atom_step"] * (out[-1]["cpu_fraction"] or 1.0)
