@@ -6,7 +6,7 @@ import json
 import sys
 
 from . import phase
-from .config import ConfigError, load_workflow, pair, parse
+from .config import ConfigError, load_workflow, named_after, pair, parse
 
 # classify's pair options and the config case keys they stand for: the pair is validated
 # by config.pair, the rules (ranges) of every config case
@@ -25,7 +25,8 @@ def _config_args(p) -> None:
 
 def _load_raw(args) -> dict:
     """The raw config these arguments name: --config, then every --configfile merged on it."""
-    return load_workflow(args.configfile, {}, default=args.config)[0]
+    raw, args.config_files = load_workflow(args.configfile, {}, default=args.config)
+    return raw
 
 
 def load(args, fidelity: str | None = None):
@@ -97,7 +98,7 @@ def _estimate(args) -> int:
             s, n, est = cost(cfg, sim)
         except ConfigError as err:         # the other cases still get their row; the exit says no
             refused.append(sim)
-            print(f"{sim:>5} REFUSED: {err}")
+            print(f"{sim:>5} REFUSED: {named_after(err, args.config_files)}")
             continue
         skipped = not_simulated(cfg, s)
         total += 0.0 if skipped else est
@@ -517,7 +518,7 @@ def main(argv=None) -> int:
                 "unlock": _unlock, "floor": _floor, "protocols": _protocols,
                 "report": _report, "remeasure": _remeasure, "equivalence": _equivalence}[args.cmd](args)
     except ConfigError as err:
-        print(err, file=sys.stderr)
+        print(named_after(err, getattr(args, "config_files", [])), file=sys.stderr)
         return 2
 
 

@@ -941,5 +941,16 @@ def load_workflow(configfiles, overrides, replace_default: bool = False,
     return merged, files
 
 
+def named_after(err: ConfigError, files: list[str]) -> ConfigError:
+    """The error as it names the config it is about. Validation says `config.yaml:`; when
+    another base file or --configfile files were merged, the line names them all ("config.yaml
+    + pair.yaml: case g1: ..."): a key set in an override is looked for there too."""
+    label = " + ".join(str(f) for f in files) or "config.yaml"
+    msg = str(err)
+    if label != "config.yaml" and msg.startswith("config.yaml:"):
+        return ConfigError(label + msg[len("config.yaml"):])
+    return err
+
+
 def to_jsonable(obj) -> Any:
     return asdict(obj)

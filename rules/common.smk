@@ -14,7 +14,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-from granmix.config import SCHEMA_PATH, ConfigError, load_workflow, parse as parse_config
+from granmix.config import SCHEMA_PATH, ConfigError, load_workflow, named_after, parse as parse_config
 from granmix.packing import PackingError, check_fits
 from granmix.scene import derive, not_simulated
 from granmix import accuracy, cost, crossengine, pipeline, provenance, report
@@ -23,6 +23,7 @@ from granmix.engines import NAMES as ENGINE_NAMES
 
 SNAPSHOT_ENV = "GRANMIX_CONFIG_SNAPSHOT"
 
+_files = []                 # the config files merged (named in a config error)
 try:
     _snap = os.environ.get(SNAPSHOT_ENV)
     if _snap and not Path(_snap).is_file():
@@ -31,7 +32,7 @@ try:
     if _snap:
         RAW = json.loads(Path(_snap).read_text())
     else:
-        RAW, _ = load_workflow(workflow.config_settings.configfiles, dict(workflow.config_settings.config),
+        RAW, _files = load_workflow(workflow.config_settings.configfiles, dict(workflow.config_settings.config),
                                replace_default=workflow.config_settings.replace_workflow_config)
     CFG = parse_config(RAW)
     # Snakemake's own check against the same JSON Schema (granmix/config.schema.yaml) that parse
@@ -44,6 +45,7 @@ try:
     # unresolved and never built (scene.not_simulated)
     SKIPPED = {sim: SCENES[sim].unresolved for sim in CFG.sims() if not_simulated(CFG, SCENES[sim])}
 except (ConfigError, PackingError, ValueError, WorkflowError) as err:
+    err = named_after(err, _files) if isinstance(err, ConfigError) else err
     sys.stderr.write(f"{' '.join(str(err).splitlines()[:2]) or type(err).__name__}\n")  # one line
     sys.exit(1)
 if not _snap:
@@ -142,7 +144,7 @@ try:
         for _key in STUDY_RUNS[_name]:          # every scene that is built must fit its drum
             check_fits(STUDY_SCENES[_name][_key])
 except (ConfigError, PackingError, ValueError) as err:
-    sys.stderr.write(f"{err}\n")
+    sys.stderr.write(f"{named_after(err, _files) if isinstance(err, ConfigError) else err}\n")
     sys.exit(1)
 
 

@@ -663,3 +663,14 @@ def test_classify_any_float_gives_json_or_one_line(capsys):
             assert err.getvalue().startswith("classify: --")
 
     check()
+
+
+def test_an_error_of_a_merged_config_names_every_file_merged(capsys, tmp_path):
+    """A case added in an override file: its bad key is looked for there, not in config.yaml alone."""
+    over = tmp_path / "pair.yaml"
+    over.write_text("cases:\n  g1: {R1_mm: -0.5, R2_mm: 1.5, rho1_g_cm3: 2.5, rho2_g_cm3: 2.5}\n")
+    rc, out, err = _cli(["estimate", "--config", str(ROOT / "config.yaml"), "--configfile", str(over)], capsys)
+    assert rc == 2 and err.strip().splitlines() == [
+        f"{ROOT / 'config.yaml'} + {over}: case g1: R1_mm = -0.5: must be >= 0.01 (in mm, not m)"]
+    rc, out, err = _cli(["estimate", "--config", str(over)], capsys)             # a base file of its own
+    assert rc == 2 and err.startswith(f"{over}: experiment: drum_diameter_mm is missing")   # not config.yaml
