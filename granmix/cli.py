@@ -177,6 +177,9 @@ def _status(args) -> int:
     from . import status
     cfg = load(args, args.fidelity)
     print(status.render(status.table(cfg, Path(args.results)), profile=cfg.fidelity))
+    note = status.nothing_found(cfg, Path(args.results))
+    if note:
+        print(note, file=sys.stderr)
     return 0
 
 

@@ -5,6 +5,7 @@ limit that set it, rotation rate, which effects are on). Templates only read it.
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 from pathlib import Path
 import json
@@ -193,10 +194,13 @@ def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges, youn
         expect = stiffness.TAIL_TYPICAL * load_overlap(cfg, cfg.cases[sim], youngs)
         if expect > bound:
             need = stiffness.modulus_for(expect, youngs, bound)
-            design = stiffness.modulus_for(stiffness.TAIL_ENVELOPE * expect / stiffness.TAIL_TYPICAL, youngs, bound)
+            # what bed_load would give: the E of every case with these particles (the worst of them)
+            bed = dataclasses.replace(prof, youngs_modulus_rule="bed_load")
+            design, _ = youngs_modulus(dataclasses.replace(cfg, profiles=cfg.profiles | {prof.name: bed}),
+                                       cfg.cases[sim])
             raise ConfigError(f"{where}: the bed's load on its smallest particles is expected to overlap them "
                               f"{expect:.0%} of their radius > guards.max_overlap_fraction {bound:g} (granmix/"
-                              f"stiffness.py; README: Bed load); set youngs_modulus_rule: bed_load (about "
+                              f"stiffness.py; README: Bed load); set youngs_modulus_rule: bed_load ("
                               f"{design:.2g} Pa for these particles, with the margin of the largest tail measured), "
                               f"or raise youngs_modulus_Pa to at least {need:.2g} (for every case of the profile)")
     rho = {t: d for t, _, d in smallest}

@@ -12,6 +12,7 @@ from pathlib import Path
 from . import cost, engines
 from .config import Config
 from .pipeline import sim_dir
+from .scene import derive, not_simulated
 from .records import ResultError, read_json
 
 RUNNING_WITHIN_S = 120      # a log written this recently belongs to a live engine (at least)
@@ -104,12 +105,22 @@ def _case_done(cfg: Config, results: Path, case: str) -> dict | None:
     return {"state": "done", "detail": detail}
 
 
+def _never_built(cfg: Config, sim: str) -> dict | None:
+    """A case this profile never simulates (unresolved, beyond what it affords): not `waiting`,
+    before its case files say so too."""
+    s = derive(cfg, sim)
+    if not not_simulated(cfg, s):
+        return None
+    return {"state": "unresolved", "detail": f"not simulated under profile {cfg.fidelity}: {s.unresolved}; "
+            "`granmix estimate` says what resolving it costs (README: Profiles)"}
+
+
 def table(cfg: Config, results: Path = Path("results")) -> list[dict]:
     now = time.time()
     rows = []
     for case in cfg.cases:
         sim = cfg.sim_of[case]
-        done = _case_done(cfg, results, case)
+        done = _case_done(cfg, results, case) or _never_built(cfg, sim)
         if done:
             rows.append({"case": case, "sim": sim} | done)
             continue
@@ -117,6 +128,19 @@ def table(cfg: Config, results: Path = Path("results")) -> list[dict]:
             rows.append({"case": case, "sim": run}
                         | sim_state(sim_dir(results, cfg, run), now, engines.get(cfg.engine_of(run))))
     return rows
+
+
+def nothing_found(cfg: Config, results: Path) -> str | None:
+    """One line when the tree holds nothing of this profile: a wrong --results or --fidelity
+    otherwise reads as every case `waiting`."""
+    if any(r.exists() for r in (results / "sims" / cfg.fidelity).glob("*")):
+        return None
+    others = sorted(p.name for p in (results / "sims").glob("*") if p.is_dir()) if (results / "sims").is_dir() else []
+    where = f"{results} holds no run of profile {cfg.fidelity}"
+    if not results.is_dir():
+        return f"{where}: there is no {results} (nothing has run here yet, or another --results)"
+    return where + (f"; it holds runs of {', '.join(others)} (--fidelity {others[0]})" if others else
+                    ": nothing has run under it yet")
 
 
 def render(rows: list[dict], profile: str | None = None) -> str:

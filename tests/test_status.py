@@ -86,3 +86,20 @@ def test_a_large_scene_is_not_called_stopped_between_its_log_lines():
     assert status.quiet_limit(big) == pytest.approx(3 * 20_000 * 2_000_000 * us * 1e-6 / 16)
     assert status.quiet_limit(big) > 600
     assert status.quiet_limit({}) == status.RUNNING_WITHIN_S          # no scene.json yet
+
+
+def test_a_case_the_profile_never_simulates_is_unresolved_not_waiting(raw, tmp_path):
+    cfg = config.parse(raw, "default")                  # 4a-4j: beyond affordable_particles
+    rows = {r["case"]: r for r in status.table(cfg, tmp_path)}
+    assert rows["4d"]["state"] == "unresolved" and "affordable_particles" in rows["4d"]["detail"]
+    assert rows["4i"]["state"] == "waiting"
+
+
+def test_a_tree_without_this_profiles_runs_says_so(raw, tmp_path):
+    cfg = config.parse(raw, "default")
+    assert "there is no" in status.nothing_found(cfg, tmp_path / "none")
+    assert "nothing has run under it yet" in status.nothing_found(cfg, tmp_path)
+    (tmp_path / "sims" / "overnight" / "lammps" / "4a").mkdir(parents=True)
+    assert status.nothing_found(cfg, tmp_path).endswith("it holds runs of overnight (--fidelity overnight)")
+    (tmp_path / "sims" / "default" / "lammps").mkdir(parents=True)
+    assert status.nothing_found(cfg, tmp_path) is None

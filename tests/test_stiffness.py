@@ -91,7 +91,15 @@ def test_a_fines_bed_too_soft_for_its_load_is_refused_in_one_line(raw):
     msg = str(err.value)
     assert msg.startswith("config.yaml: case 4d: profile overnight: youngs_modulus_Pa = 1e+06: the bed's load")
     assert "guards.max_overlap_fraction" in msg and "youngs_modulus_rule: bed_load" in msg and "\n" not in msg
-    assert "bed_load (about 3.5e+06 Pa" in msg and "at least 1.8e+06" in msg   # largest tail / median tail
+    assert "at least 1.8e+06" in msg                                            # the median tail
+    # the E bed_load gives, as derive would give it: one for every case of these particles
+    raw["profiles"]["overnight"]["youngs_modulus_rule"] = "bed_load"
+    e = scene.derive(config.parse(raw, "overnight"), "4d").youngs_modulus
+    assert e == 3.7e6 and f"bed_load ({e:.2g} Pa for these particles" in msg
+    raw["profiles"]["overnight"]["youngs_modulus_rule"] = "fixed"
+    with pytest.raises(config.ConfigError) as err:                    # the dry 4a: its wet siblings' E
+        scene.derive(config.parse(raw, "overnight"), "4a")
+    assert f"bed_load ({e:.2g} Pa for these particles" in str(err.value)
 
 
 def test_a_scene_that_is_never_built_is_not_refused_for_its_load(raw):
