@@ -203,6 +203,8 @@ class Guards:
 # sets full cohesion against the scaling rule, `engines` runs the same scenes on every engine
 # (README: Studies)
 STUDIES = ("accuracy", "switches", "cohesion", "engines")
+# what results/ holds besides one folder per case (Snakefile, rules/, report.py)
+RESULTS_ENTRIES = frozenset({"sims", "logs", "figures", *STUDIES})
 
 
 @dataclass(frozen=True)
@@ -669,6 +671,10 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     cases_raw = _named(_mapping(raw.get("cases"), "cases"), "cases", "case name")
     if not cases_raw:
         raise ConfigError("config.yaml: cases: no cases defined")
+    for n in cases_raw:                  # results/{case}/ sits beside the tree's own entries
+        if n in RESULTS_ENTRIES or n.lower().endswith((".csv", ".html", ".json", ".txt")):
+            raise ConfigError(f"config.yaml: cases: {n}: a case name may not be one of results/'s own entries "
+                              f"({', '.join(sorted(RESULTS_ENTRIES))}) nor look like a file (.csv, .html, ...)")
     cases = {n: _case(n, d, liquids) for n, d in cases_raw.items()}
     for n, c in cases.items():
         if c.dry_partner is None:
@@ -689,6 +695,21 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
             raise ConfigError(f"config.yaml: profile {p.name}: froude is missing, and the experiment's "
                               f"{experiment.froude:.3g} (from experiment: rpm, drum_diameter_mm) is outside "
                               f"{FROUDE_RANGE[0]:g}..{FROUDE_RANGE[1]:g}")
+    for p in profiles.values():
+        longest = max(p.revolutions, p.revolutions_cap)
+        frames = int(p.dumps_per_revolution * longest) + 1
+        if frames < analysis.min_window_frames and not p.plumbing_only:
+            raise ConfigError(f"config.yaml: profile {p.name}: dumps_per_revolution = {p.dumps_per_revolution}: "
+                              f"{longest:g} revolutions give {frames} frames, fewer than analysis.min_window_frames "
+                              f"{analysis.min_window_frames}: no run could pass the plateau test, so no case would "
+                              f"get a verdict (at least {math.ceil((analysis.min_window_frames - 1) / longest)} "
+                              "per revolution)")
+        if p.bridge_viscosity:            # the switch must switch something on
+            for n, c in cases.items():
+                if c.wet and c.liquid.viscosity <= 0:
+                    raise ConfigError(f"config.yaml: case {n}: liquid {c.liquid.name}: viscosity_Pa_s = "
+                                      f"{c.liquid.viscosity:g} under profile {p.name}'s bridge_viscosity: true: "
+                                      "no viscous force would act; give the liquid its viscosity or switch it off")
     fid = fidelity if fidelity is not None else raw.get("fidelity", "default")
     fid = _name(fid, f"config.yaml: fidelity = {_show(fid)}", "profile name", PROFILE_NAME_RE, PROFILE_NAME_CHARS)
     if fid not in profiles:

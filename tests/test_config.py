@@ -674,3 +674,21 @@ def test_an_error_of_a_merged_config_names_every_file_merged(capsys, tmp_path):
         f"{ROOT / 'config.yaml'} + {over}: case g1: R1_mm = -0.5: must be >= 0.01 (in mm, not m)"]
     rc, out, err = _cli(["estimate", "--config", str(over)], capsys)             # a base file of its own
     assert rc == 2 and err.startswith(f"{over}: experiment: drum_diameter_mm is missing")   # not config.yaml
+
+
+def test_a_profile_too_short_in_frames_for_any_verdict_is_refused(raw):
+    raw["profiles"]["default"].update(dumps_per_revolution=1, revolutions_cap=0.0)
+    with pytest.raises(config.ConfigError, match=r"^config.yaml: profile default: dumps_per_revolution = 1: 5 "
+                       r"revolutions give 6 frames, fewer than analysis.min_window_frames 8: .* \(at least 2 per revolution\)$"):
+        config.parse(raw, "default")
+    raw["profiles"]["default"]["dumps_per_revolution"] = 2            # 11 frames: enough
+    config.parse(raw, "default")
+    raw["profiles"]["smoke"].update(dumps_per_revolution=4)           # plumbing: no verdict is asked of it
+    config.parse(raw, "smoke")
+
+
+@pytest.mark.parametrize("name", ["sims", "logs", "accuracy", "summary.csv", "report.HTML"])
+def test_a_case_named_like_an_entry_of_the_results_tree_is_refused(raw, name):
+    raw["cases"][name] = raw["cases"]["4c"]
+    with pytest.raises(config.ConfigError, match=rf"^config.yaml: cases: {re.escape(name)}: a case name may not be"):
+        config.parse(raw, "default")

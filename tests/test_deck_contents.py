@@ -82,7 +82,11 @@ def test_viscous_force_only_when_switched_on_and_with_viscosity(raw):
     raw["profiles"]["default"]["bridge_viscosity"] = True
     wet = _render(config.parse(raw, "default"), "4d")
     assert " viscosity 0.001 " in wet
-    raw["liquids"]["water"]["viscosity_Pa_s"] = 0.0
+    raw["liquids"]["water"]["viscosity_Pa_s"] = 0.0            # a switch that would switch nothing on
+    with pytest.raises(config.ConfigError, match=r"^config.yaml: case 3b: liquid water: viscosity_Pa_s = 0 under "
+                       r"profile default's bridge_viscosity: true: no viscous force would act"):
+        config.parse(raw, "default")
+    raw["profiles"]["default"]["bridge_viscosity"] = False
     dry_liquid = _render(config.parse(raw, "default"), "4d")
     assert "viscosity" not in dry_liquid and "viscous" not in dry_liquid.split("# limits considered")[1][:200]
 
