@@ -188,7 +188,7 @@ profiles:
 # What accuracy costs (`snakemake -j2 accuracy`, results/accuracy/): each knob varied alone
 # around the main job's protocol (`default`: same scene, seeds, window and verdict rule as
 # `all`), on the paper's simulated M pair (7a/7b = 4c/4i) and an E pair; 2 seeds per point.
-# About 115 core-minutes, an hour with -j2 (`estimate --study accuracy`); a bigger machine
+# About 144 core-minutes, 72 min with -j2 (`estimate --study accuracy`); a bigger machine
 # lengthens the lists: a 45 d_large drum adds 48 core-min; revolutions: the cohesion study runs
 # these pairs to 12 (README: Studies).
 accuracy:
