@@ -75,7 +75,7 @@ def _classify(args) -> int:
 
 def _estimate(args) -> int:
     import dataclasses
-    from . import cost as engine_cost, packing
+    from . import cost as engine_cost, packing, stiffness
     from .config import expected_count
     from .scene import derive, not_simulated, resolving_drum_in_large_d
     cfg = load(args, args.fidelity)
@@ -124,6 +124,8 @@ def _estimate(args) -> int:
             note += f"; E {s.youngs_modulus:.2g} Pa (its bed load, youngs_modulus_rule bed_load)"
         if engine_cost.mixture_key(s.radius) not in engine_cost.MIXTURE_FACTOR:
             note += f"; {engine_cost.unpriced_note(s.radius)}"
+        if not skipped and (far := stiffness.beyond_measured(max(s.radius) / min(s.radius))):
+            note += f"; {far}"
         # a scene never built costs nothing here: its row names what resolving it would cost
         cost_col = f"{'-':>9}" if skipped else f"{est / 60:>9.1f}"
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "

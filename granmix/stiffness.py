@@ -32,6 +32,16 @@ from . import timestep
 
 TAIL_TYPICAL = 2.3      # median of largest overlap / load_overlap over kept runs (tested against the csv)
 TAIL_ENVELOPE = 3.6     # their largest, rounded up
+MEASURED_SIZE_RATIOS = (1.0, 4.0)   # the size ratios those runs span: beyond, the tails are extrapolated
+
+
+def beyond_measured(size_ratio: float) -> str:
+    """What `estimate` says of a pair whose size ratio no measured tail covers ("" inside)."""
+    lo, hi = MEASURED_SIZE_RATIOS
+    if lo - 1e-9 <= size_ratio <= hi + 1e-9:
+        return ""
+    return (f"size ratio {size_ratio:.3g} beyond the measured overlap tails ({lo:g}-{hi:g}): its guard "
+            "margin is extrapolated, and its first run is the check (README: Bed load)")
 
 
 def load_overlap(radii_min: tuple[float, float], r_large: float, densities: tuple[float, float],

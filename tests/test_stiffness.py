@@ -59,6 +59,9 @@ def test_the_tails_are_those_the_kept_runs_measured(raw):
     assert len(tails) >= 50
     assert abs(statistics.median(tails) - stiffness.TAIL_TYPICAL) <= 0.05
     assert max(tails) <= stiffness.TAIL_ENVELOPE < max(tails) + 0.1
+    ratios = [float(r["size_ratio"]) for r in rows]
+    assert (min(ratios), max(ratios)) == stiffness.MEASURED_SIZE_RATIOS
+    assert stiffness.beyond_measured(4.0) == "" and "size ratio 5 beyond" in stiffness.beyond_measured(5.0)
     # the csv is today's formula: its default rows' load overlaps recomputed
     cfg = config.parse(raw, "default")
     for r in [r for r in rows if r["tree"] == "default"][::5]:
