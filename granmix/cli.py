@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 from . import phase
@@ -19,8 +20,10 @@ GAMMA = 0.072       # N/m, water: --gamma when not given
 def _config_args(p) -> None:
     """--config (the base file) and --configfile (merged on top, as snakemake --configfile does)."""
     p.add_argument("--config", default="config.yaml", help="the base config (default: config.yaml)")
-    p.add_argument("--configfile", nargs="+", default=[], metavar="F",
-                   help="files merged on top of it in order, mappings key by key (as snakemake --configfile)")
+    # one file per flag (repeat it for more): a list after one flag would swallow classify's CASE
+    p.add_argument("--configfile", action="append", default=[], metavar="F",
+                   help="a file merged on top of it, mappings key by key (as snakemake --configfile); "
+                        "repeat for more, merged in order")
 
 
 def _load_raw(args) -> dict:
@@ -92,7 +95,8 @@ def _estimate(args) -> int:
         n = packing.build(s).n
         return s, n, engine_cost.core_seconds(s, n) * c.profile.replicates
 
-    refused = []
+    from .records import write_csv
+    refused, table = [], []
     for sim in cfg.sims():
         try:
             s, n, est = cost(cfg, sim)
@@ -130,15 +134,24 @@ def _estimate(args) -> int:
         cost_col = f"{'-':>9}" if skipped else f"{est / 60:>9.1f}"
         print(f"{sim:>5} {cases:<10} {n:>6} {s.total_steps:>8} {s.timestep:>9.3g} "
               f"{s.revolutions:>5.2g} {cost_col}  {note}")
+        table.append({"sim": sim, "cases": cases, "n_particles": n, "steps": s.total_steps, "timestep_s": s.timestep,
+                      "revolutions": s.revolutions, "youngs_modulus_Pa": s.youngs_modulus,
+                      "estimated_core_min": None if skipped else round(est / 60, 2), "resolution": note})
     style = engine_cost.style_of(prof.engine, prof.contact_style)
-    print(f"total {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 if nothing else runs "
+    # -j2 on this 2-core machine: one single-rank run a core; a multi-rank profile is a cluster's
+    on_two = (f"about {total / 120:.0f} min with -j2 if nothing else runs" if prof.mpi_ranks == 1 else
+              f"runs of {prof.mpi_ranks} ranks each: for a cluster (README: On a SLURM cluster)")
+    print(f"total {total / 60:.0f} core-minutes, {on_two} "
           f"({prof.engine} {style}: "
           f"{engine_cost.us_per_atom_step(style, False):.3g} us per atom-step dry"
           + (f", {engine_cost.us_per_atom_step(style, True):.3g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
              else "") + ", times each mixture's factor, granmix/cost.py)")
     if longest > total:
         print(f"runs without a plateau are lengthened by {prof.revolutions_step:g} revolutions up to "
-              f"{prof.revolutions_cap:g}: at most {longest / 60:.0f} core-minutes, {longest / 120:.0f} min with -j2")
+              f"{prof.revolutions_cap:g}: at most {longest / 60:.0f} core-minutes"
+              + (f", {longest / 120:.0f} min with -j2" if prof.mpi_ranks == 1 else ""))
+    if args.csv:
+        write_csv(table, args.csv)
     if refused:
         print(f"refused before any simulation: {', '.join(refused)} (the total leaves them out)", file=sys.stderr)
         return 2
@@ -471,7 +484,7 @@ def main(argv=None) -> int:
     _config_args(e)
     e.add_argument("--fidelity", default=None)
     e.add_argument("--study", default=None, help="every run of this study (config.yaml section) instead")
-    e.add_argument("--csv", default=None, help="with --study: the runs and their estimates as csv")
+    e.add_argument("--csv", default=None, help="the rows as csv (a profile's simulations, or with --study its runs)")
     st = sub.add_parser("status", help="done / running / waiting / failed for every case")
     _config_args(st)
     st.add_argument("--fidelity", default=None)
@@ -518,6 +531,14 @@ def main(argv=None) -> int:
     eq.add_argument("--md", default=None)
     sub.add_parser("unlock", help="remove the snakemake lock a killed run left (only if none is alive here)")
     args = ap.parse_args(argv)
+    try:
+        return _run(args)
+    except BrokenPipeError:                # `granmix ... | head`: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+
+
+def _run(args) -> int:
     try:
         return {"classify": _classify, "estimate": _estimate, "status": _status,
                 "unlock": _unlock, "floor": _floor, "protocols": _protocols,

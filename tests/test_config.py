@@ -1,5 +1,6 @@
 """Loading, unit conversion, deduplication and one-line errors for bad configs."""
 import dataclasses
+import json
 import re
 import subprocess
 import sys
@@ -692,3 +693,21 @@ def test_a_case_named_like_an_entry_of_the_results_tree_is_refused(raw, name):
     raw["cases"][name] = raw["cases"]["4c"]
     with pytest.raises(config.ConfigError, match=rf"^config.yaml: cases: {re.escape(name)}: a case name may not be"):
         config.parse(raw, "default")
+
+
+def test_classify_reads_a_case_of_an_override_file(capsys, tmp_path):
+    over = tmp_path / "pair.yaml"
+    over.write_text("cases:\n  g1: {R1_mm: 0.5, R2_mm: 1.5, rho1_g_cm3: 2.5, rho2_g_cm3: 2.5}\n"
+                    "  g2: {R1_mm: 0.5, R2_mm: 1.5, rho1_g_cm3: 2.5, rho2_g_cm3: 2.5, theta1_deg: 30, "
+                    "theta2_deg: 60, liquid: water, dry_partner: g1}\n")
+    rc, out, err = _cli(["classify", "--config", str(ROOT / "config.yaml"), "--configfile", str(over), "g2"], capsys)
+    assert rc == 0 and json.loads(out)["case"] == "g2", err
+
+
+def test_estimate_writes_its_rows_as_csv(capsys, tmp_path):
+    import csv as csv_mod
+    out = tmp_path / "estimate.csv"
+    rc, _, _ = _cli(["estimate", "--config", str(ROOT / "config.yaml"), "--csv", str(out)], capsys)
+    rows = {r["sim"]: r for r in csv_mod.DictReader(out.open())}
+    assert rc == 0 and rows["4d"]["estimated_core_min"] == "" and float(rows["4i"]["estimated_core_min"]) > 0
+    assert "UNRESOLVED" in rows["4d"]["resolution"]
