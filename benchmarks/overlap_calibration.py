@@ -30,7 +30,7 @@ TREES = ROOT / "docs" / "results"
 # by the guard before its end (no is.json), its frames' largest overlaps per frame kept instead
 PARTIAL = {"overlaps_4d_1MPa": (("4d_seed1_frames.csv", "4d"), ("4d_seed2_before_trip.csv", "4d+r2"))}
 # kept trees of whole profiles: <tree>/sims/<profile>/lammps/<run>/is.json
-PROFILE_TREES = {"default": "default", "long_bond_k4": "long_bond"}
+PROFILE_TREES = {"default": "default", "long_bond_k4": "long_bond", "overnight_4a4d": "overnight"}
 STUDY_TREE = "accuracy"             # <tree>/<point>/sims/<run>/is.json, points of accuracy.points
 
 

@@ -695,25 +695,25 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
             raise ConfigError(f"config.yaml: profile {p.name}: froude is missing, and the experiment's "
                               f"{experiment.froude:.3g} (from experiment: rpm, drum_diameter_mm) is outside "
                               f"{FROUDE_RANGE[0]:g}..{FROUDE_RANGE[1]:g}")
-    for p in profiles.values():
-        longest = max(p.revolutions, p.revolutions_cap)
-        frames = int(p.dumps_per_revolution * longest) + 1
-        if frames < analysis.min_window_frames and not p.plumbing_only:
-            raise ConfigError(f"config.yaml: profile {p.name}: dumps_per_revolution = {p.dumps_per_revolution}: "
-                              f"{longest:g} revolutions give {frames} frames, fewer than analysis.min_window_frames "
-                              f"{analysis.min_window_frames}: no run could pass the plateau test, so no case would "
-                              f"get a verdict (at least {math.ceil((analysis.min_window_frames - 1) / longest)} "
-                              "per revolution)")
-        if p.bridge_viscosity:            # the switch must switch something on
-            for n, c in cases.items():
-                if c.wet and c.liquid.viscosity <= 0:
-                    raise ConfigError(f"config.yaml: case {n}: liquid {c.liquid.name}: viscosity_Pa_s = "
-                                      f"{c.liquid.viscosity:g} under profile {p.name}'s bridge_viscosity: true: "
-                                      "no viscous force would act; give the liquid its viscosity or switch it off")
     fid = fidelity if fidelity is not None else raw.get("fidelity", "default")
     fid = _name(fid, f"config.yaml: fidelity = {_show(fid)}", "profile name", PROFILE_NAME_RE, PROFILE_NAME_CHARS)
     if fid not in profiles:
         raise ConfigError(f"config.yaml: fidelity = {fid!r}: no such profile (have: {', '.join(profiles)})")
+    p = profiles[fid]                  # the profile that runs (others may be a test's or a study's)
+    longest = max(p.revolutions, p.revolutions_cap)
+    frames = int(p.dumps_per_revolution * longest) + 1
+    if frames < analysis.min_window_frames and not p.plumbing_only:
+        raise ConfigError(f"config.yaml: profile {p.name}: dumps_per_revolution = {p.dumps_per_revolution}: "
+                          f"{longest:g} revolutions give {frames} frames, fewer than analysis.min_window_frames "
+                          f"{analysis.min_window_frames}: no run could pass the plateau test, so no case would "
+                          f"get a verdict (at least {math.ceil((analysis.min_window_frames - 1) / longest)} "
+                          "per revolution)")
+    if p.bridge_viscosity:            # the switch must switch something on
+        for n, c in cases.items():
+            if c.wet and c.liquid.viscosity <= 0:
+                raise ConfigError(f"config.yaml: case {n}: liquid {c.liquid.name}: viscosity_Pa_s = "
+                                  f"{c.liquid.viscosity:g} under profile {p.name}'s bridge_viscosity: true: "
+                                  "no viscous force would act; give the liquid its viscosity or switch it off")
     for n, c in cases.items():        # a verdict compares two beds of one engine
         if c.dry_partner and c.engine != cases[c.dry_partner].engine:
             raise ConfigError(f"config.yaml: case {n}: engine = {_show(c.engine)}: its dry partner "
