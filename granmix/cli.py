@@ -72,7 +72,9 @@ def _classify(args) -> int:
             print(f"classify: {e}", file=sys.stderr)
             return 2
         out = res.as_dict()
-    print(json.dumps(out, indent=1))
+    # SI, as granmix computes: config.yaml's mm, g/cm^3 and degrees converted once (config.py)
+    print(json.dumps(out | {"units": {"R1, R2": "m", "rho1, rho2": "kg/m^3", "theta1, theta2": "rad",
+                                      "alpha, beta, Bo, Re, lambda": "dimensionless"}}, indent=1))
     return 0
 
 
