@@ -16,7 +16,8 @@ The fit, in two steps, both medians:
   decks use today (pair granular on the region wall; granmix/contact's pair-loop generation
   cost.PRICED_KERNEL on fix granmix/drum, from which a newer one is priced by cost.KERNEL_RATIO).
 A tree's paused.json names the engine calls that were stopped (SIGSTOP) while a CI ran and for
-how long: that time is taken off those runs' wall time. Pair granular's costs come from runs made before their CPU share was recorded: they are wall
+how long: that time is taken off the wall time of those runs whose CPU share is not known (a
+known share already leaves it out). Pair granular's costs come from runs made before their CPU share was recorded: they are wall
 times of a shared machine, as are the runs without a known share in the factor groups.
 `--holdout TREE ...` learns factors and style costs without those trees' runs and reports each
 tree's runs against them (out of sample). Writes every run's measured /
@@ -61,7 +62,8 @@ def cpu_fractions() -> dict[Path, float]:
 
 def paused_seconds() -> dict[tuple[str, str], float]:
     """(tree, run) -> seconds its engine calls were stopped (SIGSTOP while a CI ran) by the
-    tree's paused.json: wall time the run did not cost, taken off its measured time."""
+    tree's paused.json (`run`: the run's path under the tree's sims/, or its last parts where
+    they are unique): wall time the run did not cost."""
     out: dict[tuple[str, str], float] = defaultdict(float)
     for table in TREES.glob("*/paused.json"):
         spans = json.loads(table.read_text())
@@ -69,6 +71,10 @@ def paused_seconds() -> dict[tuple[str, str], float]:
             for call in span["calls_that_include_it"]:
                 out[(table.parent.name, call["run"])] += span["paused_s"]
     return out
+
+
+def _paused(paused: dict, tree: str, run: str) -> float:
+    return sum(s for (t, name), s in paused.items() if t == tree and (run == name or run.endswith("/" + name)))
 
 
 def runs() -> list[dict]:
@@ -90,16 +96,19 @@ def runs() -> list[dict]:
         r = k["record"]
         n, steps, ranks = r["n_particles"], r["steps"], r.get("mpi_ranks", 1)
         small, large = cost.mixture_key(k["radii"])
-        wall = r["wall_s"] - paused.get((tree, run_json.parent.name), 0.0)
         parts = run_json.parent.relative_to(TREES).parts
-        out.append({"tree": tree, "run": "/".join(parts[2:] if parts[1] == "sims" else (parts[1], *parts[3:])),
+        run = "/".join(parts[2:] if parts[1] == "sims" else (parts[1], *parts[3:]))
+        share = r.get("cpu_fraction") or shares.get(run_json.resolve())
+        # a known CPU share already leaves a pause out (a stopped process uses no CPU): never twice
+        wall = r["wall_s"] - (0.0 if share else _paused(paused, tree, run))
+        out.append({"tree": tree, "run": run,
                     "contact_style": k["contact_style"], "wet": k["wet"], "drum_wall": k["drum_wall"],
                     "kernel": k["kernel"] or "",
                     "priced": k["priced"], "mixture": f"{small:g}/{large:g}", "n_particles": n, "steps": steps,
                     # core-seconds and core-us per atom-step: wall x ranks
                     "mpi_ranks": ranks, "measured_s": wall * ranks,
                     "us_per_atom_step": wall * ranks / (n * steps) * 1e6,
-                    "cpu_fraction": r.get("cpu_fraction") or shares.get(run_json.resolve())})
+                    "cpu_fraction": share})
         # what an atom-step cost: its wall time times the CPU share the run had, where known
         out[-1]["us_cost"] = out[-1]["us_per_atom_step"] * (out[-1]["cpu_fraction"] or 1.0)
     return out

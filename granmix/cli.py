@@ -152,7 +152,7 @@ def _estimate(args) -> int:
         print(f"runs without a plateau are lengthened by {prof.revolutions_step:g} revolutions up to "
               f"{prof.revolutions_cap:g}: at most {longest / 60:.0f} core-minutes"
               + (f", {longest / 120:.0f} min with -j2" if prof.mpi_ranks == 1 else ""))
-    if args.csv:
+    if args.csv and table:
         write_csv(table, args.csv)
     if refused:
         print(f"refused before any simulation: {', '.join(refused)} (the total leaves them out)", file=sys.stderr)

@@ -672,7 +672,7 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     if not cases_raw:
         raise ConfigError("config.yaml: cases: no cases defined")
     for n in cases_raw:                  # results/{case}/ sits beside the tree's own entries
-        if n in RESULTS_ENTRIES or n.lower().endswith((".csv", ".html", ".json", ".txt")):
+        if n.lower() in RESULTS_ENTRIES or n.lower().endswith((".csv", ".html", ".json", ".txt")):
             raise ConfigError(f"config.yaml: cases: {n}: a case name may not be one of results/'s own entries "
                               f"({', '.join(sorted(RESULTS_ENTRIES))}) nor look like a file (.csv, .html, ...)")
     cases = {n: _case(n, d, liquids) for n, d in cases_raw.items()}
@@ -700,17 +700,9 @@ def parse(raw: dict, fidelity: str | None = None) -> Config:
     if fid not in profiles:
         raise ConfigError(f"config.yaml: fidelity = {fid!r}: no such profile (have: {', '.join(profiles)})")
     p = profiles[fid]                  # the profile that runs (others may be a test's or a study's)
-    longest = max(p.revolutions, p.revolutions_cap)
-    frames = int(p.dumps_per_revolution * longest) + 1
-    if frames < analysis.min_window_frames and not p.plumbing_only:
-        raise ConfigError(f"config.yaml: profile {p.name}: dumps_per_revolution = {p.dumps_per_revolution}: "
-                          f"{longest:g} revolutions give {frames} frames, fewer than analysis.min_window_frames "
-                          f"{analysis.min_window_frames}: no run could pass the plateau test, so no case would "
-                          f"get a verdict (at least {math.ceil((analysis.min_window_frames - 1) / longest)} "
-                          "per revolution)")
     if p.bridge_viscosity:            # the switch must switch something on
         for n, c in cases.items():
-            if c.wet and c.liquid.viscosity <= 0:
+            if c.wet and c.capillary_model(p) == "bridge" and c.liquid.viscosity <= 0:
                 raise ConfigError(f"config.yaml: case {n}: liquid {c.liquid.name}: viscosity_Pa_s = "
                                   f"{c.liquid.viscosity:g} under profile {p.name}'s bridge_viscosity: true: "
                                   "no viscous force would act; give the liquid its viscosity or switch it off")

@@ -420,6 +420,12 @@ def derive(cfg: Config, run: str, rotate_steps: int | None = None) -> Scene:
     steps_per_rev = period / dt
     counts = step_counts(cfg, dt, period)
     dump_every, settle, rotate = counts["dump_every"], counts["settle_steps"], counts["rotate_steps"]
+    frames = max(rotate, counts["cap_rotate_steps"]) // dump_every + 1
+    if frames < cfg.analysis.min_window_frames and not prof.plumbing_only:
+        raise ConfigError(f"config.yaml: profile {prof.name}: dumps_per_revolution = {prof.dumps_per_revolution}: "
+                          f"case {sim}'s runs have {frames} frames, fewer than analysis.min_window_frames "
+                          f"{cfg.analysis.min_window_frames}: none could pass the plateau test, so no case would "
+                          "get a verdict (more frames per revolution, or more revolutions)")
     if rotate_steps is not None:
         if rotate_steps % dump_every or not rotate <= rotate_steps <= max(rotate, counts["cap_rotate_steps"]):
             raise ValueError(f"{run}: {rotate_steps} rotating steps: not whole frames of {dump_every} "

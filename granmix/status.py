@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 from . import cost, engines
-from .config import Config
+from .config import Config, ConfigError
 from .pipeline import sim_dir
 from .scene import derive, not_simulated
 from .records import ResultError, read_json
@@ -70,7 +70,8 @@ def sim_state(sim_dir: Path, now: float, engine) -> dict:
         detail += f", ETA {left / 60:.1f} min"
     if log.name != engine.LOG:
         detail += f" (resumed, {log.name})"
-    trace = engine.guard_trace(sim_dir, sys.maxsize)
+    last = scene.get("settle_steps", 0) + scene.get("rotate_steps", sys.maxsize)   # this run's steps only
+    trace = engine.guard_trace(sim_dir, last)
     if trace and "max_overlap_fraction" in scene:   # how close the run has come to its overlap guard
         worst = max(v["max"] for k, v in trace.items() if k.startswith("overlap_type"))
         detail += f", overlap guard at most {worst:.3g} of {scene['max_overlap_fraction']:g} so far"
@@ -108,7 +109,10 @@ def _case_done(cfg: Config, results: Path, case: str) -> dict | None:
 def _never_built(cfg: Config, sim: str) -> dict | None:
     """A case this profile never simulates (unresolved, beyond what it affords): not `waiting`,
     before its case files say so too."""
-    s = derive(cfg, sim)
+    try:
+        s = derive(cfg, sim)
+    except ConfigError as err:           # refused before any simulation: the line says why
+        return {"state": "refused", "detail": str(err)}
     if not not_simulated(cfg, s):
         return None
     return {"state": "unresolved", "detail": f"not simulated under profile {cfg.fidelity}: {s.unresolved}; "

@@ -678,17 +678,18 @@ def test_an_error_of_a_merged_config_names_every_file_merged(capsys, tmp_path):
 
 
 def test_a_profile_too_short_in_frames_for_any_verdict_is_refused(raw):
+    from granmix import scene
     raw["profiles"]["default"].update(dumps_per_revolution=1, revolutions_cap=0.0)
-    with pytest.raises(config.ConfigError, match=r"^config.yaml: profile default: dumps_per_revolution = 1: 5 "
-                       r"revolutions give 6 frames, fewer than analysis.min_window_frames 8: .* \(at least 2 per revolution\)$"):
-        config.parse(raw, "default")
-    raw["profiles"]["default"]["dumps_per_revolution"] = 2            # 11 frames: enough
-    config.parse(raw, "default")
+    with pytest.raises(config.ConfigError, match=r"^config.yaml: profile default: dumps_per_revolution = 1: case 3a's "
+                       r"runs have 6 frames, fewer than analysis.min_window_frames 8: "):
+        scene.derive(config.parse(raw, "default"), "3a")
+    raw["profiles"]["default"].update(dumps_per_revolution=3, revolutions=2.2)   # ceil(6.6) + 1 = 8 frames: enough
+    assert scene.derive(config.parse(raw, "default"), "3a").rotate_steps > 0
     raw["profiles"]["smoke"].update(dumps_per_revolution=4)           # plumbing: no verdict is asked of it
-    config.parse(raw, "smoke")
+    scene.derive(config.parse(raw, "smoke"), "3a")
 
 
-@pytest.mark.parametrize("name", ["sims", "logs", "accuracy", "summary.csv", "report.HTML"])
+@pytest.mark.parametrize("name", ["sims", "Sims", "logs", "accuracy", "summary.csv", "report.HTML"])
 def test_a_case_named_like_an_entry_of_the_results_tree_is_refused(raw, name):
     raw["cases"][name] = raw["cases"]["4c"]
     with pytest.raises(config.ConfigError, match=rf"^config.yaml: cases: {re.escape(name)}: a case name may not be"):

@@ -39,8 +39,8 @@ def test_guard_trace_counts_each_check_once_and_only_this_runs_steps(tmp_path):
     from granmix.engines import lammps, liggghts
     header = "# Time-averaged data for fix guard_trace\n# TimeStep v_g_overlap1 v_g_overlap2\n"
     (tmp_path / "guard_trace.txt").write_text(
-        header + "0 -1e15 -1e15\n100 0.02 0.01\n200 0.05 0.03\n"          # the fresh call, killed
-        + header + "200 0.04 0.03\n300 0.11 0.02\n400 0.01 0.09\n"         # resumed from step 100's checkpoint
+        header + "0 -1e15 -1e15\n100 0.02 0.01\n200 0.05 0.03\n300 0.0"   # the fresh call, killed mid-line
+        + header + "100 0.02 0.01\n200 0.04 0.03\n300 0.11 0.02\n400 0.01 0.09\n"   # resumed from step 100
         + header + "500 0.24 0.20\n")                                      # a continuation past 400, abandoned
     trace = lammps.guard_trace(tmp_path, 400)
     assert trace["checks"] == 5                                  # steps 0, 100, 200, 300, 400

@@ -103,3 +103,10 @@ def test_a_tree_without_this_profiles_runs_says_so(raw, tmp_path):
     assert status.nothing_found(cfg, tmp_path).endswith("it holds runs of overnight (--fidelity overnight)")
     (tmp_path / "sims" / "default" / "lammps").mkdir(parents=True)
     assert status.nothing_found(cfg, tmp_path) is None
+
+
+def test_a_refused_case_gets_its_row_and_the_others_theirs(raw, tmp_path):
+    raw["profiles"]["default"]["affordable_particles"] = 100000     # 4a-4j built, and refused at 1 MPa
+    rows = {r["case"]: r for r in status.table(config.parse(raw, "default"), tmp_path)}
+    assert rows["4d"]["state"] == "refused" and "youngs_modulus_rule: bed_load" in rows["4d"]["detail"]
+    assert rows["4i"]["state"] == "waiting"

@@ -144,9 +144,12 @@ def guard_trace(sim_dir: Path, last_step: int) -> dict | None:
         if line.startswith("# TimeStep"):
             names = [n.removeprefix("v_g_overlap") for n in line.split()[2:]]
         elif line and not line.startswith("#"):
-            step, *values = line.split()
-            if int(step) <= last_step:
-                by_step[int(step)] = [float(v) for v in values]
+            try:
+                step, values = int(line.split()[0]), [float(v) for v in line.split()[1:]]
+            except ValueError:          # a line a killed call or a full disk cut short
+                continue
+            if step <= last_step and len(values) == len(names):
+                by_step[step] = values
     if not by_step or not names:
         return None
     out = {"checks": len(by_step), "measure": "(2 r_min - d_min) / r_min of like pairs, every check"}
