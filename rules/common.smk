@@ -34,7 +34,7 @@ try:
     else:
         RAW, _files = load_workflow(workflow.config_settings.configfiles, dict(workflow.config_settings.config),
                                replace_default=workflow.config_settings.replace_workflow_config)
-        _files += ["--config"] if workflow.config_settings.config else []
+        _files += ["--config"] if set(workflow.config_settings.config) - {"config_file"} else []
     CFG = parse_config(RAW)
     # Snakemake's own check against the same JSON Schema (granmix/config.schema.yaml) that parse
     # took its ranges and defaults from: it passes wherever parse did, with one-line messages

@@ -587,7 +587,7 @@ def test_snakemake_refuses_an_unknown_config_key_in_one_line():
                           cwd=ROOT, capture_output=True, text=True)
     out = proc.stderr + proc.stdout
     assert proc.returncode != 0 and "Traceback" not in out
-    assert any(ln.startswith("config.yaml: top level: fidelty: unknown key") and "--config fidelty=" in ln
+    assert any(ln.startswith("config.yaml + --config: top level: fidelty: unknown key") and "--config fidelty=" in ln
                for ln in out.splitlines())
 
 
