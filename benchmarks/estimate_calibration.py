@@ -45,7 +45,11 @@ TREES = ROOT / "docs" / "results"
 # stop 17's lengthened `all` continued two_pass_kernel's runs (their first 5 revolutions are that
 # tree's engine calls again), and two of its calls (4k, 4k+r2) include a 12-minute SIGSTOP while
 # the CI ran (docs/results/lengthened/paused.json): kept for its verdicts, not for the prices
-OUTSIDE_THE_MODEL = {"accuracy", "lengthened"}
+# overnight_4a4d (stop 24) holds one run of the 4:1 mixture, in a group (pair-loop generation 4,
+# dry) whose other runs are the cheap mixtures: its factor over that median (1.50) would price
+# the 4:1 beds at 0.29 us per atom-step where it measured 0.228 (wall less its pauses) and 0.211
+# (its completed call's CPU). It waits for its own group's spread (the wet 4:1 runs)
+OUTSIDE_THE_MODEL = {"accuracy", "lengthened", "overnight_4a4d"}
 
 
 def cpu_fractions() -> dict[Path, float]:

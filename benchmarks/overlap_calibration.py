@@ -4,10 +4,11 @@ granmix/stiffness.py predicts how far a bed's own load presses its smallest part
 each other (one large particle's share of the pressure at the drum bottom, plus the
 strongest bridge, through one contact of two of the smallest particles). A run's largest
 overlap over all its frames is a multiple of that; this script measures the multiple on the
-kept runs whose scene today's config still derives (the `default` and `long_bond` trees and the
-accuracy study's points: size ratios 1 to 1.9, dry and wet, E 0.3-2 MPa; a kept scene.json is
-checked against today's), plus the one 4:1 bed measured (overnight's wet 4d at 1 MPa, two partial
-runs: their frames' largest overlap, docs/results/overlaps_4d_1MPa), and writes
+kept runs whose scene today's config still derives (the `default` and `long_bond` trees, the
+accuracy study's points: size ratios 1 to 1.9, dry and wet, E 0.3-2 MPa; and overnight's finished
+4:1 runs at 3.7 MPa, docs/results/overnight_4a4d; a kept scene.json is checked against today's),
+plus overnight's wet 4d at 1 MPa (two partial runs: their frames' largest overlap,
+docs/results/overlaps_4d_1MPa), and writes
 docs/benchmarks/overlap_calibration.{csv,md}. stiffness.TAIL_TYPICAL is their median and
 TAIL_ENVELOPE their largest, rounded up (tests/test_stiffness.py holds them to this csv).
 Overlaps only: no IS, no verdict is read.
@@ -107,8 +108,9 @@ def main() -> None:
                  f"{'wet' if w else 'dry'} {len(t)}, {statistics.median(t):.2f}, {max(t):.2f}"
                  for w in (False, True) if (t := [r["tail"] for r in rs if r["size_ratio"] == ratio and r["wet"] == w]))
                  for ratio in sorted({r["size_ratio"] for r in rs}))
-             + ". The tail falls with the size ratio, but the 4:1 bed's two partial runs here are short: at 3.7 MPa "
-             "its wet seed 2 reached 2.9 by 1.95 revolutions (`overlaps_4d_1MPa`).\n\n"
+             + ". The tail falls with the size ratio. The 4:1 bed: its wet 4d's two partial runs at 1 MPa (2.0-2.1; "
+             "at 3.7 MPa its seed 2 reached 2.9 by 1.95 revolutions, `overlaps_4d_1MPa`) and overnight's dry 4a at "
+             "3.7 MPa over its whole 5 revolutions (1.17, `overnight_4a4d`).\n\n"
              "Regenerate: `PYTHONPATH=$PWD .venv/bin/python benchmarks/overlap_calibration.py`.")
     header = ["tree", "point", "run", "size ratio", "wet", "E (Pa)", "load overlap", "largest overlap", "p99", "tail"]
     write(rs, "overlap_calibration", intro, header,
