@@ -79,9 +79,9 @@ def _classify(args) -> int:
 
 
 def _estimate(args) -> int:
-    import dataclasses
     from . import cost as engine_cost, packing, stiffness
     from .config import expected_count
+    from .records import write_csv
     from .scene import derive, not_simulated, resolving_drum_in_large_d
     cfg = load(args, args.fidelity)
     if args.study:
@@ -97,7 +97,6 @@ def _estimate(args) -> int:
         n = packing.build(s).n
         return s, n, engine_cost.core_seconds(s, n) * c.profile.replicates
 
-    from .records import write_csv
     refused, table = [], []
     for sim in cfg.sims():
         try:
@@ -115,10 +114,8 @@ def _estimate(args) -> int:
             # what resolving it would cost: the drum grown to the floor, stiffened if that bed's
             # load asks for it (youngs_modulus_rule bed_load), nothing else changed
             d = max(resolving_drum_in_large_d(cfg, cfg.cases[sim]), s.drum_radius / max(s.radius))
-            bigger = dataclasses.replace(prof, drum_diameter_in_large_d=d, min_particles=0, affordable_particles=0,
-                                         youngs_modulus_rule="bed_load")
-            c2 = dataclasses.replace(cfg, profiles=cfg.profiles | {prof.name: bigger})
-            s2 = derive(c2, sim)
+            s2 = derive(cfg.with_profile(drum_diameter_in_large_d=d, min_particles=0, affordable_particles=0,
+                                         youngs_modulus_rule="bed_load"), sim)
             n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,
                                 prof.size_spread)
             est2 = engine_cost.core_seconds(s2, n2) * prof.replicates

@@ -15,7 +15,7 @@ import copy
 import math
 import re
 import reprlib
-from dataclasses import dataclass, field, asdict
+from dataclasses import dataclass, field, asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -243,6 +243,11 @@ class Config:
     @property
     def profile(self) -> Profile:
         return self.profiles[self.fidelity]
+
+    def with_profile(self, **changes) -> "Config":
+        """This config with its running profile's fields changed: the what-if scenes of
+        `estimate`'s resolving cost and of the bed-load refusal's E."""
+        return replace(self, profiles=self.profiles | {self.fidelity: replace(self.profile, **changes)})
 
     def sims(self) -> list[str]:
         """Distinct simulations, in config order: cases with the same physics share one."""

@@ -5,7 +5,6 @@ limit that set it, rotation rate, which effects are on). Templates only read it.
 """
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 from pathlib import Path
 import json
@@ -195,9 +194,7 @@ def _check_overlaps(cfg: Config, sim: str, smallest, speed: float, bridges, youn
         if expect > bound:
             need = stiffness.modulus_for(expect, youngs, bound)
             # what bed_load would give: the E of every case with these particles (the worst of them)
-            bed = dataclasses.replace(prof, youngs_modulus_rule="bed_load")
-            design, _ = youngs_modulus(dataclasses.replace(cfg, profiles=cfg.profiles | {prof.name: bed}),
-                                       cfg.cases[sim])
+            design, _ = youngs_modulus(cfg.with_profile(youngs_modulus_rule="bed_load"), cfg.cases[sim])
             raise ConfigError(f"{where}: the bed's load on its smallest particles is expected to overlap them "
                               f"{expect:.0%} of their radius > guards.max_overlap_fraction {bound:g} (granmix/"
                               f"stiffness.py; README: Bed load); set youngs_modulus_rule: bed_load ("

@@ -131,11 +131,14 @@ GUARDS = {
     "overlap_type1": "a type-1 pair overlaps more than guards.max_overlap_fraction (value: overlap / r_min)",
     "overlap_type2": "a type-2 pair overlaps more than guards.max_overlap_fraction (value: overlap / r_min)",
 }
+
+
 def guard_trace(sim_dir: Path, last_step: int) -> dict | None:
     """The overlap guards between frames: the largest measure of each guarded type over every
     check up to last_step (a resume re-runs the steps after its checkpoint: a step counts once,
-    its latest line; an abandoned longer continuation's steps are not this run's) and how many checks. The measure is (2 r_min - d_min) / r_min of like pairs, a lower bound of
-    their real overlap; None when the deck has no overlap guard."""
+    its latest line; an abandoned longer continuation's steps are not this run's) and how many
+    checks. The measure is (2 r_min - d_min) / r_min of like pairs, a lower bound of their
+    real overlap; None when the deck has no overlap guard."""
     path = Path(sim_dir) / GUARD_TRACE
     if not path.exists():
         return None
@@ -144,8 +147,9 @@ def guard_trace(sim_dir: Path, last_step: int) -> dict | None:
         if line.startswith("# TimeStep"):
             names = [n.removeprefix("v_g_overlap") for n in line.split()[2:]]
         elif line and not line.startswith("#"):
+            first, *rest = line.split()
             try:
-                step, values = int(line.split()[0]), [float(v) for v in line.split()[1:]]
+                step, values = int(first), [float(v) for v in rest]
             except ValueError:          # a line a killed call or a full disk cut short
                 continue
             if step <= last_step and len(values) == len(names):
