@@ -8,8 +8,14 @@ JOBS   ?= 2
 
 .PHONY: all install test liggghts
 
+# before the runs: this machine's speed (granmix probe, 30 s) and the cost of `all` priced at it,
+# kept in results/estimate_before.txt to hold the runs' times against
 all: install
 	$(BIN)/python -m granmix unlock
+	$(BIN)/python -m granmix probe
+	@mkdir -p results
+	$(BIN)/python -m granmix estimate > results/estimate_before.txt
+	@grep -E '^(total|priced|runs without)' results/estimate_before.txt
 	$(BIN)/snakemake -j$(JOBS) all
 
 install: $(VENV)/.installed

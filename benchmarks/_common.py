@@ -4,7 +4,6 @@ from __future__ import annotations
 import argparse
 import csv
 import functools
-import re
 import sys
 from pathlib import Path
 
@@ -25,7 +24,8 @@ def arguments(work: str, steps: int = 3000, settle: float | None = 0.15) -> argp
 
 def loop_time(log: str) -> float:
     """Wall time of the last run of a LAMMPS-family log (the timed, rotating one)."""
-    return float(re.findall(r"Loop time of ([0-9.eE+-]+) on", log)[-1])
+    from granmix import engines
+    return engines.last_loop_s(log)
 
 
 def interleaved(decks: dict, repeats: int, label: str, engine_of: dict | None = None,

@@ -79,13 +79,14 @@ def _classify(args) -> int:
 
 
 def _estimate(args) -> int:
-    from . import cost as engine_cost, packing, stiffness
+    from . import cost as engine_cost, machine_speed, packing, stiffness
     from .config import expected_count
     from .records import write_csv
     from .scene import derive, not_simulated, resolving_drum_in_large_d
     cfg = load(args, args.fidelity)
+    speed, speed_line = machine_speed.load(args.results)
     if args.study:
-        return _estimate_study(args, cfg)
+        return _estimate_study(args, cfg, speed, speed_line)
     prof = cfg.profile
     total = longest = 0.0
     print(f"profile {cfg.fidelity}: estimated engine core-minutes per simulation, all its {prof.replicates} "
@@ -95,7 +96,7 @@ def _estimate(args) -> int:
     def cost(c, sim):
         s = derive(c, sim)
         n = packing.build(s).n
-        return s, n, engine_cost.core_seconds(s, n) * c.profile.replicates
+        return s, n, engine_cost.core_seconds(s, n) * c.profile.replicates * speed
 
     refused, table = [], []
     for sim in cfg.sims():
@@ -107,7 +108,7 @@ def _estimate(args) -> int:
             continue
         skipped = not_simulated(cfg, s)
         total += 0.0 if skipped else est
-        longest += 0.0 if skipped else engine_cost.core_seconds(s, n, longest=True) * prof.replicates
+        longest += 0.0 if skipped else engine_cost.core_seconds(s, n, longest=True) * prof.replicates * speed
         cases = ",".join(c for c, si in cfg.sim_of.items() if si == sim)
         note = "resolved"
         if s.unresolved:
@@ -118,7 +119,7 @@ def _estimate(args) -> int:
                                          youngs_modulus_rule="bed_load"), sim)
             n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,
                                 prof.size_spread)
-            est2 = engine_cost.core_seconds(s2, n2) * prof.replicates
+            est2 = engine_cost.core_seconds(s2, n2) * prof.replicates * speed
             note = (f"UNRESOLVED ({s.unresolved}){'' if not skipped else ', not simulated'}; resolving: "
                     f"{d:.0f} large diameters, N ~ {n2:.0f}"
                     + (f", E {s2.youngs_modulus:.2g} Pa (its bed load)" if s2.youngs_modulus_why else "")
@@ -135,7 +136,8 @@ def _estimate(args) -> int:
               f"{s.revolutions:>5.2g} {cost_col}  {note}")
         table.append({"sim": sim, "cases": cases, "n_particles": n, "steps": s.total_steps, "timestep_s": s.timestep,
                       "revolutions": s.revolutions, "youngs_modulus_Pa": s.youngs_modulus,
-                      "estimated_core_min": None if skipped else round(est / 60, 2), "resolution": note})
+                      "estimated_core_min": None if skipped else round(est / 60, 2), "machine_factor": speed,
+                      "resolution": note})
     style = engine_cost.style_of(prof.engine, prof.contact_style)
     # -j2 on this 2-core machine: one single-rank run a core; a multi-rank profile is a cluster's
     on_two = (f"about {total / 120:.0f} min with -j2 if nothing else runs" if prof.mpi_ranks == 1 else
@@ -145,6 +147,7 @@ def _estimate(args) -> int:
           f"{engine_cost.us_per_atom_step(style, False):.3g} us per atom-step dry"
           + (f", {engine_cost.us_per_atom_step(style, True):.3g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
              else "") + ", times each mixture's factor, granmix/cost.py)")
+    print(speed_line)
     if longest > total:
         print(f"runs without a plateau are lengthened by {prof.revolutions_step:g} revolutions up to "
               f"{prof.revolutions_cap:g}: at most {longest / 60:.0f} core-minutes"
@@ -157,7 +160,7 @@ def _estimate(args) -> int:
     return 0
 
 
-def _estimate_study(args, cfg) -> int:
+def _estimate_study(args, cfg, speed: float, speed_line: str) -> int:
     """Every run a study really simulates (shared scenes once), its particle count and estimated
     core-seconds (granmix/cost.py); --csv keeps the list, so that a study's estimate can be
     written down before it runs and checked against its measured times after."""
@@ -177,12 +180,28 @@ def _estimate_study(args, cfg) -> int:
         s = scns[(point, run)]
         n = packing.build(s).n
         rows.append({"point": point, "run": run, "contact_style": s.contact_style, "wet": s.wet, "n_particles": n,
-                     "steps": s.total_steps, "estimated_s": engine_cost.core_seconds(s, n)})
+                     "steps": s.total_steps, "estimated_s": engine_cost.core_seconds(s, n) * speed,
+                     "machine_factor": speed})
         print(f"{point:<32} {run:<7} N={n:>6} steps={s.total_steps:>8} {rows[-1]['estimated_s'] / 60:6.1f} core-min")
     total = sum(r["estimated_s"] for r in rows)
     print(f"study {args.study}: {len(rows)} runs, {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 if nothing else runs")
+    print(speed_line)
     if args.csv and rows:
         write_csv(rows, args.csv)
+    return 0
+
+
+def _probe(args) -> int:
+    """One fixed short deck, timed on this machine against the calibration machines (granmix/machine_speed.py)."""
+    import tempfile
+    from . import machine_speed
+    if args.repeats is not None and args.repeats < 1:
+        print(f"probe: --repeats {args.repeats}: at least 1", file=sys.stderr)
+        return 2
+    with tempfile.TemporaryDirectory(prefix="granmix-probe-") as work:
+        rec = machine_speed.measure(work, args.repeats)
+    print(machine_speed.describe(rec))
+    print(f"written to {machine_speed.save(rec, args.results)}: `estimate` now prices at this machine's speed")
     return 0
 
 
@@ -484,6 +503,11 @@ def main(argv=None) -> int:
     e.add_argument("--fidelity", default=None)
     e.add_argument("--study", default=None, help="every run of this study (config.yaml section) instead")
     e.add_argument("--csv", default=None, help="the rows as csv (a profile's simulations, or with --study its runs)")
+    e.add_argument("--results", default="results",
+                   help="the results tree whose machine_speed.json (granmix probe) sets this machine's speed")
+    pb = sub.add_parser("probe", help="time one fixed short deck here: this machine's speed for `estimate`")
+    pb.add_argument("--results", default="results", help="where machine_speed.json is written")
+    pb.add_argument("--repeats", type=int, default=None, help="runs of the probe (default 7; the fastest counts)")
     st = sub.add_parser("status", help="done / running / waiting / failed for every case")
     _config_args(st)
     st.add_argument("--fidelity", default=None)
@@ -539,7 +563,7 @@ def main(argv=None) -> int:
 
 def _run(args) -> int:
     try:
-        return {"classify": _classify, "estimate": _estimate, "status": _status,
+        return {"classify": _classify, "estimate": _estimate, "status": _status, "probe": _probe,
                 "unlock": _unlock, "floor": _floor, "protocols": _protocols,
                 "report": _report, "remeasure": _remeasure, "equivalence": _equivalence}[args.cmd](args)
     except ConfigError as err:

@@ -20,6 +20,18 @@ def raw_config() -> dict:
     return yaml.load((ROOT / "config.yaml").read_text(), Loader=config._Loader)
 
 
+@pytest.fixture(autouse=True)
+def calibration_speed(monkeypatch, tmp_path_factory):
+    """`estimate` in a test prices at the calibration machines' speed whatever probe this
+    checkout's results/ holds (`granmix probe`): its figures are the tests' closed forms. A test
+    that names its own --results tree gets that tree's record."""
+    from granmix import machine_speed
+    real = machine_speed.load
+    nowhere = tmp_path_factory.getbasetemp() / "no-probe-here"
+    monkeypatch.setattr(machine_speed, "load",
+                        lambda results: real(nowhere if str(results) == "results" else results))
+
+
 @pytest.fixture
 def raw(raw_config) -> dict:
     """A fresh, mutable copy of the shipped config.yaml."""

@@ -93,6 +93,14 @@ _LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs", re.M)
 _CPU_USE = re.compile(r"^([0-9.]+)% CPU use with (\d+) MPI tasks", re.M)
 
 
+def last_loop_s(log: str) -> float:
+    """Wall seconds of the last run loop of a LAMMPS-family log (a deck's timed, turning run)."""
+    loops = _LOOP.findall(log)
+    if not loops:
+        raise ValueError("the log has no finished run loop")
+    return float(loops[-1][0])
+
+
 def loop_cpu(log: str) -> tuple[float, float] | None:
     """(wall core-seconds, CPU core-seconds) of every run loop of a LAMMPS log: each loop's time
     times its cores ("on N procs": ranks x threads), and what LAMMPS itself reports after it
