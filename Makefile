@@ -1,5 +1,5 @@
 # The two commands of the README:
-#   make all    install everything into .venv, then run `snakemake -j2 all`
+#   make all    install everything into .venv, probe this machine's speed, then run `snakemake -j2 all`
 #   make test   install everything into .venv, then run the tests
 PYTHON ?= python3.11
 VENV   ?= .venv
@@ -9,13 +9,13 @@ JOBS   ?= 2
 .PHONY: all install test liggghts
 
 # before the runs: this machine's speed (granmix probe, 30 s) and the cost of `all` priced at it,
-# kept in results/estimate_before.txt to hold the runs' times against
+# shown and kept in results/estimate_before.txt to hold the runs' times against (neither stops
+# the run: a refused case is refused again by snakemake, in one line, before anything runs)
 all: install
 	$(BIN)/python -m granmix unlock
-	$(BIN)/python -m granmix probe
+	-$(BIN)/python -m granmix probe
 	@mkdir -p results
-	$(BIN)/python -m granmix estimate > results/estimate_before.txt
-	@grep -E '^(total|priced|runs without)' results/estimate_before.txt
+	-$(BIN)/python -m granmix estimate | tee results/estimate_before.txt
 	$(BIN)/snakemake -j$(JOBS) all
 
 install: $(VENV)/.installed

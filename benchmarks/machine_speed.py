@@ -18,6 +18,10 @@ from pathlib import Path
 
 from _common import kept_run, write
 
+from granmix import machine_speed
+
+REFERENCE_MEDIAN_US = 0.180      # the mean of the reference rows' medians (0.178, 0.1817)
+
 
 def main() -> None:
     ap = argparse.ArgumentParser()
@@ -26,10 +30,10 @@ def main() -> None:
     ap.add_argument("--stem", default="machine_speed")
     args = ap.parse_args()
     probe = json.loads(Path(args.probe).read_text())
-    # the probe's factor as granmix/machine_speed.py takes it today (its fastest repeat), also for
-    # a record made when it took the median; the median's factor beside it
+    # the probe's factor as granmix/machine_speed.py takes it (its fastest repeat), also for a
+    # record made when it took the median; the median's factor (over the reference rows' medians) beside it
     fastest, median = min(probe["us_all"]), statistics.median(probe["us_all"])
-    factor, factor_median = fastest / probe["reference_us"], median / probe["reference_us"]
+    factor, factor_median = machine_speed.factor_of(probe), median / REFERENCE_MEDIAN_US
     rows = []
     for run_json in sorted(Path(args.tree).glob("sims/*/*/*/run.json")):
         k = kept_run(run_json)
@@ -52,8 +56,9 @@ def main() -> None:
     within = {f: sum(abs(x / f - 1) <= 0.2 for x in ratios) for f in (factor, factor_median)}
     write(rows, args.stem,
           f"The workflow's own runs on this machine against the probe (`granmix probe`, {probe['repeats']} repeats: "
-          f"fastest {fastest:.3f} us per atom-step, x{factor:.2f} the calibration machines' {probe['reference_us']:.3f}; "
-          f"median {median:.3f}, x{factor_median:.2f}; {probe.get('platform', '')}), `benchmarks/machine_speed.py`. An atom-step's "
+          f"fastest {fastest:.3f} us per atom-step, x{factor:.2f} the calibration machines' fastest "
+          f"{machine_speed.REFERENCE_US:.4f}; median {median:.3f}, x{factor_median:.2f} their median {REFERENCE_MEDIAN_US:.3f}; "
+          f"{probe.get('platform', '')}), `benchmarks/machine_speed.py`. An atom-step's "
           "cost is the run's wall time x its CPU share (run.json `cpu_fraction`), every engine call of it "
           "(lengthened runs: all their calls); `priced` is granmix/cost.py's (what `estimate` says for it) on the "
           f"calibration machines. Median measured / priced {statistics.median(ratios):.2f} "

@@ -79,15 +79,15 @@ def _classify(args) -> int:
 
 
 def _estimate(args) -> int:
-    from . import cost as engine_cost, machine_speed, packing, stiffness
+    from . import cost as engine_cost, packing, stiffness
     from .config import expected_count
     from .records import write_csv
     from .scene import derive, not_simulated, resolving_drum_in_large_d
     cfg = load(args, args.fidelity)
-    speed, speed_line = machine_speed.load(args.results)
     if args.study:
-        return _estimate_study(args, cfg, speed, speed_line)
+        return _estimate_study(args, cfg)
     prof = cfg.profile
+    cost_factor, speed_line = _machine_factor(prof.mpi_ranks, args.results)
     total = longest = 0.0
     print(f"profile {cfg.fidelity}: estimated engine core-minutes per simulation, all its {prof.replicates} "
           f"seed(s) together (core-min)")
@@ -96,7 +96,7 @@ def _estimate(args) -> int:
     def cost(c, sim):
         s = derive(c, sim)
         n = packing.build(s).n
-        return s, n, engine_cost.core_seconds(s, n) * c.profile.replicates * speed
+        return s, n, engine_cost.core_seconds(s, n) * c.profile.replicates * cost_factor
 
     refused, table = [], []
     for sim in cfg.sims():
@@ -108,7 +108,7 @@ def _estimate(args) -> int:
             continue
         skipped = not_simulated(cfg, s)
         total += 0.0 if skipped else est
-        longest += 0.0 if skipped else engine_cost.core_seconds(s, n, longest=True) * prof.replicates * speed
+        longest += 0.0 if skipped else engine_cost.core_seconds(s, n, longest=True) * prof.replicates * cost_factor
         cases = ",".join(c for c, si in cfg.sim_of.items() if si == sim)
         note = "resolved"
         if s.unresolved:
@@ -119,7 +119,7 @@ def _estimate(args) -> int:
                                          youngs_modulus_rule="bed_load"), sim)
             n2 = expected_count(s2.drum_radius, cfg.cases[sim], s2.slab_depth, prof.packing_fraction,
                                 prof.size_spread)
-            est2 = engine_cost.core_seconds(s2, n2) * prof.replicates * speed
+            est2 = engine_cost.core_seconds(s2, n2) * prof.replicates * cost_factor
             note = (f"UNRESOLVED ({s.unresolved}){'' if not skipped else ', not simulated'}; resolving: "
                     f"{d:.0f} large diameters, N ~ {n2:.0f}"
                     + (f", E {s2.youngs_modulus:.2g} Pa (its bed load)" if s2.youngs_modulus_why else "")
@@ -136,7 +136,7 @@ def _estimate(args) -> int:
               f"{s.revolutions:>5.2g} {cost_col}  {note}")
         table.append({"sim": sim, "cases": cases, "n_particles": n, "steps": s.total_steps, "timestep_s": s.timestep,
                       "revolutions": s.revolutions, "youngs_modulus_Pa": s.youngs_modulus,
-                      "estimated_core_min": None if skipped else round(est / 60, 2), "machine_factor": speed,
+                      "estimated_core_min": None if skipped else round(est / 60, 2), "machine_factor": cost_factor,
                       "resolution": note})
     style = engine_cost.style_of(prof.engine, prof.contact_style)
     # -j2 on this 2-core machine: one single-rank run a core; a multi-rank profile is a cluster's
@@ -146,7 +146,7 @@ def _estimate(args) -> int:
           f"({prof.engine} {style}: "
           f"{engine_cost.us_per_atom_step(style, False):.3g} us per atom-step dry"
           + (f", {engine_cost.us_per_atom_step(style, True):.3g} wet" if (style, True) in engine_cost.US_PER_ATOM_STEP
-             else "") + ", times each mixture's factor, granmix/cost.py)")
+             else "") + " on the calibration machines, times each mixture's factor, granmix/cost.py)")
     print(speed_line)
     if longest > total:
         print(f"runs without a plateau are lengthened by {prof.revolutions_step:g} revolutions up to "
@@ -160,10 +160,22 @@ def _estimate(args) -> int:
     return 0
 
 
-def _estimate_study(args, cfg, speed: float, speed_line: str) -> int:
+def _machine_factor(mpi_ranks: int, results) -> tuple[float, str]:
+    """What an engine second here costs over one of the calibration machines (`granmix probe`,
+    granmix/machine_speed.py) and the line that says so; 1 for a multi-rank profile, whose runs
+    go to a cluster's nodes, not to this machine."""
+    from . import machine_speed
+    if mpi_ranks > 1:
+        return 1.0, (f"{machine_speed.CALIBRATION}: runs of {mpi_ranks} ranks are for a cluster, "
+                     f"whose nodes this machine's probe does not measure")
+    return machine_speed.load(results)
+
+
+def _estimate_study(args, cfg) -> int:
     """Every run a study really simulates (shared scenes once), its particle count and estimated
-    core-seconds (granmix/cost.py); --csv keeps the list, so that a study's estimate can be
-    written down before it runs and checked against its measured times after."""
+    core-seconds (granmix/cost.py, at this machine's speed when it is probed: column
+    machine_factor); --csv keeps the list, so that a study's estimate can be written down before
+    it runs and checked against its measured times after."""
     from . import accuracy, cost as engine_cost, packing
     from .records import write_csv
     if args.study not in cfg.studies:
@@ -172,6 +184,7 @@ def _estimate_study(args, cfg, speed: float, speed_line: str) -> int:
     raw = _load_raw(args)
     pts = accuracy.points(raw, cfg, args.study)
     scns = accuracy.scenes(pts)
+    cost_factor, speed_line = _machine_factor(max((s.mpi_ranks for s in scns.values()), default=1), args.results)
     rows = []
     if args.fidelity:
         print(f"estimate: --study {args.study}: the study's own base profile sets the scenes, not --fidelity",
@@ -180,8 +193,8 @@ def _estimate_study(args, cfg, speed: float, speed_line: str) -> int:
         s = scns[(point, run)]
         n = packing.build(s).n
         rows.append({"point": point, "run": run, "contact_style": s.contact_style, "wet": s.wet, "n_particles": n,
-                     "steps": s.total_steps, "estimated_s": engine_cost.core_seconds(s, n) * speed,
-                     "machine_factor": speed})
+                     "steps": s.total_steps, "estimated_s": engine_cost.core_seconds(s, n) * cost_factor,
+                     "machine_factor": cost_factor})
         print(f"{point:<32} {run:<7} N={n:>6} steps={s.total_steps:>8} {rows[-1]['estimated_s'] / 60:6.1f} core-min")
     total = sum(r["estimated_s"] for r in rows)
     print(f"study {args.study}: {len(rows)} runs, {total / 60:.0f} core-minutes, about {total / 120:.0f} min with -j2 if nothing else runs")
@@ -198,8 +211,13 @@ def _probe(args) -> int:
     if args.repeats is not None and args.repeats < 1:
         print(f"probe: --repeats {args.repeats}: at least 1", file=sys.stderr)
         return 2
-    with tempfile.TemporaryDirectory(prefix="granmix-probe-") as work:
-        rec = machine_speed.measure(work, args.repeats)
+    from .engines import EngineError
+    try:
+        with tempfile.TemporaryDirectory(prefix="granmix-probe-") as work:
+            rec = machine_speed.measure(work, args.repeats)
+    except EngineError as err:
+        print(err, file=sys.stderr)
+        return 1
     print(machine_speed.describe(rec))
     print(f"written to {machine_speed.save(rec, args.results)}: `estimate` now prices at this machine's speed")
     return 0

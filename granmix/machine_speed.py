@@ -15,6 +15,7 @@ user's config.yaml: editing a profile or a case does not change what the probe m
 from __future__ import annotations
 
 import json
+import math
 import platform
 import statistics
 import time
@@ -25,12 +26,19 @@ from . import engines
 FILE = "machine_speed.json"          # in the results tree (git-ignored; machine-local by nature)
 PROBE_STEPS = 3000                   # timed steps, all in the turning drum
 PROBE_REPEATS = 7
-# us per atom-step of the probe on the calibration machines: the mean of the benchmark's two
-# runs of this deck with granmix/contact 4 (docs/benchmarks/contact_kernel_k4.csv 0.178, median of
-# 4; contact_kernel_contacts.csv 0.1817, median of 4; 2.56 touching pairs per atom in both)
-REFERENCE_US = 0.180
+# us per atom-step of the probe on the calibration machines, as the probe takes it (the fastest
+# repeat): the mean of the fastest repeats of the benchmark's two runs of this deck with
+# granmix/contact 4 (docs/benchmarks/contact_kernel_k4.csv 1.054 s, contact_kernel_contacts.csv
+# 1.076 s, of 4 repeats each; their medians 0.178 and 0.182 us; 2.56 touching pairs per atom)
+REFERENCE_US = 0.1776
 REFERENCE_ROWS = ("contact_kernel_k4.csv", "contact_kernel_contacts.csv")
+REFERENCE_KERNEL = "granmix/contact 4"   # the pair loop those rows ran: another one needs its own reference
 MIN_CPU_SHARE = 0.95                 # below: something ran beside the probe, its factor overstates
+# the probe's deck (comment lines left out) and packing (tests/test_machine_speed.py): the
+# reference rows' deck and packing, plus the guard trace line added at stop 24 (one fix ave/time
+# every guard check); a change to the deck, the packing or the plugin needs a new reference
+PROBE_DECK_SHA256 = "d1290d17dc654011de77e40b4ad9f70defcde2219b822d796f1fe2eb724c072f"
+PROBE_DATA_SHA256 = "2e9cc76e4b8076ca3e30e0e6df6e61f9e447ee8019ece27d82e3b38293740a31"
 
 # the probe's own configuration: the values of config.yaml's `default` and 4c when the reference
 # was measured (stops 21-22), with the benchmark's changes (a drum of 8 large diameters grown to
@@ -77,6 +85,10 @@ def measure(workdir: str | Path, repeats: int | None = None) -> dict:
     s = probe_scene()
     info = lammps.write(s, workdir)
     n = info["n_particles"]
+    kernel = lammps.kernel(vars(s))
+    if kernel != REFERENCE_KERNEL:
+        raise engines.EngineError(f"probe: the plugin's pair loop is {kernel}, its reference was measured with "
+                                  f"{REFERENCE_KERNEL}: benchmark the new loop against it (README: This machine's speed)")
     us, shares = [], []
     for k in range(repeats):
         lammps.run(workdir / lammps.FRESH_DECK, workdir, label=f"probe {k + 1}/{repeats}")
@@ -84,17 +96,39 @@ def measure(workdir: str | Path, repeats: int | None = None) -> dict:
         loops = engines.loop_cpu(log)
         last = engines.last_loop_s(log)
         us.append(last / (n * PROBE_STEPS) * 1e6)
-        if loops:
-            shares.append(loops[1] / loops[0])
-    # the fastest repeat: short repeats on a shared host are slowed by bursts of other work that
-    # the reference's idle, interleaved median (spread 2.5 %) did not see
-    best = min(us)
-    return {"us_per_atom_step": round(best, 4), "us_median": round(statistics.median(us), 4),
-            "us_all": [round(u, 4) for u in us], "reference_us": REFERENCE_US, "factor": round(best / REFERENCE_US, 3),
-            "cpu_share_min": round(min(shares), 3) if shares else None,
-            "n_particles": n, "steps": PROBE_STEPS, "repeats": repeats,
+        shares.append(loops[1] / loops[0] if loops else None)
+    # the fastest repeat, on both sides: short repeats on a shared host are slowed by bursts of
+    # other work (single repeats here 0.26-0.36 us) that the long runs average out
+    best = min(range(repeats), key=us.__getitem__)
+    return {"us_per_atom_step": round(us[best], 4), "us_median": round(statistics.median(us), 4),
+            "us_all": [round(u, 4) for u in us], "reference_us": REFERENCE_US,
+            "factor": round(us[best] / REFERENCE_US, 3),
+            "cpu_share": None if shares[best] is None else round(shares[best], 3),
+            "n_particles": n, "steps": PROBE_STEPS, "repeats": repeats, "kernel": kernel,
             "engine": f"lammps {lammps.version()}", "engine_build": lammps.build_id(vars(s)),
             "platform": platform.platform(), "cpu": _cpu_model(), "measured_at": time.time()}
+
+
+def factor_of(rec: dict) -> float:
+    """A record's factor against today's reference: its fastest repeat over REFERENCE_US (also for
+    a record made when the probe took the median, or before the reference was revised);
+    ValueError when it holds none."""
+    us = min(float(u) for u in rec["us_all"])
+    if not (math.isfinite(us) and us > 0):
+        raise ValueError(f"fastest repeat {us} us")
+    return us / REFERENCE_US
+
+
+def deck_digests(workdir: str | Path) -> tuple[str, str]:
+    """sha256 of a written probe's deck (comment lines left out: they name paths and versions)
+    and of its initial packing, to hold against PROBE_DECK_SHA256 / PROBE_DATA_SHA256."""
+    import hashlib
+    from .engines import lammps
+    workdir = Path(workdir)
+    deck = "\n".join(line for line in (workdir / lammps.FRESH_DECK).read_text().splitlines()
+                     if not line.startswith("#"))
+    return (hashlib.sha256(deck.encode()).hexdigest(),
+            hashlib.sha256((workdir / "data.init").read_bytes()).hexdigest())
 
 
 def _cpu_model() -> str:
@@ -114,26 +148,32 @@ def save(record: dict, results: str | Path) -> Path:
     return path
 
 
+CALIBRATION = "priced at the calibration machines' speed"
+
+
 def load(results: str | Path) -> tuple[float, str]:
-    """(factor, what to say of it) for the results tree: this machine's measured factor when its
-    probe is on record and was made on this platform, else 1 with the line saying why."""
+    """(cost factor, what to say of it) for the results tree: this machine's measured factor when
+    its probe is on record and was made here (the same platform and processor, the same pair
+    loop), else 1 with the line saying why."""
     path = Path(results) / FILE
     if not path.is_file():
-        return 1.0, (f"priced at the calibration machines' speed: `granmix probe` (about 30 s) measures "
-                     f"this machine's")
+        return 1.0, f"{CALIBRATION}: `granmix probe` (about 30 s) measures this machine's"
     try:
         rec = json.loads(path.read_text())
-        factor = float(rec["factor"])
-        if not factor > 0:
-            raise ValueError(factor)
-    except (ValueError, KeyError, TypeError) as err:
-        return 1.0, f"priced at the calibration machines' speed: {path} is damaged ({err}); run `granmix probe` again"
-    if rec.get("platform") != platform.platform():
-        return 1.0, (f"priced at the calibration machines' speed: {path} was measured on another platform "
-                     f"({rec.get('platform')}); run `granmix probe` again")
-    when = time.strftime("%Y-%m-%d", time.gmtime(rec.get("measured_at", 0)))
-    return factor, (f"priced at this machine's speed: x{factor:.2f} the calibration machines' "
-                    f"(`granmix probe` of {when}, {path})")
+        factor = factor_of(rec)
+        when = time.strftime("%Y-%m-%d", time.gmtime(float(rec["measured_at"])))
+    except (ValueError, KeyError, TypeError, OverflowError, OSError) as err:
+        return 1.0, f"{CALIBRATION}: {path} is damaged ({err}); run `granmix probe` again"
+    here = {"platform": platform.platform(), "cpu": _cpu_model(), "kernel": REFERENCE_KERNEL}
+    for key, value in here.items():
+        if rec.get(key) != value:
+            return 1.0, (f"{CALIBRATION}: {path} was measured with another {key} ({rec.get(key)}, here {value}); "
+                         f"run `granmix probe` again")
+    line = f"priced at this machine's speed: x{factor:.2f} the calibration machines' (`granmix probe` of {when}, {path})"
+    share = rec.get("cpu_share")
+    if isinstance(share, (int, float)) and share < MIN_CPU_SHARE:
+        line += f"; its timed repeat had {share:.0%} of its core: the factor overstates, probe again on an idle machine"
+    return factor, line
 
 
 def describe(rec: dict) -> str:
@@ -141,9 +181,9 @@ def describe(rec: dict) -> str:
     text = (f"probe: {rec['us_per_atom_step']:.3f} us per atom-step (the fastest of {rec['repeats']}: "
             f"{', '.join(f'{u:.3f}' for u in rec['us_all'])}; {rec['n_particles']} particles, {rec['steps']} "
             f"steps, granmix/contact, one core); the calibration machines: {rec['reference_us']:.3f}; this "
-            f"machine: x{rec['factor']:.2f}")
-    share = rec.get("cpu_share_min")
+            f"machine: x{factor_of(rec):.2f}")
+    share = rec.get("cpu_share")
     if share is not None and share < MIN_CPU_SHARE:
-        text += (f"\nWARNING: a repeat had {share:.0%} of its core (something else ran beside it): the factor "
-                 f"overstates this machine's cost; probe again on an idle machine")
+        text += (f"\nWARNING: the fastest repeat had {share:.0%} of its core (something else ran beside it): the "
+                 f"factor overstates this machine's cost; probe again on an idle machine")
     return text

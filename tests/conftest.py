@@ -28,8 +28,9 @@ def calibration_speed(monkeypatch, tmp_path_factory):
     from granmix import machine_speed
     real = machine_speed.load
     nowhere = tmp_path_factory.getbasetemp() / "no-probe-here"
+    checkouts = {(ROOT / "results").resolve(), (Path.cwd() / "results").resolve()}
     monkeypatch.setattr(machine_speed, "load",
-                        lambda results: real(nowhere if str(results) == "results" else results))
+                        lambda results: real(nowhere if Path(results).resolve() in checkouts else results))
 
 
 @pytest.fixture
