@@ -53,7 +53,8 @@ def main() -> None:
     if not rows:
         raise SystemExit(f"{args.tree}: no finished run made after the probe")
     ratios = [r["measured_over_priced"] for r in rows]
-    within = {f: sum(abs(x / f - 1) <= 0.2 for x in ratios) for f in (factor, factor_median)}
+    within = {name: sum(abs(x / f - 1) <= 0.2 for x in ratios)
+              for name, f in (("fastest", factor), ("median", factor_median))}
     write(rows, args.stem,
           f"The workflow's own runs on this machine against the probe (`granmix probe`, {probe['repeats']} repeats: "
           f"fastest {fastest:.3f} us per atom-step, x{factor:.2f} the calibration machines' fastest "
@@ -63,7 +64,7 @@ def main() -> None:
           "(lengthened runs: all their calls); `priced` is granmix/cost.py's (what `estimate` says for it) on the "
           f"calibration machines. Median measured / priced {statistics.median(ratios):.2f} "
           f"({min(ratios):.2f}-{max(ratios):.2f}) over {len(rows)} runs; within 20 % of the probe's factor: "
-          f"{within[factor]} of {len(rows)} (fastest repeat), {within[factor_median]} (median).",
+          f"{within['fastest']} of {len(rows)} (fastest repeat), {within['median']} (median).",
           ["sim", "wet", "N", "steps", "wall s", "CPU share", "us / atom-step", "priced us", "measured / priced",
            "probe (fastest)", "probe (median)"],
           lambda r: f"| {r['sim']} | {'wet' if r['wet'] else 'dry'} | {r['n_particles']} | {r['steps']} | "

@@ -77,18 +77,17 @@ def probe_scene():
 
 def measure(workdir: str | Path, repeats: int | None = None) -> dict:
     """Run the probe `repeats` times in workdir (LAMMPS, one core): its cost per atom-step over
-    the timed loop (the fastest repeat, and the median), the least CPU share any repeat had, and
+    the timed loop (the fastest repeat, and the median), the CPU share of the fastest repeat, and
     the factor over REFERENCE_US."""
     from .engines import lammps
     workdir = Path(workdir)
     repeats = repeats or PROBE_REPEATS
     s = probe_scene()
-    info = lammps.write(s, workdir)
-    n = info["n_particles"]
     kernel = lammps.kernel(vars(s))
-    if kernel != REFERENCE_KERNEL:
+    if kernel != REFERENCE_KERNEL:         # before the deck is written and the plugin built
         raise engines.EngineError(f"probe: the plugin's pair loop is {kernel}, its reference was measured with "
                                   f"{REFERENCE_KERNEL}: benchmark the new loop against it (README: This machine's speed)")
+    n = lammps.write(s, workdir)["n_particles"]
     us, shares = [], []
     for k in range(repeats):
         lammps.run(workdir / lammps.FRESH_DECK, workdir, label=f"probe {k + 1}/{repeats}")
@@ -180,7 +179,7 @@ def describe(rec: dict) -> str:
     """The probe's result in one paragraph: what it measured, against what, and how far to trust it."""
     text = (f"probe: {rec['us_per_atom_step']:.3f} us per atom-step (the fastest of {rec['repeats']}: "
             f"{', '.join(f'{u:.3f}' for u in rec['us_all'])}; {rec['n_particles']} particles, {rec['steps']} "
-            f"steps, granmix/contact, one core); the calibration machines: {rec['reference_us']:.3f}; this "
+            f"steps, granmix/contact, one core); the calibration machines: {REFERENCE_US:.4f}; this "
             f"machine: x{factor_of(rec):.2f}")
     share = rec.get("cpu_share")
     if share is not None and share < MIN_CPU_SHARE:
